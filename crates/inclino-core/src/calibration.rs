@@ -1,0 +1,277 @@
+//! The seed's sensor model, eqs. (1)–(2).
+//!
+//! * accelerometers: `A = K⁻¹ (U_a − U_a0)` (1)
+//! * gyros:          `W = R⁻¹ (U_ω − U_ω0)` (2)
+//!
+//! `K`, `R` are full 3×3 scale-factor/misalignment matrices (the seed's `K` is a signed axis
+//! permutation, so nothing here assumes they are near the identity); `U_a0`, `U_ω0` are the zero
+//! offsets; `U` are the raw outputs in whatever units the profile was made for. `A` comes out in
+//! m/s² and `W` in rad/s. With the seed's values the raw accelerometer is in m/s² and the raw gyro
+//! in °/s (its `R` has ≈ 57.3 = 180/π on the diagonal).
+use core::fmt;
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::sample::ImuSample;
+
+/// Condition numbers above this are refused: the inverse would amplify noise beyond use.
+pub const MAX_CONDITION_NUMBER: f64 = 1e6;
+
+/// Which triad a calibration value belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sensor {
+    /// The accelerometer triad (matrix `K`, offset `U_a0`).
+    Accelerometer,
+    /// The gyroscope triad (matrix `R`, offset `U_ω0`).
+    Gyroscope,
+}
+
+impl fmt::Display for Sensor {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Sensor::Accelerometer => "accelerometer",
+            Sensor::Gyroscope => "gyroscope",
+        })
+    }
+}
+
+/// Why a calibration was refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CalibrationError {
+    /// A scale or offset entry is NaN or infinite.
+    NotFinite {
+        /// The triad.
+        sensor: Sensor,
+    },
+    /// The scale matrix has no inverse.
+    Singular {
+        /// The triad.
+        sensor: Sensor,
+    },
+    /// The scale matrix is so badly conditioned that its inverse is meaningless.
+    IllConditioned {
+        /// The triad.
+        sensor: Sensor,
+        /// σ_max / σ_min of the matrix.
+        condition_number: f64,
+    },
+}
+
+impl fmt::Display for CalibrationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CalibrationError::NotFinite { sensor } => {
+                write!(f, "{sensor}: scale or offset has a value that is not a finite number")
+            }
+            CalibrationError::Singular { sensor } => {
+                write!(f, "{sensor}: scale matrix is singular (no inverse); check its rows")
+            }
+            CalibrationError::IllConditioned { sensor, condition_number } => write!(
+                f,
+                "{sensor}: scale matrix is badly conditioned (condition number {condition_number:.3e} > {MAX_CONDITION_NUMBER:.0e}); check its rows"
+            ),
+        }
+    }
+}
+
+/// One triad's linear model `raw = S · true + offset`, with `S⁻¹` computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorModel {
+    scale: Matrix3<f64>,
+    scale_inv: Matrix3<f64>,
+    offset: Vector3<f64>,
+    condition_number: f64,
+}
+
+impl SensorModel {
+    /// The model with scale matrix `scale` (K or R) and zero offset `offset` (U_a0 or U_ω0).
+    /// Refuses non-finite values, a singular matrix and a condition number above
+    /// [`MAX_CONDITION_NUMBER`].
+    pub fn new(
+        sensor: Sensor,
+        scale: Matrix3<f64>,
+        offset: Vector3<f64>,
+    ) -> Result<Self, CalibrationError> {
+        if !scale.iter().chain(offset.iter()).all(|v| v.is_finite()) {
+            return Err(CalibrationError::NotFinite { sensor });
+        }
+        let sv = scale.singular_values();
+        let (max, min) = (sv.max(), sv.min());
+        if min <= 0.0 || max <= 0.0 || min < max * f64::EPSILON {
+            return Err(CalibrationError::Singular { sensor });
+        }
+        let condition_number = max / min;
+        if condition_number > MAX_CONDITION_NUMBER {
+            return Err(CalibrationError::IllConditioned {
+                sensor,
+                condition_number,
+            });
+        }
+        let scale_inv = scale
+            .try_inverse()
+            .ok_or(CalibrationError::Singular { sensor })?;
+        Ok(Self {
+            scale,
+            scale_inv,
+            offset,
+            condition_number,
+        })
+    }
+
+    /// The identity model: raw values are already in SI units.
+    pub fn identity() -> Self {
+        Self {
+            scale: Matrix3::identity(),
+            scale_inv: Matrix3::identity(),
+            offset: Vector3::zeros(),
+            condition_number: 1.0,
+        }
+    }
+
+    /// Eq. (1)/(2): the true value from a raw reading, `S⁻¹ (raw − offset)`.
+    #[inline]
+    pub fn apply(&self, raw: &Vector3<f64>) -> Vector3<f64> {
+        self.scale_inv * (raw - self.offset)
+    }
+
+    /// The forward model `S · true + offset`: what the sensor outputs for a true value.
+    #[inline]
+    pub fn raw_from_true(&self, true_value: &Vector3<f64>) -> Vector3<f64> {
+        self.scale * true_value + self.offset
+    }
+
+    /// The scale matrix (K or R).
+    pub fn scale(&self) -> &Matrix3<f64> {
+        &self.scale
+    }
+
+    /// The scale matrix's inverse, computed once at construction.
+    pub fn scale_inv(&self) -> &Matrix3<f64> {
+        &self.scale_inv
+    }
+
+    /// The zero offset (U_a0 or U_ω0), raw units.
+    pub fn offset(&self) -> &Vector3<f64> {
+        &self.offset
+    }
+
+    /// σ_max / σ_min of the scale matrix.
+    pub fn condition_number(&self) -> f64 {
+        self.condition_number
+    }
+}
+
+impl Default for SensorModel {
+    fn default() -> Self {
+        Self::identity()
+    }
+}
+
+/// A full IMU calibration: accelerometer model (K, U_a0) and gyroscope model (R, U_ω0).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Calibration {
+    /// Eq. (1): `A = K⁻¹(U_a − U_a0)`, A in m/s².
+    pub accelerometer: SensorModel,
+    /// Eq. (2): `W = R⁻¹(U_ω − U_ω0)`, W in rad/s.
+    pub gyroscope: SensorModel,
+}
+
+impl Calibration {
+    /// The seed's values for its MPU6050 (raw accelerometer in m/s², raw gyro in °/s).
+    pub fn seed_kpi_2020() -> Self {
+        let k = Matrix3::new(-0.02, 1.01, -0.05, -0.99, -0.02, -0.01, -0.01, 0.06, 1.01);
+        let r = Matrix3::new(
+            58.159, 0.836, 3.051, 0.516, 57.198, -0.619, -3.931, 0.357, 57.038,
+        );
+        Self {
+            // Both matrices are well conditioned (checked by the tests), so construction succeeds.
+            accelerometer: SensorModel::new(
+                Sensor::Accelerometer,
+                k,
+                Vector3::new(-0.05, 0.11, 0.41),
+            )
+            .unwrap_or_default(),
+            gyroscope: SensorModel::new(Sensor::Gyroscope, r, Vector3::new(0.034, 0.038, 0.001))
+                .unwrap_or_default(),
+        }
+    }
+
+    /// Apply eqs. (1)–(2) to a raw sample (gyro and accelerometer in the profile's raw units).
+    #[inline]
+    pub fn apply(&self, raw_gyro: &Vector3<f64>, raw_accel: &Vector3<f64>) -> ImuSample {
+        ImuSample {
+            gyro_rad_s: self.gyroscope.apply(raw_gyro),
+            accel_m_s2: self.accelerometer.apply(raw_accel),
+        }
+    }
+
+    /// The raw sample a sensor with this calibration outputs for a true sample.
+    #[inline]
+    pub fn raw_from_true(&self, truth: &ImuSample) -> (Vector3<f64>, Vector3<f64>) {
+        (
+            self.gyroscope.raw_from_true(&truth.gyro_rad_s),
+            self.accelerometer.raw_from_true(&truth.accel_m_s2),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_profile_is_accepted_and_round_trips() {
+        let cal = Calibration::seed_kpi_2020();
+        assert!(
+            cal.accelerometer.scale()[(0, 1)] == 1.01,
+            "seed K was not loaded"
+        );
+        assert!(cal.accelerometer.condition_number() < 1.2);
+        assert!(cal.gyroscope.condition_number() < 1.2);
+        let truth = ImuSample::new(Vector3::new(0.1, -0.25, 1.3), Vector3::new(0.5, -9.0, 3.2));
+        let (raw_g, raw_a) = cal.raw_from_true(&truth);
+        let back = cal.apply(&raw_g, &raw_a);
+        assert!((back.gyro_rad_s - truth.gyro_rad_s).amax() < 1e-14);
+        assert!((back.accel_m_s2 - truth.accel_m_s2).amax() < 1e-13);
+        // The seed's K swaps X and Y with a sign: a true +X force shows on raw −Y.
+        let (_, raw) = cal.raw_from_true(&ImuSample::new(Vector3::zeros(), Vector3::x()));
+        assert!((raw - Vector3::new(-0.02 - 0.05, -0.99 + 0.11, -0.01 + 0.41)).amax() < 1e-15);
+        // The seed's R turns 57.3 °/s raw into about 1 rad/s.
+        let w = cal
+            .gyroscope
+            .apply(&Vector3::new(58.159 + 0.034, 0.516 + 0.038, -3.931 + 0.001));
+        assert!((w - Vector3::x()).amax() < 1e-12);
+    }
+
+    #[test]
+    fn singular_and_ill_conditioned_matrices_are_refused() {
+        let singular = Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0);
+        assert_eq!(
+            SensorModel::new(Sensor::Accelerometer, singular, Vector3::zeros()),
+            Err(CalibrationError::Singular {
+                sensor: Sensor::Accelerometer
+            })
+        );
+        let bad = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 1e-7));
+        assert!(matches!(
+            SensorModel::new(Sensor::Gyroscope, bad, Vector3::zeros()),
+            Err(CalibrationError::IllConditioned {
+                sensor: Sensor::Gyroscope,
+                ..
+            })
+        ));
+        let nan = Vector3::new(0.0, f64::NAN, 0.0);
+        assert!(matches!(
+            SensorModel::new(Sensor::Gyroscope, Matrix3::identity(), nan),
+            Err(CalibrationError::NotFinite { .. })
+        ));
+    }
+
+    #[test]
+    fn identity_default_passes_values_through() {
+        let cal = Calibration::default();
+        let s = cal.apply(&Vector3::new(1.0, 2.0, 3.0), &Vector3::new(4.0, 5.0, 6.0));
+        assert_eq!(s.gyro_rad_s, Vector3::new(1.0, 2.0, 3.0));
+        assert_eq!(s.accel_m_s2, Vector3::new(4.0, 5.0, 6.0));
+    }
+}

@@ -1,0 +1,74 @@
+//! The interface every attitude filter implements.
+use nalgebra::UnitQuaternion;
+
+use crate::sample::ImuSample;
+
+/// What a filter did with a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UpdateOutcome {
+    /// The sample was used.
+    Applied,
+    /// The sample had a NaN or infinite value; the state was held.
+    SkippedNonFinite,
+    /// `dt_s` was negative or not finite; the state was held.
+    SkippedBadDt,
+}
+
+/// Health of a filter after its last update (the flags a user of an AHRS expects, after Fusion).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterStatus {
+    /// Still aligning: the output is the accelerometer's tilt, not yet a filtered attitude.
+    pub initialising: bool,
+    /// The filter judged the sensor to be at rest.
+    pub at_rest: bool,
+    /// The accelerometer was not used in the last update (free fall, saturation, disturbance).
+    pub accel_rejected: bool,
+    /// Weight given to the accelerometer in the last update, relative to the nominal gain
+    /// (1 = nominal, 0 = ignored).
+    pub accel_weight: f64,
+    /// 1σ uncertainty of roll, rad (NaN where the filter does not estimate it).
+    pub roll_sigma_rad: f64,
+    /// 1σ uncertainty of pitch, rad (NaN where the filter does not estimate it).
+    pub pitch_sigma_rad: f64,
+}
+
+impl Default for FilterStatus {
+    fn default() -> Self {
+        Self {
+            initialising: true,
+            at_rest: false,
+            accel_rejected: false,
+            accel_weight: 1.0,
+            roll_sigma_rad: f64::NAN,
+            pitch_sigma_rad: f64::NAN,
+        }
+    }
+}
+
+/// An attitude filter: one calibrated sample at a time.
+pub trait Filter {
+    /// The name the command line knows this filter by.
+    fn name(&self) -> &'static str;
+    /// Feed one calibrated sample taken `dt_s` seconds after the previous one (0 for the first
+    /// sample of a log). A sample with a non-finite value, or a negative or non-finite `dt_s`,
+    /// leaves the state unchanged.
+    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome;
+    /// The current attitude, body → level (z up, heading arbitrary).
+    fn attitude(&self) -> UnitQuaternion<f64>;
+    /// Health flags and confidence after the last update.
+    fn status(&self) -> FilterStatus;
+    /// Back to the state before the first sample (the next samples re-align).
+    fn reset(&mut self);
+}
+
+/// The common guard at the top of every `update`: `Some(outcome)` when the sample must be skipped.
+#[inline]
+pub fn reject_sample(sample: &ImuSample, dt_s: f64) -> Option<UpdateOutcome> {
+    if !sample.is_finite() {
+        Some(UpdateOutcome::SkippedNonFinite)
+    } else if !(dt_s >= 0.0 && dt_s.is_finite()) {
+        Some(UpdateOutcome::SkippedBadDt)
+    } else {
+        None
+    }
+}

@@ -1,0 +1,176 @@
+//! Rotation primitives on direction cosine matrices and quaternions.
+//!
+//! All matrices are `C_level_from_body` (see the crate docs); nothing here allocates.
+use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+
+/// The skew-symmetric matrix `[ω×]` of the seed's eq. (3):
+/// `[0 −ω3 ω2; ω3 0 −ω1; −ω2 ω1 0]`, so that `[ω×] v = ω × v`.
+#[inline]
+pub fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)
+}
+
+/// The two Rodrigues coefficients `(sin θ / θ, (1 − cos θ) / θ²)` for a rotation angle θ given
+/// as θ², with series below 1e-4 rad (no loss of precision, no division by zero).
+#[inline]
+pub fn rodrigues_coefficients(theta_sq: f64) -> (f64, f64) {
+    if theta_sq < 1e-8 {
+        let a = 1.0 - theta_sq / 6.0 * (1.0 - theta_sq / 20.0);
+        let b = 0.5 - theta_sq / 24.0 * (1.0 - theta_sq / 30.0);
+        (a, b)
+    } else {
+        let theta = libm::sqrt(theta_sq);
+        let (s, c) = (libm::sin(theta), libm::cos(theta));
+        (s / theta, (1.0 - c) / theta_sq)
+    }
+}
+
+/// The rotation matrix `exp([φ×])` of a rotation vector φ (rad), by Rodrigues' formula.
+#[inline]
+pub fn dcm_from_rotation_vector(phi: &Vector3<f64>) -> Matrix3<f64> {
+    let (a, b) = rodrigues_coefficients(phi.norm_squared());
+    let k = skew(phi);
+    Matrix3::identity() + k * a + k * k * b
+}
+
+/// The unit quaternion `exp(φ/2)` of a rotation vector φ (rad).
+#[inline]
+pub fn quaternion_from_rotation_vector(phi: &Vector3<f64>) -> UnitQuaternion<f64> {
+    let theta = phi.norm();
+    let half = 0.5 * theta;
+    let s = if theta < 1e-6 {
+        0.5 - theta * theta / 48.0
+    } else {
+        libm::sin(half) / theta
+    };
+    UnitQuaternion::new_unchecked(Quaternion::new(
+        libm::cos(half),
+        s * phi.x,
+        s * phi.y,
+        s * phi.z,
+    ))
+}
+
+/// The rotation vector `log(q)` of a unit quaternion (rad), the shorter way round.
+pub fn rotation_vector_from_quaternion(q: &UnitQuaternion<f64>) -> Vector3<f64> {
+    let (w, v) = if q.w < 0.0 {
+        (-q.w, -q.imag())
+    } else {
+        (q.w, q.imag())
+    };
+    let s = v.norm();
+    if s < 1e-12 {
+        // 2 atan2(s, w)/s → 2/w for small s.
+        return v * (2.0 / w);
+    }
+    v * (2.0 * libm::atan2(s, w) / s)
+}
+
+/// Largest absolute entry of `CᵀC − I`: how far `C` is from a rotation.
+#[inline]
+pub fn orthogonality_error(c: &Matrix3<f64>) -> f64 {
+    (c.transpose() * c - Matrix3::identity()).amax()
+}
+
+/// Re-orthonormalise `c` in place to the nearest rotation matrix (the orthogonal polar factor,
+/// the same matrix an SVD gives), by Björck–Bowie iterations `X ← X (I + ½(I − XᵀX))`, or by
+/// Newton's `X ← ½(X + X⁻ᵀ)` while `X` is far from orthogonal. Converges to roundoff in one or two
+/// iterations for the small departures one filter step makes.
+///
+/// Returns `false` (leaving `c` as it was) when `c` is singular or not finite.
+pub fn orthonormalise(c: &mut Matrix3<f64>) -> bool {
+    if !c.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    let mut x = *c;
+    for _ in 0..12 {
+        let e = Matrix3::identity() - x.transpose() * x;
+        let err = e.amax();
+        if err < 1e-15 {
+            break;
+        }
+        if err < 0.1 {
+            x += x * e * 0.5;
+        } else {
+            match x.try_inverse() {
+                Some(inv) => x = (x + inv.transpose()) * 0.5,
+                None => return false,
+            }
+        }
+    }
+    if x.determinant() <= 0.0 {
+        return false;
+    }
+    *c = x;
+    true
+}
+
+/// The unit quaternion of a rotation matrix (Shepperd's method, via nalgebra).
+#[inline]
+pub fn quaternion_from_dcm(c: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*c))
+}
+
+/// The rotation matrix of a unit quaternion.
+#[inline]
+pub fn dcm_from_quaternion(q: &UnitQuaternion<f64>) -> Matrix3<f64> {
+    q.to_rotation_matrix().into_inner()
+}
+
+/// The up direction (level z) in body coordinates for the attitude `c`: its third row.
+#[inline]
+pub fn up_in_body(c: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(c[(2, 0)], c[(2, 1)], c[(2, 2)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn skew_is_cross_product() {
+        let w = Vector3::new(0.3, -1.2, 2.5);
+        let v = Vector3::new(-0.7, 0.4, 0.9);
+        assert!((skew(&w) * v - w.cross(&v)).amax() < 1e-15);
+    }
+
+    #[test]
+    fn rodrigues_matches_quaternion_for_large_and_tiny_angles() {
+        for phi in [
+            Vector3::new(0.3, -1.2, 2.5),
+            Vector3::new(1e-9, 2e-9, -1e-9),
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(3.1, 0.0, 0.0),
+        ] {
+            let c = dcm_from_rotation_vector(&phi);
+            let q = quaternion_from_rotation_vector(&phi);
+            assert!((c - dcm_from_quaternion(&q)).amax() < 1e-14, "{phi:?}");
+            assert!(orthogonality_error(&c) < 1e-15);
+            let back = rotation_vector_from_quaternion(&q);
+            assert!((back - phi).amax() < 1e-12, "{phi:?} -> {back:?}");
+        }
+    }
+
+    #[test]
+    fn orthonormalise_gives_the_polar_factor() {
+        let r = dcm_from_rotation_vector(&Vector3::new(0.2, 0.5, -0.4));
+        // A symmetric positive stretch: the polar factor of R·S is R.
+        let s = Matrix3::new(1.01, 0.002, 0.0, 0.002, 0.995, 0.001, 0.0, 0.001, 1.003);
+        let mut c = r * s;
+        assert!(orthonormalise(&mut c));
+        assert!((c - r).amax() < 1e-14);
+        // Far from orthogonal: Newton branch.
+        let mut c = r * (s * 3.0);
+        assert!(orthonormalise(&mut c));
+        assert!((c - r).amax() < 1e-14);
+    }
+
+    #[test]
+    fn orthonormalise_refuses_singular_and_nan() {
+        let mut z = Matrix3::zeros();
+        assert!(!orthonormalise(&mut z));
+        let mut n = Matrix3::identity();
+        n[(1, 1)] = f64::NAN;
+        assert!(!orthonormalise(&mut n));
+    }
+}
