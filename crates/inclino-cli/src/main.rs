@@ -1,1 +1,39 @@
-fn main() {}
+//! `inclino`: MEMS-IMU inclinometer and attitude-estimation tools. Thin: parses arguments and
+//! wires the library crates together.
+mod commands;
+mod filter_choice;
+mod pipeline;
+mod scoring;
+
+use clap::{Parser, Subcommand};
+
+/// Tilt (pitch and roll) from a MEMS IMU on a moving base.
+#[derive(Debug, Parser)]
+#[command(name = "inclino", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Replay a built-in real recording through the seed's filter and print its accuracy.
+    Demo(commands::demo::DemoArgs),
+    /// Run a log through a filter and write the attitude as CSV.
+    Replay(commands::replay::ReplayArgs),
+    /// Score a filter on logs with truth (BROAD inclination metric).
+    Evaluate(commands::evaluate::EvaluateArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Demo(a) => commands::demo::run(a),
+        Command::Replay(a) => commands::replay::run(a),
+        Command::Evaluate(a) => commands::evaluate::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("inclino: error: {e:#}");
+        std::process::exit(1);
+    }
+}

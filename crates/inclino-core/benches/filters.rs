@@ -1,12 +1,18 @@
-//! Cost of one filter update (ns/update = time per iteration / samples).
+//! Cost of one filter update, against the `ahrs` crate's Madgwick `update_imu` (the Rust peer)
+//! on the same samples in the same run: report the ratio, not the absolute time.
+//!
+//! ns/update = time per iteration / 100 000 samples (criterion reports it as the inverse of the
+//! element throughput).
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use inclino_core::nalgebra::Vector3;
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain, ImuSample};
 
+const DT_S: f64 = 0.0035;
+
 fn samples(n: usize) -> Vec<ImuSample> {
     (0..n)
         .map(|i| {
-            let t = i as f64 * 0.0035;
+            let t = i as f64 * DT_S;
             let roll = 0.35 * (0.8 * t).sin();
             let pitch = 0.25 * (0.6 * t + 1.0).sin();
             ImuSample::new(
@@ -25,6 +31,24 @@ fn bench(c: &mut Criterion) {
     let data = samples(100_000);
     let mut group = c.benchmark_group("update");
     group.throughput(Throughput::Elements(data.len() as u64));
+    group.bench_function("ahrs_madgwick_f64", |b| {
+        use ahrs::Ahrs;
+        let gyro: Vec<Vector3<f64>> = data
+            .iter()
+            .map(|s| Vector3::new(s.gyro_rad_s.x, s.gyro_rad_s.y, s.gyro_rad_s.z))
+            .collect();
+        let accel: Vec<Vector3<f64>> = data
+            .iter()
+            .map(|s| Vector3::new(s.accel_m_s2.x, s.accel_m_s2.y, s.accel_m_s2.z))
+            .collect();
+        b.iter(|| {
+            let mut m = ahrs::Madgwick::new(DT_S, 0.033);
+            for (g, a) in gyro.iter().zip(&accel) {
+                let _ = m.update_imu(g, a);
+            }
+            m.quat
+        })
+    });
     group.bench_function("complementary", |b| {
         b.iter(|| {
             let mut f = Complementary::new(ComplementaryParams {
@@ -32,7 +56,7 @@ fn bench(c: &mut Criterion) {
                 ..Default::default()
             });
             for s in &data {
-                f.update(s, 0.0035);
+                f.update(s, DT_S);
             }
             f.attitude()
         })

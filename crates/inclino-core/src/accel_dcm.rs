@@ -19,11 +19,11 @@ pub fn dcm_from_accel(
     c_yaw_source: &Matrix3<f64>,
 ) -> Option<Matrix3<f64>> {
     let norm = accel_m_s2.norm();
-    if !(norm >= MIN_SPECIFIC_FORCE_M_S2 && norm.is_finite()) {
+    if !norm.is_finite() || norm < MIN_SPECIFIC_FORCE_M_S2 {
         return None;
     }
     let u = accel_m_s2 / norm;
-    let (sp, cp) = (-u.x, libm::hypot(u.y, u.z));
+    let (sp, cp) = (-u.x, libm::sqrt(u.y * u.y + u.z * u.z));
     let (sr, cr) = if cp > 1e-12 {
         (u.y / cp, u.z / cp)
     } else {
@@ -46,13 +46,13 @@ pub fn dcm_from_accel(
 /// `(cos ψ, sin ψ)` of the ZYX yaw of `c`, without trigonometry.
 pub fn yaw_cos_sin(c: &Matrix3<f64>) -> (f64, f64) {
     let (x, y) = (c[(0, 0)], c[(1, 0)]);
-    let n = libm::hypot(x, y);
+    let n = libm::sqrt(x * x + y * y);
     if n > 1e-9 {
         return (x / n, y / n);
     }
     // Body X vertical: yaw is the heading of body Y instead (matches EulerZyx's gimbal-lock rule).
     let (x, y) = (c[(1, 1)], -c[(0, 1)]);
-    let n = libm::hypot(x, y);
+    let n = libm::sqrt(x * x + y * y);
     if n > 1e-12 {
         (x / n, y / n)
     } else {

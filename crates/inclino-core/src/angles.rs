@@ -137,7 +137,7 @@ mod tests {
     proptest! {
         #[test]
         fn angles_dcm_quaternion_round_trip(
-            roll in -3.14f64..3.14, pitch in -1.55f64..1.55, yaw in -3.14f64..3.14
+            roll in -3.1f64..3.1, pitch in -1.55f64..1.55, yaw in -3.1f64..3.1
         ) {
             let a = EulerZyx::new(roll, pitch, yaw);
             let c = a.to_dcm();

@@ -74,6 +74,8 @@ impl fmt::Display for CalibrationError {
     }
 }
 
+impl core::error::Error for CalibrationError {}
+
 /// One triad's linear model `raw = S · true + offset`, with `S⁻¹` computed once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorModel {

@@ -66,7 +66,7 @@ pub trait Filter {
 pub fn reject_sample(sample: &ImuSample, dt_s: f64) -> Option<UpdateOutcome> {
     if !sample.is_finite() {
         Some(UpdateOutcome::SkippedNonFinite)
-    } else if !(dt_s >= 0.0 && dt_s.is_finite()) {
+    } else if !dt_s.is_finite() || dt_s < 0.0 {
         Some(UpdateOutcome::SkippedBadDt)
     } else {
         None

@@ -11,12 +11,19 @@ pub fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The two Rodrigues coefficients `(sin θ / θ, (1 − cos θ) / θ²)` for a rotation angle θ given
-/// as θ², with series below 1e-4 rad (no loss of precision, no division by zero).
+/// as θ². Below θ = 0.1 rad (every step of a filter at ≥ 100 Hz below 570 °/s) they come from
+/// their Taylor series through θ⁸, exact to roundoff and free of trigonometry; above, from
+/// `sin` and `cos`.
 #[inline]
 pub fn rodrigues_coefficients(theta_sq: f64) -> (f64, f64) {
-    if theta_sq < 1e-8 {
-        let a = 1.0 - theta_sq / 6.0 * (1.0 - theta_sq / 20.0);
-        let b = 0.5 - theta_sq / 24.0 * (1.0 - theta_sq / 30.0);
+    if theta_sq < 0.01 {
+        let t = theta_sq;
+        let a = 1.0
+            - t / 6.0 * (1.0 - t / 20.0 * (1.0 - t / 42.0 * (1.0 - t / 72.0 * (1.0 - t / 110.0))));
+        let b = 0.5
+            * (1.0
+                - t / 12.0
+                    * (1.0 - t / 30.0 * (1.0 - t / 56.0 * (1.0 - t / 90.0 * (1.0 - t / 132.0)))));
         (a, b)
     } else {
         let theta = libm::sqrt(theta_sq);
@@ -89,6 +96,11 @@ pub fn orthonormalise(c: &mut Matrix3<f64>) -> bool {
         if err < 1e-15 {
             break;
         }
+        if err < 1e-8 {
+            // One step leaves an error of about ¾ err², below roundoff: no need to check again.
+            x += x * e * 0.5;
+            break;
+        }
         if err < 0.1 {
             x += x * e * 0.5;
         } else {
@@ -148,6 +160,23 @@ mod tests {
             assert!(orthogonality_error(&c) < 1e-15);
             let back = rotation_vector_from_quaternion(&q);
             assert!((back - phi).amax() < 1e-12, "{phi:?} -> {back:?}");
+        }
+    }
+
+    #[test]
+    fn rodrigues_series_matches_trigonometry_at_the_switch() {
+        for theta in [0.0999999f64, 0.05, 1e-3, 1e-9] {
+            let (a, b) = rodrigues_coefficients(theta * theta);
+            assert!((a - theta.sin() / theta).abs() < 2e-16, "{theta}");
+            if theta > 1e-2 {
+                assert!(
+                    (b - (1.0 - theta.cos()) / (theta * theta)).abs() < 1e-12,
+                    "{theta}"
+                );
+            }
+            // (1 − cos θ)/θ² = 2 sin²(θ/2)/θ², without cancellation.
+            let half = (theta / 2.0).sin() / theta;
+            assert!((b - 2.0 * half * half).abs() < 2e-16, "{theta}");
         }
     }
 

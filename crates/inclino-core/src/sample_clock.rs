@@ -56,7 +56,7 @@ impl SampleClock {
             return TimeStep::First;
         };
         let dt_s = t_s - last;
-        if !(dt_s > 0.0) || !dt_s.is_finite() {
+        if !dt_s.is_finite() || dt_s <= 0.0 {
             return TimeStep::NotIncreasing { dt_s };
         }
         self.last_t_s = Some(t_s);

@@ -1,1 +1,17 @@
-//! I/O
+//! # inclino-io
+//!
+//! Everything that touches a file or a device: the canonical log format (CSV, optionally
+//! gzipped, read as a stream), BROAD-style JSON sidecars, calibration profiles (TOML) and the
+//! attitude output CSV. Errors name the file, the line and the field.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod attitude_csv;
+pub mod log_csv;
+pub mod profile;
+pub mod sidecar;
+
+pub use attitude_csv::AttitudeWriter;
+pub use log_csv::{LogError, LogReader, LogRecord, LogUnits};
+pub use profile::{load_profile, ProfileError};
+pub use sidecar::Sidecar;

@@ -1,0 +1,29 @@
+//! One module per subcommand.
+pub mod demo;
+pub mod evaluate;
+pub mod replay;
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use inclino_core::Calibration;
+
+/// `--calibration FILE`, shared by the commands that read sensor data.
+#[derive(Debug, Clone, Args, Default)]
+pub struct CalibrationOption {
+    /// Calibration profile (TOML, eqs. (1)-(2)) applied to the raw sensor columns; default:
+    /// identity (the log is already in rad/s and m/s²).
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
+}
+
+impl CalibrationOption {
+    /// The calibration to apply.
+    pub fn load(&self) -> Result<Calibration> {
+        match &self.calibration {
+            None => Ok(Calibration::default()),
+            Some(p) => inclino_io::load_profile(p).context("cannot use the calibration profile"),
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! `inclino replay`: a log through a filter, the attitude to CSV.
+use std::fs::File;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use inclino_core::angles::EulerZyx;
+use inclino_io::{AttitudeWriter, LogReader, LogUnits};
+
+use super::CalibrationOption;
+use crate::filter_choice::FilterOptions;
+use crate::pipeline::run_log;
+
+/// Arguments of `inclino replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// Input log (canonical CSV, optionally gzipped).
+    pub input: PathBuf,
+    /// Output CSV (`t_s,qw,qx,qy,qz,roll_deg,pitch_deg`); `-` for standard output.
+    #[arg(short = 'o', long = "output", value_name = "OUT.csv")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub filter: FilterOptions,
+    #[command(flatten)]
+    pub calibration: CalibrationOption,
+    /// Append the filter's health flags and 1σ confidence after the fixed columns.
+    #[arg(long)]
+    pub with_status: bool,
+}
+
+/// The columns `--with-status` appends.
+pub const STATUS_COLUMNS: [&str; 6] = [
+    "initialising",
+    "at_rest",
+    "accel_rejected",
+    "accel_weight",
+    "roll_sigma_deg",
+    "pitch_sigma_deg",
+];
+
+/// Run `inclino replay`.
+pub fn run(args: &ReplayArgs) -> Result<()> {
+    let mut filter = args.filter.build()?;
+    let calibration = args.calibration.load()?;
+    let reader = LogReader::open(&args.input)?;
+    if reader.units() == LogUnits::Raw && args.calibration.calibration.is_none() {
+        eprintln!(
+            "{}: raw sensor columns but no --calibration; treating them as rad/s and m/s²",
+            args.input.display()
+        );
+    }
+    let sink: Box<dyn Write> = if args.output.as_os_str() == "-" {
+        Box::new(std::io::stdout().lock())
+    } else {
+        Box::new(
+            File::create(&args.output)
+                .with_context(|| format!("cannot create {}", args.output.display()))?,
+        )
+    };
+    let extra: &[&str] = if args.with_status {
+        &STATUS_COLUMNS
+    } else {
+        &[]
+    };
+    let mut out = AttitudeWriter::new(sink, extra)?;
+    let result = run_log(reader, filter.as_mut(), &calibration, |step| {
+        let q = step.attitude;
+        let a = EulerZyx::from_quaternion(&q);
+        let st = &step.status;
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        let status = [
+            flag(st.initialising),
+            flag(st.at_rest),
+            flag(st.accel_rejected),
+            st.accel_weight,
+            st.roll_sigma_rad.to_degrees(),
+            st.pitch_sigma_rad.to_degrees(),
+        ];
+        out.row(
+            step.record.t_s,
+            [q.w, q.i, q.j, q.k],
+            a.roll_rad.to_degrees(),
+            a.pitch_rad.to_degrees(),
+            if args.with_status { &status } else { &[] },
+        )?;
+        Ok(())
+    });
+    // Whatever happened, what was computed is written out.
+    out.flush()
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let summary = result.with_context(|| format!("{}", args.input.display()))?;
+    eprint!("{}", summary.report(&args.input.display().to_string()));
+    Ok(())
+}

@@ -1,0 +1,310 @@
+//! The `inclino` command as a user sees it: outputs, exit codes, and messages on bad input.
+use std::path::PathBuf;
+
+use assert_cmd::Command;
+
+fn inclino() -> Command {
+    Command::cargo_bin("inclino").expect("binary built")
+}
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/broad")
+        .join(name)
+}
+
+const HEADER: &str = "t_s,gx_rad_s,gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2,qw,qx,qy,qz";
+
+/// A small static log: level, truth identity, `n` rows at 100 Hz, with optional edits.
+fn static_log(n: usize, edit: impl Fn(usize, f64) -> Option<String>) -> String {
+    let mut s = format!("{HEADER}\n");
+    for i in 0..n {
+        let t = i as f64 * 0.01;
+        match edit(i, t) {
+            Some(row) => s += &row,
+            None => s += &format!("{t},0,0,0,0,0,9.81,1,0,0,0"),
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn write_tmp(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn demo_runs_on_the_built_in_trial() {
+    let out = inclino()
+        .arg("demo")
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(
+        text.contains("k = 0.05") && text.contains("tau = 3 s"),
+        "{text}"
+    );
+}
+
+#[test]
+fn evaluate_pins_the_seed_filter_on_the_vendored_trials() {
+    let files = [
+        "01_undisturbed_slow_rotation_A.csv.gz",
+        "15_undisturbed_fast_translation_A.csv.gz",
+        "24_disturbed_tapping_A.csv.gz",
+    ];
+    let out = inclino()
+        .arg("evaluate")
+        .args(files.iter().map(|f| data(f)))
+        .arg("--json")
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let per_file: Vec<f64> = v["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["inclination_rmse_deg"].as_f64().unwrap())
+        .collect();
+    // Regression values measured with the seed setting (k = 0.05 per step, exponential step,
+    // alignment over 0.5 s); the same code scores 20.22° on all 14 dev trials, as the dataset
+    // notes report for the seed filter. Tolerance: 0.5 % (CPU-independent f64 arithmetic).
+    for (got, want) in per_file.iter().zip([2.754, 57.654, 4.154]) {
+        assert!((got - want).abs() < 0.005 * want, "{got} vs {want}");
+    }
+    let mean = v["mean_inclination_rmse_deg"].as_f64().unwrap();
+    assert!((mean - per_file.iter().sum::<f64>() / 3.0).abs() < 1e-9);
+}
+
+#[test]
+fn replay_writes_the_attitude_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_tmp(&dir, "s.csv", &static_log(300, |_, _| None));
+    let out = dir.path().join("out.csv");
+    inclino()
+        .args(["replay"])
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t_s,qw,qx,qy,qz,roll_deg,pitch_deg"));
+    assert_eq!(lines.count(), 300);
+    // To stdout with `-o -`.
+    let out = inclino()
+        .args(["replay"])
+        .arg(&input)
+        .args(["-o", "-", "--tau", "2"])
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let last: Vec<f64> = stdout
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(last[0], 2.99);
+    assert!((last[1] - 1.0).abs() < 1e-12 && last[5].abs() < 1e-9 && last[6].abs() < 1e-9);
+}
+
+#[test]
+fn a_missing_column_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_tmp(
+        &dir,
+        "m.csv",
+        "t_s,gx_rad_s,gy_rad_s,ax_m_s2,ay_m_s2,az_m_s2\n0,0,0,0,0,9.8\n",
+    );
+    let a = inclino()
+        .arg("replay")
+        .arg(&input)
+        .args(["-o", "-"])
+        .assert()
+        .failure();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("missing column `gz_rad_s`"), "{err}");
+    assert_eq!(err.lines().count(), 1, "one-line message: {err}");
+}
+
+#[test]
+fn a_non_number_names_line_and_field_and_keeps_the_rows_before_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = static_log(50, |i, t| {
+        (i == 20).then(|| format!("{t},0,abc,0,0,0,9.81,1,0,0,0"))
+    });
+    let input = write_tmp(&dir, "bad.csv", &text);
+    let out = dir.path().join("o.csv");
+    let a = inclino()
+        .arg("replay")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .assert()
+        .failure();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("bad.csv:22") && err.contains("`gy_rad_s`") && err.contains("`abc`"),
+        "{err}"
+    );
+    // Header + the 20 good rows before line 22 are on disk.
+    assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 21);
+}
+
+#[test]
+fn nan_rows_are_skipped_and_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = static_log(100, |i, t| {
+        (i % 10 == 5).then(|| format!("{t},NaN,0,0,0,0,9.81,1,0,0,0"))
+    });
+    let input = write_tmp(&dir, "nan.csv", &text);
+    let a = inclino()
+        .arg("replay")
+        .arg(&input)
+        .args(["-o", "-"])
+        .assert()
+        .success();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("10 rows with NaN") && err.contains("line 7"),
+        "{err}"
+    );
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert!(!stdout.contains("NaN"), "state never became NaN");
+}
+
+#[test]
+fn time_going_backwards_and_gaps_are_reported_with_their_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = static_log(100, |i, t| match i {
+        30 => Some("0.1,0,0,0,0,0,9.81,1,0,0,0".into()),
+        60 => Some(format!("{},0,0,0,0,0,9.81,1,0,0,0", t + 5.0)),
+        61..=99 => Some(format!("{},0,0,0,0,0,9.81,1,0,0,0", t + 5.0)),
+        _ => None,
+    });
+    let input = write_tmp(&dir, "t.csv", &text);
+    let a = inclino()
+        .arg("replay")
+        .arg(&input)
+        .args(["-o", "-"])
+        .assert()
+        .success();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("1 rows whose time did not increase") && err.contains("line 32"),
+        "{err}"
+    );
+    assert!(
+        err.contains("t.csv:62: gap of 5.010 s") && err.contains("re-aligned"),
+        "{err}"
+    );
+}
+
+#[test]
+fn empty_and_header_only_files_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = write_tmp(&dir, "e.csv", "");
+    let a = inclino()
+        .arg("replay")
+        .arg(&empty)
+        .args(["-o", "-"])
+        .assert()
+        .failure();
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("empty file"));
+    let header = write_tmp(&dir, "h.csv", &format!("{HEADER}\n"));
+    let a = inclino()
+        .arg("replay")
+        .arg(&header)
+        .args(["-o", "-"])
+        .assert()
+        .failure();
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("no data rows"));
+}
+
+#[test]
+fn unknown_filter_and_integrator_list_the_valid_ones() {
+    let a = inclino()
+        .args(["evaluate"])
+        .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+        .args(["--filter", "kalmann"])
+        .assert()
+        .failure();
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(
+        err.contains("unknown filter `kalmann`") && err.contains("complementary"),
+        "{err}"
+    );
+    let a = inclino()
+        .args(["evaluate"])
+        .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+        .args(["--integrator", "rk9"])
+        .assert()
+        .failure();
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("rectangle, trapezoid, exponential"), "{err}");
+    let a = inclino()
+        .args(["evaluate"])
+        .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+        .arg("--tau=-1")
+        .assert()
+        .failure();
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("--tau must be a positive"));
+}
+
+#[test]
+fn a_calibration_profile_is_applied_and_a_bad_one_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let profile =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../profiles/seed-kpi-2020.toml");
+    // Raw seed-sensor output for a level, still device: U_a = K·[0,0,g] + U_a0, U_ω = U_ω0.
+    let g = 9.81;
+    let (ax, ay, az) = (-0.05 * g - 0.05, -0.01 * g + 0.11, 1.01 * g + 0.41);
+    let text = static_log(200, |_, t| {
+        Some(format!("{t},0.034,0.038,0.001,{ax},{ay},{az},1,0,0,0"))
+    });
+    let input = write_tmp(&dir, "raw.csv", &text);
+    let a = inclino()
+        .arg("replay")
+        .arg(&input)
+        .args(["-o", "-", "--calibration"])
+        .arg(&profile)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let last: Vec<f64> = stdout
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        last[5].abs() < 1e-9 && last[6].abs() < 1e-9,
+        "level after calibration: {last:?}"
+    );
+    let bad = write_tmp(
+        &dir,
+        "bad.toml",
+        "[accelerometer]\nscale = [[1,0,0],[0,1,0]]\noffset=[0,0,0]\n",
+    );
+    let a = inclino()
+        .arg("replay")
+        .arg(&input)
+        .args(["-o", "-", "--calibration"])
+        .arg(&bad)
+        .assert()
+        .failure();
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("bad.toml"), "{err}");
+}
