@@ -23,6 +23,8 @@ enum Command {
     Replay(commands::replay::ReplayArgs),
     /// Score a filter on logs with truth (BROAD inclination metric).
     Evaluate(commands::evaluate::EvaluateArgs),
+    /// Accuracy study of strapdown attitude algorithms under coning (order and coefficient).
+    Coning(commands::coning::ConingArgs),
 }
 
 fn main() {
@@ -31,6 +33,7 @@ fn main() {
         Command::Demo(a) => commands::demo::run(a),
         Command::Replay(a) => commands::replay::run(a),
         Command::Evaluate(a) => commands::evaluate::run(a),
+        Command::Coning(a) => commands::coning::run(a),
     };
     if let Err(e) = result {
         eprintln!("inclino: error: {e:#}");

@@ -30,6 +30,7 @@ pub mod poisson;
 pub mod rotation;
 pub mod sample;
 pub mod sample_clock;
+pub mod strapdown;
 
 pub use nalgebra;
 

@@ -8,6 +8,7 @@
 
 pub mod attitude_csv;
 pub mod log_csv;
+pub mod plot;
 pub mod profile;
 pub mod sidecar;
 

@@ -1,4 +1,5 @@
 //! One module per subcommand.
+pub mod coning;
 pub mod demo;
 pub mod evaluate;
 pub mod replay;
