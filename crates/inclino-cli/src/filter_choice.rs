@@ -5,8 +5,10 @@ use inclino_core::poisson::{IntegratorKind, INTEGRATOR_NAMES};
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain};
 use serde_json::json;
 
-/// The filter names `--filter` accepts.
-pub const FILTER_NAMES: [&str; 1] = ["complementary"];
+/// The filter names `--filter` accepts. `accel-only` is the tilt of each accelerometer sample
+/// (the complementary filter at k = 1), `gyro-only` pure gyro integration from the initial
+/// alignment (k = 0): the two baselines every filter is compared with.
+pub const FILTER_NAMES: [&str; 3] = ["complementary", "accel-only", "gyro-only"];
 
 /// Filter selection and settings shared by `replay`, `evaluate` and friends.
 #[derive(Debug, Clone, Args)]
@@ -33,6 +35,18 @@ impl FilterOptions {
     pub fn build(&self) -> Result<Box<dyn Filter + Send>> {
         match self.filter.as_str() {
             "complementary" => Ok(Box::new(Complementary::new(self.complementary_params()?))),
+            "accel-only" | "gyro-only" => {
+                let k = if self.filter == "accel-only" {
+                    1.0
+                } else {
+                    0.0
+                };
+                let p = ComplementaryParams {
+                    gain: Gain::PerStep(k),
+                    ..self.complementary_params()?
+                };
+                Ok(Box::new(Complementary::new(p)))
+            }
             other => bail!(
                 "unknown filter `{other}`; valid filters: {}",
                 FILTER_NAMES.join(", ")
@@ -85,12 +99,55 @@ impl FilterOptions {
 
     /// A short human label of the setting.
     pub fn label(&self) -> String {
+        if self.filter != "complementary" {
+            return self.filter.clone();
+        }
         match (self.k, self.tau) {
             (_, Some(t)) => format!("{} tau={t} s", self.filter),
             (Some(k), None) => format!("{} k={k}", self.filter),
             (None, None) => format!("{} k=0.05", self.filter),
         }
     }
+}
+
+impl FilterOptions {
+    /// The named filter with default settings.
+    pub fn named(name: &str) -> Self {
+        Self {
+            filter: name.to_string(),
+            ..Self::default()
+        }
+    }
+
+    /// The seed's setting: complementary, k = 0.05 per step.
+    pub fn seed() -> Self {
+        Self::default()
+    }
+
+    /// The project's default filter setting.
+    pub fn project_default() -> Self {
+        Self {
+            tau: Some(5.0),
+            ..Self::default()
+        }
+    }
+}
+
+/// Every filter the experiments compare, with a label: the baselines, the seed's setting and
+/// every other filter at its defaults.
+pub fn experiment_filters() -> Vec<(String, FilterOptions)> {
+    vec![
+        ("accel-only".into(), FilterOptions::named("accel-only")),
+        ("gyro-only".into(), FilterOptions::named("gyro-only")),
+        ("seed complementary, k = 0.05".into(), FilterOptions::seed()),
+        (
+            format!(
+                "project default ({})",
+                FilterOptions::project_default().label()
+            ),
+            FilterOptions::project_default(),
+        ),
+    ]
 }
 
 impl Default for FilterOptions {

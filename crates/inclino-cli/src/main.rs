@@ -3,6 +3,7 @@
 mod commands;
 mod filter_choice;
 mod pipeline;
+mod progress;
 mod scoring;
 
 use clap::{Parser, Subcommand};
@@ -25,6 +26,12 @@ enum Command {
     Evaluate(commands::evaluate::EvaluateArgs),
     /// Accuracy study of strapdown attitude algorithms under coning (order and coefficient).
     Coning(commands::coning::ConingArgs),
+    /// Simulate a scenario through the MPU6050 error model into a log.
+    Simulate(commands::simulate::SimulateArgs),
+    /// Allan deviation of each sensor axis of a static log: noise density and bias instability.
+    Allan(commands::allan::AllanArgs),
+    /// The seed's experiments: the static drift test and the moving-vehicle test.
+    Experiment(commands::experiment::ExperimentArgs),
 }
 
 fn main() {
@@ -34,6 +41,9 @@ fn main() {
         Command::Replay(a) => commands::replay::run(a),
         Command::Evaluate(a) => commands::evaluate::run(a),
         Command::Coning(a) => commands::coning::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
+        Command::Allan(a) => commands::allan::run(a),
+        Command::Experiment(a) => commands::experiment::run(a),
     };
     if let Err(e) = result {
         eprintln!("inclino: error: {e:#}");

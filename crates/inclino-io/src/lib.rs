@@ -8,11 +8,13 @@
 
 pub mod attitude_csv;
 pub mod log_csv;
+pub mod log_writer;
 pub mod plot;
 pub mod profile;
 pub mod sidecar;
 
 pub use attitude_csv::AttitudeWriter;
 pub use log_csv::{LogError, LogReader, LogRecord, LogUnits};
+pub use log_writer::LogWriter;
 pub use profile::{load_profile, ProfileError};
 pub use sidecar::Sidecar;

@@ -1,10 +1,14 @@
 //! # inclino-sim
 //!
-//! Trajectories with exact attitude, rate and specific force, and sensor error models,
-//! deterministic from a seed. This release has the exact coning motion and the strapdown
-//! accuracy study built on it.
+//! Trajectories with exact attitude, rate and specific force, an MPU6050 error model, and the
+//! strapdown accuracy study on exact coning — all deterministic from a seed.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod allan;
 pub mod coning;
 pub mod coning_study;
+pub mod scenario;
+pub mod sensor;
+pub mod shapes;
+pub mod trajectory;

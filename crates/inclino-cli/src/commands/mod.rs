@@ -1,8 +1,11 @@
 //! One module per subcommand.
+pub mod allan;
 pub mod coning;
 pub mod demo;
 pub mod evaluate;
+pub mod experiment;
 pub mod replay;
+pub mod simulate;
 
 use std::path::PathBuf;
 

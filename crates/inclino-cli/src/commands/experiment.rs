@@ -1,0 +1,527 @@
+//! `inclino experiment static|vehicle`: the seed's experiments, reproducible from a seed.
+//!
+//! Both simulate an MPU6050 that went through the seed's calibration (built-in sensor
+//! `mpu6050-calibrated`: what remains is the residual error, see that profile's comments).
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use inclino_core::angles::{wrap_pi, EulerZyx};
+use inclino_core::metrics::{inclination_error_rad, ErrorStats};
+use inclino_core::nalgebra::UnitQuaternion;
+use inclino_core::{Filter, ImuSample};
+use inclino_io::plot::{LineChart, Series};
+use inclino_sim::scenario::{build, simulate, ScenarioOptions, SimSample};
+use inclino_sim::sensor::{Sensor, SensorProfile};
+use inclino_sim::trajectory::VEHICLE_VARIANTS;
+use serde_json::json;
+
+use crate::filter_choice::{experiment_filters, FilterOptions};
+use crate::progress;
+
+/// `inclino experiment` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum ExperimentCommand {
+    /// The seed's 10-minute static test: drift of pitch and roll on a tilted table.
+    Static(StaticArgs),
+    /// The moving-vehicle test: accelerometer-only tilt vs the filters on an off-road drive.
+    Vehicle(VehicleArgs),
+}
+
+/// Arguments of `inclino experiment`.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    #[command(subcommand)]
+    pub command: ExperimentCommand,
+}
+
+/// Options common to both experiments.
+#[derive(Debug, Args)]
+pub struct Common {
+    /// Seed of the simulation.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// IMU output rate, Hz.
+    #[arg(
+        long,
+        default_value_t = 100.0,
+        value_name = "HZ",
+        allow_negative_numbers = true
+    )]
+    pub rate: f64,
+    /// Sensor profile (built-in name or TOML file).
+    #[arg(long, default_value = "mpu6050-calibrated", value_name = "NAME|FILE")]
+    pub sensor: String,
+    /// Also run this filter setting (a `--filter-config`-style extra row): complementary τ, s.
+    #[arg(long, value_name = "SECONDS")]
+    pub tau: Option<f64>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Write SVG plots into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
+}
+
+/// Arguments of `inclino experiment static`.
+#[derive(Debug, Args)]
+pub struct StaticArgs {
+    /// Length of the test, s.
+    #[arg(
+        long,
+        default_value_t = 600.0,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
+    pub duration: f64,
+    /// Table roll, degrees.
+    #[arg(long, default_value_t = -0.2, value_name = "DEG", allow_negative_numbers = true)]
+    pub roll_deg: f64,
+    /// Table pitch, degrees.
+    #[arg(
+        long,
+        default_value_t = 0.3,
+        value_name = "DEG",
+        allow_negative_numbers = true
+    )]
+    pub pitch_deg: f64,
+    /// Calibration profile applied to the simulated raw sensor (with `--calibration-truth`).
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
+    /// Simulate a raw sensor with this calibration truth (K, R, offsets), then apply
+    /// `--calibration` (or the identity) before the filters.
+    #[arg(long, value_name = "FILE")]
+    pub calibration_truth: Option<PathBuf>,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// Arguments of `inclino experiment vehicle`.
+#[derive(Debug, Args)]
+pub struct VehicleArgs {
+    /// Drive: vehicle, vehicle-gentle, vehicle-rough.
+    #[arg(long, default_value = "vehicle", value_name = "NAME")]
+    pub variant: String,
+    /// Length of the drive, s (default 300).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// Simulated samples in SI units with their truth.
+struct Run {
+    samples: Vec<SimSample>,
+    calibrated: Vec<ImuSample>,
+}
+
+fn simulate_run(
+    scenario: &str,
+    o: &ScenarioOptions,
+    c: &Common,
+    truth_cal: Option<inclino_core::Calibration>,
+    apply_cal: inclino_core::Calibration,
+) -> Result<Run> {
+    if !(c.rate.is_finite() && c.rate > 0.0) {
+        bail!("--rate must be a positive number of Hz, got {}", c.rate);
+    }
+    let tr = build(scenario, o)?;
+    let profile = SensorProfile::load(&c.sensor)?;
+    let mut sensor = Sensor::new(profile, c.rate, c.seed, truth_cal, false);
+    let mut samples = Vec::with_capacity((tr.duration_s() * c.rate) as usize + 1);
+    let pb = progress::bar((tr.duration_s() * c.rate) as u64 + 1, "simulating");
+    simulate(tr.as_ref(), &mut sensor, c.rate, |s| -> Result<(), ()> {
+        samples.push(*s);
+        if s.index % 4096 == 0 {
+            pb.set_position(s.index);
+        }
+        Ok(())
+    })
+    .ok();
+    pb.finish_and_clear();
+    let calibrated = samples
+        .iter()
+        .map(|s| apply_cal.apply(&s.output.gyro, &s.output.accel))
+        .collect();
+    Ok(Run {
+        samples,
+        calibrated,
+    })
+}
+
+fn run_filter(f: &mut dyn Filter, run: &Run) -> Vec<UnitQuaternion<f64>> {
+    let mut prev_t: Option<f64> = None;
+    run.samples
+        .iter()
+        .zip(&run.calibrated)
+        .map(|(s, x)| {
+            let dt = prev_t.map_or(0.0, |p| s.t_s - p);
+            prev_t = Some(s.t_s);
+            f.update(x, dt);
+            f.attitude()
+        })
+        .collect()
+}
+
+/// Least-squares slope of `y(t)` and its 95 % half-interval, with the sample count reduced for
+/// the residuals' lag-1 autocorrelation (a filtered angle is far from white).
+fn slope_with_ci(t: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = t.len() as f64;
+    let (tm, ym) = (t.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxx: f64 = t.iter().map(|v| (v - tm).powi(2)).sum();
+    let sxy: f64 = t.iter().zip(y).map(|(a, b)| (a - tm) * (b - ym)).sum();
+    let b = sxy / sxx;
+    let a = ym - b * tm;
+    let r: Vec<f64> = t.iter().zip(y).map(|(ti, yi)| yi - a - b * ti).collect();
+    let var: f64 = r.iter().map(|e| e * e).sum::<f64>() / n;
+    let rho = if var > 0.0 {
+        r.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (n - 1.0) / var
+    } else {
+        0.0
+    };
+    let rho = rho.clamp(0.0, 0.999_999);
+    let n_eff = (n * (1.0 - rho) / (1.0 + rho)).max(3.0);
+    // Residual variance with n − 2 degrees of freedom, inflated by n / n_eff.
+    let se = (var * n / (n - 2.0) / sxx * (n / n_eff)).sqrt();
+    (b, 1.96 * se)
+}
+
+fn downsample(points: Vec<(f64, f64)>, max: usize) -> Vec<(f64, f64)> {
+    let step = points.len().div_ceil(max).max(1);
+    points.into_iter().step_by(step).collect()
+}
+
+fn chart(path: &Path, title: &str, y_label: &str, series: Vec<Series>) -> Result<()> {
+    LineChart {
+        title: title.into(),
+        x_label: "time (s)".into(),
+        y_label: y_label.into(),
+        log_x: false,
+        log_y: false,
+        markers: false,
+        series,
+    }
+    .write_svg(path, 1000, 600)?;
+    Ok(())
+}
+
+fn run_static(a: &StaticArgs) -> Result<()> {
+    let c = &a.common;
+    if !(a.duration.is_finite() && a.duration >= 30.0) {
+        bail!("--duration must be at least 30 s, got {}", a.duration);
+    }
+    let o = ScenarioOptions {
+        duration_s: Some(a.duration),
+        seed: c.seed,
+        static_roll_pitch_deg: (a.roll_deg, a.pitch_deg),
+        ..Default::default()
+    };
+    let truth_cal = match &a.calibration_truth {
+        Some(p) => Some(inclino_io::load_profile(p)?),
+        None => None,
+    };
+    let apply_cal = match &a.calibration {
+        Some(p) => inclino_io::load_profile(p)?,
+        None => inclino_core::Calibration::default(),
+    };
+    let run = simulate_run("static", &o, c, truth_cal, apply_cal)?;
+    let mut settings: Vec<(String, FilterOptions)> = vec![
+        ("seed complementary, k = 0.05".into(), FilterOptions::seed()),
+        (
+            format!(
+                "project default ({})",
+                FilterOptions::project_default().label()
+            ),
+            FilterOptions::project_default(),
+        ),
+        ("gyro-only".into(), FilterOptions::named("gyro-only")),
+    ];
+    if let Some(t) = c.tau {
+        settings.push((
+            format!("complementary, tau = {t} s"),
+            FilterOptions {
+                tau: Some(t),
+                ..FilterOptions::default()
+            },
+        ));
+    }
+    let (true_roll, true_pitch) = (a.roll_deg, a.pitch_deg);
+    let times: Vec<f64> = run.samples.iter().map(|s| s.t_s).collect();
+    let settle = 10.0;
+    let idx: Vec<usize> = (0..times.len()).filter(|&i| times[i] >= settle).collect();
+    let mut rows = Vec::new();
+    let mut angle_series = Vec::new();
+    for (label, opts) in &settings {
+        let mut f = opts.build()?;
+        let att = run_filter(f.as_mut(), &run);
+        let angles: Vec<EulerZyx> = att.iter().map(EulerZyx::from_quaternion).collect();
+        let t: Vec<f64> = idx.iter().map(|&i| times[i]).collect();
+        let pitch: Vec<f64> = idx
+            .iter()
+            .map(|&i| angles[i].pitch_rad.to_degrees())
+            .collect();
+        let roll: Vec<f64> = idx
+            .iter()
+            .map(|&i| angles[i].roll_rad.to_degrees())
+            .collect();
+        let (bp, cip) = slope_with_ci(&t, &pitch);
+        let (br, cir) = slope_with_ci(&t, &roll);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let mut ep = ErrorStats::default();
+        let mut er = ErrorStats::default();
+        for (p, r) in pitch.iter().zip(&roll) {
+            ep.add(p - true_pitch);
+            er.add(r - true_roll);
+        }
+        rows.push(json!({
+            "filter": label,
+            "pitch_drift_deg": bp * a.duration, "pitch_drift_ci95_deg": cip * a.duration,
+            "pitch_drift_rate_deg_s": bp, "pitch_drift_rate_ci95_deg_s": cip,
+            "roll_drift_deg": br * a.duration, "roll_drift_ci95_deg": cir * a.duration,
+            "roll_drift_rate_deg_s": br, "roll_drift_rate_ci95_deg_s": cir,
+            "pitch_mean_deg": mean(&pitch), "roll_mean_deg": mean(&roll),
+            "pitch_mean_error_deg": mean(&pitch) - true_pitch, "roll_mean_error_deg": mean(&roll) - true_roll,
+            "pitch_rmse_deg": ep.rms(), "roll_rmse_deg": er.rms(),
+        }));
+        angle_series.push((label.clone(), t, pitch, roll));
+    }
+    if let Some(dir) = &c.plot {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let tt = |i: usize| run.samples[i].t_s;
+        let rates: Vec<Series> = ["x", "y", "z"]
+            .iter()
+            .enumerate()
+            .map(|(k, n)| Series {
+                name: format!("ω{n}"),
+                points: downsample(
+                    (0..run.samples.len())
+                        .map(|i| (tt(i), run.calibrated[i].gyro_rad_s[k].to_degrees()))
+                        .collect(),
+                    4000,
+                ),
+            })
+            .collect();
+        chart(
+            &dir.join("static_rates.svg"),
+            "Static test: angular rates (seed fig. 4)",
+            "angular rate (°/s)",
+            rates,
+        )?;
+        let accs: Vec<Series> = ["x", "y", "z"]
+            .iter()
+            .enumerate()
+            .map(|(k, n)| Series {
+                name: format!("a{n}"),
+                points: downsample(
+                    (0..run.samples.len())
+                        .map(|i| (tt(i), run.calibrated[i].accel_m_s2[k]))
+                        .collect(),
+                    4000,
+                ),
+            })
+            .collect();
+        chart(
+            &dir.join("static_accelerations.svg"),
+            "Static test: specific force (seed fig. 4)",
+            "specific force (m/s²)",
+            accs,
+        )?;
+        for (which, pick) in [("pitch", 2usize), ("roll", 3usize)] {
+            let mut series: Vec<Series> = angle_series
+                .iter()
+                .filter(|s| !s.0.starts_with("gyro"))
+                .map(|(label, t, p, r)| Series {
+                    name: label.clone(),
+                    points: downsample(
+                        t.iter()
+                            .copied()
+                            .zip(if pick == 2 {
+                                p.iter().copied()
+                            } else {
+                                r.iter().copied()
+                            })
+                            .collect(),
+                        4000,
+                    ),
+                })
+                .collect();
+            let truth = if pick == 2 { true_pitch } else { true_roll };
+            series.push(Series {
+                name: "table (truth)".into(),
+                points: vec![(settle, truth), (a.duration, truth)],
+            });
+            chart(
+                &dir.join(format!("static_{which}.svg")),
+                &format!("Static test: {which} (seed fig. 5)"),
+                &format!("{which} (°)"),
+                series,
+            )?;
+        }
+    }
+    if c.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"duration_s": a.duration, "seed": c.seed, "rate_hz": c.rate, "sensor": c.sensor, "table_roll_deg": true_roll, "table_pitch_deg": true_pitch, "filters": rows})
+            )?
+        );
+    } else {
+        println!("Static test: {} s on a table at roll {true_roll}°, pitch {true_pitch}°, sensor {}, {} Hz, seed {}.", a.duration, c.sensor, c.rate, c.seed);
+        println!("Drift = least-squares slope × {} s (fit from t = {settle} s), ± the 95 % interval from the noise.\n", a.duration);
+        println!("| filter | pitch drift (°) | roll drift (°) | pitch drift rate (°/s) | roll drift rate (°/s) | pitch mean error (°) | roll mean error (°) |\n|---|---:|---:|---:|---:|---:|---:|");
+        for r in &rows {
+            let g = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "| {} | {:.2e} ± {:.1e} | {:.2e} ± {:.1e} | {:.2e} | {:.2e} | {:+.4} | {:+.4} |",
+                r["filter"].as_str().unwrap_or(""),
+                g("pitch_drift_deg"),
+                g("pitch_drift_ci95_deg"),
+                g("roll_drift_deg"),
+                g("roll_drift_ci95_deg"),
+                g("pitch_drift_rate_deg_s"),
+                g("roll_drift_rate_deg_s"),
+                g("pitch_mean_error_deg"),
+                g("roll_mean_error_deg")
+            );
+        }
+        println!(
+            "\nThe seed reports pitch 6.27e-5°, roll 2.51e-4° over 600 s (1.04e-7, 4.18e-7 °/s)."
+        );
+    }
+    Ok(())
+}
+
+fn run_vehicle(a: &VehicleArgs) -> Result<()> {
+    let c = &a.common;
+    if !VEHICLE_VARIANTS.contains(&a.variant.as_str()) {
+        bail!(
+            "unknown variant `{}`; valid variants: {}",
+            a.variant,
+            VEHICLE_VARIANTS.join(", ")
+        );
+    }
+    let o = ScenarioOptions {
+        duration_s: a.duration,
+        seed: c.seed,
+        ..Default::default()
+    };
+    let run = simulate_run(
+        &a.variant,
+        &o,
+        c,
+        None,
+        inclino_core::Calibration::default(),
+    )?;
+    let mut settings = experiment_filters();
+    if let Some(t) = c.tau {
+        settings.push((
+            format!("complementary, tau = {t} s"),
+            FilterOptions {
+                tau: Some(t),
+                ..FilterOptions::default()
+            },
+        ));
+    }
+    let settle = 10.0;
+    let mut rows = Vec::new();
+    let mut traces = Vec::new();
+    for (label, opts) in &settings {
+        let mut f = opts.build()?;
+        let att = run_filter(f.as_mut(), &run);
+        let (mut ep, mut er, mut ei) = (
+            ErrorStats::default(),
+            ErrorStats::default(),
+            ErrorStats::default(),
+        );
+        let mut trace = Vec::new();
+        for (s, q) in run.samples.iter().zip(&att) {
+            let e = EulerZyx::from_quaternion(q);
+            trace.push((s.t_s, e.pitch_rad.to_degrees(), e.roll_rad.to_degrees()));
+            if s.t_s < settle {
+                continue;
+            }
+            let t = EulerZyx::from_quaternion(&s.truth);
+            ep.add(wrap_pi(e.pitch_rad - t.pitch_rad).to_degrees());
+            er.add(wrap_pi(e.roll_rad - t.roll_rad).to_degrees());
+            ei.add(inclination_error_rad(&s.truth, q).to_degrees());
+        }
+        rows.push(json!({"filter": label, "pitch_rmse_deg": ep.rms(), "pitch_max_deg": ep.max_abs(), "roll_rmse_deg": er.rms(), "roll_max_deg": er.max_abs(), "inclination_rmse_deg": ei.rms(), "inclination_max_deg": ei.max_abs()}));
+        traces.push((label.clone(), trace));
+    }
+    if let Some(dir) = &c.plot {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        for (which, k) in [("pitch", 1usize), ("roll", 2usize)] {
+            let mut series = vec![Series {
+                name: "truth".into(),
+                points: downsample(
+                    run.samples
+                        .iter()
+                        .map(|s| {
+                            let e = EulerZyx::from_quaternion(&s.truth);
+                            (
+                                s.t_s,
+                                if k == 1 { e.pitch_rad } else { e.roll_rad }.to_degrees(),
+                            )
+                        })
+                        .collect(),
+                    5000,
+                ),
+            }];
+            for (label, tr) in traces.iter().filter(|(l, _)| !l.starts_with("gyro")) {
+                series.push(Series {
+                    name: label.clone(),
+                    points: downsample(
+                        tr.iter()
+                            .map(|p| (p.0, if k == 1 { p.1 } else { p.2 }))
+                            .collect(),
+                        5000,
+                    ),
+                });
+            }
+            chart(
+                &dir.join(format!("vehicle_{which}.svg")),
+                &format!(
+                    "Moving vehicle ({}): true vs estimated {which} (seed fig. 1)",
+                    a.variant
+                ),
+                &format!("{which} (°)"),
+                series,
+            )?;
+        }
+    }
+    if c.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"variant": a.variant, "seed": c.seed, "rate_hz": c.rate, "sensor": c.sensor, "filters": rows})
+            )?
+        );
+    } else {
+        println!(
+            "Moving vehicle: `{}` drive, sensor {}, {} Hz, seed {}; errors from t = {settle} s.\n",
+            a.variant, c.sensor, c.rate, c.seed
+        );
+        println!("| filter | pitch RMSE (°) | pitch max (°) | roll RMSE (°) | roll max (°) | inclination RMSE (°) |\n|---|---:|---:|---:|---:|---:|");
+        for r in &rows {
+            let g = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                r["filter"].as_str().unwrap_or(""),
+                g("pitch_rmse_deg"),
+                g("pitch_max_deg"),
+                g("roll_rmse_deg"),
+                g("roll_max_deg"),
+                g("inclination_rmse_deg")
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Run `inclino experiment`.
+pub fn run(args: &ExperimentArgs) -> Result<()> {
+    match &args.command {
+        ExperimentCommand::Static(a) => run_static(a),
+        ExperimentCommand::Vehicle(a) => run_vehicle(a),
+    }
+}

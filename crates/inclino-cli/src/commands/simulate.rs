@@ -1,0 +1,250 @@
+//! `inclino simulate`: a scenario through the sensor model into a canonical log.
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use inclino_io::{LogUnits, LogWriter, Sidecar};
+use inclino_sim::scenario::{build, simulate, ScenarioOptions};
+use inclino_sim::sensor::{Sensor, SensorProfile};
+use serde_json::json;
+
+use crate::progress;
+
+/// A body axis.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Axis {
+    /// Body X.
+    X,
+    /// Body Y.
+    Y,
+    /// Body Z.
+    Z,
+}
+
+/// Arguments of `inclino simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Scenario: static, vehicle, vehicle-gentle, vehicle-rough, turntable, positions, coning.
+    pub scenario: String,
+    /// Output log (`.csv` or `.csv.gz`); a sidecar `.json` is written beside it.
+    #[arg(short = 'o', long = "output", value_name = "OUT.csv")]
+    pub output: PathBuf,
+    #[command(flatten)]
+    pub sim: SimOptions,
+}
+
+/// Options shared by `simulate` and the experiments.
+#[derive(Debug, Args, Clone)]
+pub struct SimOptions {
+    /// Length, s (default: the scenario's: static 600, vehicle 300, turntable 40, coning 60).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Output data rate, Hz.
+    #[arg(
+        long,
+        default_value_t = 100.0,
+        value_name = "HZ",
+        allow_negative_numbers = true
+    )]
+    pub rate: f64,
+    /// Seed of everything random (drive, poses, sensor errors, noise).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Sensor profile: a built-in name (mpu6050, mpu6050-calibrated) or a TOML file.
+    #[arg(long, default_value = "mpu6050", value_name = "NAME|FILE")]
+    pub sensor: String,
+    /// Write raw output (gx_raw…) through this calibration profile's K, R and offsets, exactly.
+    #[arg(long, value_name = "FILE")]
+    pub calibration_truth: Option<PathBuf>,
+    /// With --calibration-truth: keep the gyro's g-sensitivity on.
+    #[arg(long)]
+    pub g_sensitivity: bool,
+    /// Turn every sensor error off (no noise, bias, scale, quantisation).
+    #[arg(long)]
+    pub ideal: bool,
+    /// Turntable: body axis on the table axis, pointing up.
+    #[arg(long, value_enum, default_value = "z")]
+    pub axis: Axis,
+    /// Turntable: rate, °/s (negative for the other direction).
+    #[arg(
+        long,
+        default_value_t = 90.0,
+        value_name = "DEG_S",
+        allow_negative_numbers = true
+    )]
+    pub rate_deg_s: f64,
+    /// Positions: `six` (each axis up and down) or a number of random well-spread poses.
+    #[arg(long, default_value = "six", value_name = "six|N")]
+    pub poses: String,
+    /// Positions: time held still in each pose, s.
+    #[arg(long, default_value_t = 5.0, value_name = "S")]
+    pub hold_s: f64,
+    /// Positions: time of each rotation between poses, s.
+    #[arg(long, default_value_t = 3.0, value_name = "S")]
+    pub move_s: f64,
+    /// Coning: half-angle, degrees.
+    #[arg(long, default_value_t = 5.0, value_name = "DEG")]
+    pub half_angle_deg: f64,
+    /// Coning: frequency, Hz.
+    #[arg(long, default_value_t = 1.0, value_name = "HZ")]
+    pub freq_hz: f64,
+    /// Static: table roll, degrees.
+    #[arg(long, default_value_t = -0.2, value_name = "DEG", allow_negative_numbers = true)]
+    pub roll_deg: f64,
+    /// Static: table pitch, degrees.
+    #[arg(
+        long,
+        default_value_t = 0.3,
+        value_name = "DEG",
+        allow_negative_numbers = true
+    )]
+    pub pitch_deg: f64,
+}
+
+impl SimOptions {
+    /// The scenario options.
+    pub fn scenario_options(&self) -> Result<ScenarioOptions> {
+        if !(self.rate.is_finite() && self.rate > 0.0 && self.rate <= 100_000.0) {
+            bail!(
+                "--rate must be a positive number of Hz (at most 100000), got {}",
+                self.rate
+            );
+        }
+        let poses = match self.poses.as_str() {
+            "six" => None,
+            n => Some(n.parse::<usize>().with_context(|| {
+                format!("--poses must be `six` or a number of poses, got `{n}`")
+            })?),
+        };
+        if !(self.hold_s > 0.0 && self.move_s > 0.0) {
+            bail!("--hold-s and --move-s must be positive");
+        }
+        Ok(ScenarioOptions {
+            duration_s: self.duration,
+            seed: self.seed,
+            static_roll_pitch_deg: (self.roll_deg, self.pitch_deg),
+            turntable: (self.axis as usize, self.rate_deg_s),
+            poses,
+            hold_move_s: (self.hold_s, self.move_s),
+            coning: (self.half_angle_deg, self.freq_hz),
+        })
+    }
+
+    /// The sensor profile (ideal with --ideal).
+    pub fn sensor_profile(&self) -> Result<SensorProfile> {
+        if self.ideal {
+            return Ok(SensorProfile::ideal());
+        }
+        Ok(SensorProfile::load(&self.sensor)?)
+    }
+}
+
+/// Run `inclino simulate`.
+pub fn run(args: &SimulateArgs) -> Result<()> {
+    let o = &args.sim;
+    let scenario = build(&args.scenario, &o.scenario_options()?)?;
+    let profile = o.sensor_profile()?;
+    let calibration = match &o.calibration_truth {
+        Some(p) => Some(inclino_io::load_profile(p).context("cannot use the calibration truth")?),
+        None => None,
+    };
+    let mut sensor = Sensor::new(
+        profile.clone(),
+        o.rate,
+        o.seed,
+        calibration,
+        o.g_sensitivity,
+    );
+    let units = if calibration.is_some() {
+        LogUnits::Raw
+    } else {
+        LogUnits::Si
+    };
+    let vehicle = args.scenario.starts_with("vehicle");
+    let coning = args.scenario == "coning";
+    let mut extra: Vec<&str> = Vec::new();
+    if vehicle {
+        extra.push("speed_m_s");
+    }
+    if coning {
+        extra.extend(["dthx_rad", "dthy_rad", "dthz_rad"]);
+    }
+    let mut w = LogWriter::create(&args.output, units, true, &extra)
+        .with_context(|| format!("cannot create {}", args.output.display()))?;
+    let n_total = (scenario.duration_s() * o.rate) as u64 + 1;
+    let pb = progress::bar(n_total, "simulating");
+    let n = simulate(
+        scenario.as_ref(),
+        &mut sensor,
+        o.rate,
+        |s| -> std::io::Result<()> {
+            let q = s.truth;
+            let mut ex = [f64::NAN; 3];
+            let mut m = 0;
+            if let Some(v) = s.speed_m_s {
+                ex[0] = v;
+                m = 1;
+            }
+            if let Some(d) = s.increment_rad {
+                ex = [d.x, d.y, d.z];
+                m = 3;
+            }
+            if s.index % 4096 == 0 {
+                pb.set_position(s.index);
+            }
+            w.row(
+                s.t_s,
+                s.output.gyro.into(),
+                s.output.accel.into(),
+                Some([q.w, q.i, q.j, q.k]),
+                &ex[..m],
+            )
+        },
+    )
+    .with_context(|| format!("cannot write {}", args.output.display()))?;
+    pb.finish_and_clear();
+    w.finish()
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let mut meta = json!({
+        "simulated": true,
+        "scenario": args.scenario,
+        "seed": o.seed,
+        "rate_hz": o.rate,
+        "dt_s": 1.0 / o.rate,
+        "n_samples": n,
+        "duration_s": scenario.duration_s(),
+        "units": if calibration.is_some() { "raw" } else { "si" },
+        "gyro_model": "mean rate over each sample interval (exact increment / dt)",
+        "sensor": profile,
+        "drawn_errors": if calibration.is_some() { serde_json::Value::Null } else { serde_json::to_value(sensor.drawn())? },
+        "trajectory": scenario.metadata(),
+    });
+    if let Some(c) = &calibration {
+        meta["calibration_truth"] =
+            serde_json::to_value(inclino_io::profile::ProfileFile::from_calibration(c))?;
+    }
+    // Static intervals of a pose sequence, as row-index ranges (what calibration reads).
+    if let Some(poses) = meta["trajectory"]["poses"].as_array_mut() {
+        for p in poses {
+            if let Some([a, b]) = p["interval_s"]
+                .as_array()
+                .map(|v| [v[0].as_f64().unwrap_or(0.0), v[1].as_f64().unwrap_or(0.0)])
+            {
+                p["index_range"] =
+                    json!([(a * o.rate).ceil() as u64, (b * o.rate).floor() as u64 + 1]);
+            }
+        }
+    }
+    let side = Sidecar::path_for(&args.output);
+    std::fs::write(&side, serde_json::to_string_pretty(&meta)?)
+        .with_context(|| format!("cannot write {}", side.display()))?;
+    eprintln!(
+        "{}: {n} samples at {} Hz ({} s of {}), sidecar {}",
+        args.output.display(),
+        o.rate,
+        scenario.duration_s(),
+        args.scenario,
+        side.display()
+    );
+    Ok(())
+}
