@@ -1,117 +1,165 @@
 //! `--filter NAME` and its settings → a boxed [`Filter`].
-use anyhow::{bail, Result};
+//!
+//! Every filter has named numeric parameters in human units (seconds, °/s); they are set with
+//! `--param NAME=VALUE` (repeatable), with the shortcuts `--k`, `--tau`, `--beta`, or from a
+//! `--filter-config FILE.toml` (`filter = "NAME"` and a `[params]` table, which is what
+//! `inclino tune` prints).
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
 use clap::Args;
+use inclino_core::inertial_tilt::{InertialTilt, InertialTiltParams};
+use inclino_core::madgwick::{Madgwick, MadgwickParams};
 use inclino_core::poisson::{IntegratorKind, INTEGRATOR_NAMES};
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain};
+use serde::Deserialize;
 use serde_json::json;
 
-/// The filter names `--filter` accepts. `accel-only` is the tilt of each accelerometer sample
-/// (the complementary filter at k = 1), `gyro-only` pure gyro integration from the initial
-/// alignment (k = 0): the two baselines every filter is compared with.
-pub const FILTER_NAMES: [&str; 3] = ["complementary", "accel-only", "gyro-only"];
+/// A parameter of a filter: name, default, meaning.
+pub struct ParamInfo {
+    /// Name used by `--param` and the config file.
+    pub name: &'static str,
+    /// Default value.
+    pub default: f64,
+    /// What it means, with its unit.
+    pub doc: &'static str,
+}
 
-/// Filter selection and settings shared by `replay`, `evaluate` and friends.
+macro_rules! params {
+    ($($name:literal = $def:expr, $doc:literal;)*) => { &[$(ParamInfo { name: $name, default: $def, doc: $doc }),*] };
+}
+
+/// Every filter: name, what it is, its parameters.
+pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
+    ("default", "the project's filter: accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion", params![
+        "tau_acc_s" = 3.0, "time constant of the inertial-frame accelerometer low-pass, s";
+        "rest_bias_tau_s" = 1.5, "time constant of the bias estimate at rest, s";
+        "motion_bias_tau_s" = 40.0, "time constant of the bias estimate in motion, s (0: off)";
+        "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
+        "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
+        "rest_min_s" = 1.5, "rest detection: minimum duration, s";
+        "bias_clip_deg_s" = 2.0, "largest accepted bias per axis, °/s";
+        "alignment_s" = 0.5, "initial alignment window, s";
+        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer saturation per axis, m/s² (inf: unknown)";
+    ]),
+    ("complementary", "the seed's complementary DCM filter, eq. (5)", params![
+        "k" = 0.05, "gain per step, 0 ≤ k < 1 (the seed's)";
+        "tau_s" = 0.0, "time constant, s (> 0 overrides k: k = dt/(tau + dt))";
+        "alignment_s" = 0.5, "initial alignment window, s";
+    ]),
+    ("madgwick", "Madgwick's gradient-descent filter (6D)", params![
+        "beta" = 0.033, "gradient-descent gain, rad/s";
+    ]),
+    ("accel-only", "tilt of each accelerometer sample (complementary k = 1)", params![]),
+    ("gyro-only", "gyro integration from the initial alignment (complementary k = 0)", params![
+        "alignment_s" = 0.5, "initial alignment window, s";
+    ]),
+];
+
+/// Print every filter with its parameters and defaults (`inclino filters`).
+pub fn print_filters() {
+    for (name, what, params) in FILTERS {
+        println!("{name}: {what}");
+        for p in params.iter() {
+            println!("    {:<24} {:<8} {}", p.name, p.default, p.doc);
+        }
+    }
+}
+
+/// The names `--filter` accepts.
+pub fn filter_names() -> Vec<&'static str> {
+    FILTERS.iter().map(|f| f.0).collect()
+}
+
+fn info(name: &str) -> Result<&'static [ParamInfo]> {
+    FILTERS
+        .iter()
+        .find(|f| f.0 == name)
+        .map(|f| f.2)
+        .with_context(|| {
+            format!(
+                "unknown filter `{name}`; valid filters: {}",
+                filter_names().join(", ")
+            )
+        })
+}
+
+/// Filter selection and settings shared by `replay`, `evaluate`, `compare`, `experiment`.
 #[derive(Debug, Clone, Args)]
 pub struct FilterOptions {
-    /// Attitude filter to run.
+    /// Attitude filter: default, complementary, madgwick, accel-only, gyro-only.
     #[arg(long, default_value = "complementary", value_name = "NAME")]
     pub filter: String,
-    /// Complementary gain per step, in [0, 1) (the seed: 0.05). Conflicts with --tau.
+    /// A filter parameter, `NAME=VALUE` (repeatable; `inclino filters` lists them).
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    pub params: Vec<String>,
+    /// Filter and parameters from a TOML file (`filter = "NAME"`, `[params]`); flags override it.
+    #[arg(long, value_name = "FILE.toml")]
+    pub filter_config: Option<PathBuf>,
+    /// Complementary gain per step (= --param k=K).
     #[arg(long, value_name = "K", conflicts_with = "tau")]
     pub k: Option<f64>,
-    /// Complementary time constant in seconds, k = dt/(tau + dt), rate-independent.
-    #[arg(long, value_name = "SECONDS")]
+    /// Complementary time constant, s (= --param tau_s=S).
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub tau: Option<f64>,
-    /// Poisson integrator of the gyro step: rectangle, trapezoid or exponential.
+    /// Madgwick gain β, rad/s (= --param beta=B).
+    #[arg(long, value_name = "RAD_S")]
+    pub beta: Option<f64>,
+    /// Poisson integrator of the complementary filter: rectangle, trapezoid or exponential.
     #[arg(long, default_value = "exponential", value_name = "NAME")]
     pub integrator: String,
-    /// Initial alignment window in seconds (mean of the accelerometer).
-    #[arg(long, default_value_t = 0.5, value_name = "SECONDS")]
-    pub alignment_s: f64,
+    /// Acausal forward–backward smoothing of the whole log (logs only).
+    #[arg(long)]
+    pub offline: bool,
+    /// Constant speed along body X, m/s, where the log has no `speed_m_s` column (vehicle
+    /// logs: removes the longitudinal and centripetal accelerations; `default` filter only).
+    #[arg(long, value_name = "M_S", allow_negative_numbers = true)]
+    pub speed_m_s: Option<f64>,
+    /// Ignore a `speed_m_s` column in the log.
+    #[arg(long)]
+    pub no_speed: bool,
 }
 
-impl FilterOptions {
-    /// Build the filter these options describe, refusing bad names and values.
-    pub fn build(&self) -> Result<Box<dyn Filter + Send>> {
-        match self.filter.as_str() {
-            "complementary" => Ok(Box::new(Complementary::new(self.complementary_params()?))),
-            "accel-only" | "gyro-only" => {
-                let k = if self.filter == "accel-only" {
-                    1.0
-                } else {
-                    0.0
-                };
-                let p = ComplementaryParams {
-                    gain: Gain::PerStep(k),
-                    ..self.complementary_params()?
-                };
-                Ok(Box::new(Complementary::new(p)))
-            }
-            other => bail!(
-                "unknown filter `{other}`; valid filters: {}",
-                FILTER_NAMES.join(", ")
-            ),
-        }
-    }
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConfigFile {
+    filter: Option<String>,
+    #[serde(default)]
+    params: BTreeMap<String, f64>,
+}
 
-    fn complementary_params(&self) -> Result<ComplementaryParams> {
-        let gain = match (self.k, self.tau) {
-            (_, Some(tau)) if !(tau.is_finite() && tau > 0.0) => {
-                bail!("--tau must be a positive number of seconds, got {tau}")
-            }
-            (_, Some(tau_s)) => Gain::TimeConstant { tau_s },
-            (Some(k), None) if !(0.0..1.0).contains(&k) => {
-                bail!("--k must be in [0, 1), got {k}")
-            }
-            (Some(k), None) => Gain::PerStep(k),
-            (None, None) => ComplementaryParams::default().gain,
-        };
-        let integrator = IntegratorKind::from_name(&self.integrator).ok_or_else(|| {
-            anyhow::anyhow!(
-                "unknown integrator `{}`; valid integrators: {}",
-                self.integrator,
-                INTEGRATOR_NAMES.join(", ")
-            )
-        })?;
-        if !(self.alignment_s.is_finite() && self.alignment_s >= 0.0) {
-            bail!(
-                "--alignment-s must be a non-negative number of seconds, got {}",
-                self.alignment_s
-            );
-        }
-        Ok(ComplementaryParams {
-            gain,
-            integrator,
-            alignment_s: self.alignment_s,
-            reorthonormalise: true,
-        })
-    }
+/// A resolved filter setting: name and every parameter value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FilterSpec {
+    /// Filter name.
+    pub name: String,
+    /// Parameter values (all of the filter's, defaults filled in).
+    pub params: BTreeMap<String, f64>,
+    /// Integrator (complementary filters).
+    pub integrator: IntegratorKind,
+}
 
-    /// A JSON description of the setting (for reports).
-    pub fn describe(&self) -> serde_json::Value {
-        let gain = match (self.k, self.tau) {
-            (_, Some(t)) => json!({"tau_s": t}),
-            (Some(k), None) => json!({"k": k}),
-            (None, None) => json!({"k": 0.05}),
-        };
-        json!({"filter": self.filter, "gain": gain, "integrator": self.integrator, "alignment_s": self.alignment_s})
-    }
-
-    /// A short human label of the setting.
-    pub fn label(&self) -> String {
-        if self.filter != "complementary" {
-            return self.filter.clone();
-        }
-        match (self.k, self.tau) {
-            (_, Some(t)) => format!("{} tau={t} s", self.filter),
-            (Some(k), None) => format!("{} k={k}", self.filter),
-            (None, None) => format!("{} k=0.05", self.filter),
+impl Default for FilterOptions {
+    /// The seed's complementary filter, as `--filter complementary` with no other option.
+    fn default() -> Self {
+        Self {
+            filter: "complementary".into(),
+            params: Vec::new(),
+            filter_config: None,
+            k: None,
+            tau: None,
+            beta: None,
+            integrator: "exponential".into(),
+            offline: false,
+            speed_m_s: None,
+            no_speed: false,
         }
     }
 }
 
 impl FilterOptions {
-    /// The named filter with default settings.
+    /// The named filter at its defaults.
     pub fn named(name: &str) -> Self {
         Self {
             filter: name.to_string(),
@@ -121,14 +169,188 @@ impl FilterOptions {
 
     /// The seed's setting: complementary, k = 0.05 per step.
     pub fn seed() -> Self {
-        Self::default()
+        Self::named("complementary")
     }
 
-    /// The project's default filter setting.
+    /// The project's default filter.
     pub fn project_default() -> Self {
-        Self {
-            tau: Some(5.0),
-            ..Self::default()
+        Self::named("default")
+    }
+
+    /// Resolve names, the config file, the flags and the defaults into a checked spec.
+    pub fn spec(&self) -> Result<FilterSpec> {
+        let mut name = self.filter.clone();
+        let mut given: BTreeMap<String, f64> = BTreeMap::new();
+        if let Some(p) = &self.filter_config {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            let cfg: ConfigFile =
+                toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+            if let Some(n) = cfg.filter {
+                name = n;
+            }
+            given.extend(cfg.params);
+        }
+        for kv in &self.params {
+            let (k, v) = kv
+                .split_once('=')
+                .with_context(|| format!("--param wants NAME=VALUE, got `{kv}`"))?;
+            let v: f64 = v
+                .trim()
+                .parse()
+                .with_context(|| format!("--param {k}: `{v}` is not a number"))?;
+            given.insert(k.trim().to_string(), v);
+        }
+        if let Some(k) = self.k {
+            given.insert("k".into(), k);
+        }
+        if let Some(t) = self.tau {
+            given.insert("tau_s".into(), t);
+        }
+        if let Some(b) = self.beta {
+            given.insert("beta".into(), b);
+        }
+        if let Some(t) = self.tau {
+            if t.is_nan() || t <= 0.0 {
+                bail!("--tau must be a positive number of seconds, got {t}");
+            }
+        }
+        let infos = info(&name)?;
+        for key in given.keys() {
+            if !infos.iter().any(|i| i.name == key) {
+                let valid: Vec<&str> = infos.iter().map(|i| i.name).collect();
+                bail!(
+                    "filter `{name}` has no parameter `{key}`; its parameters: {}",
+                    if valid.is_empty() {
+                        "none".into()
+                    } else {
+                        valid.join(", ")
+                    }
+                );
+            }
+        }
+        let mut params = BTreeMap::new();
+        for i in infos {
+            let v = given.get(i.name).copied().unwrap_or(i.default);
+            if v.is_nan() || (v < 0.0) {
+                bail!(
+                    "filter `{name}`: parameter `{}` must be ≥ 0, got {v}",
+                    i.name
+                );
+            }
+            params.insert(i.name.to_string(), v);
+        }
+        if name == "complementary" {
+            let k = params["k"];
+            if !(0.0..1.0).contains(&k) {
+                bail!("--k must be in [0, 1), got {k}");
+            }
+        }
+        let integrator = IntegratorKind::from_name(&self.integrator).with_context(|| {
+            format!(
+                "unknown integrator `{}`; valid integrators: {}",
+                self.integrator,
+                INTEGRATOR_NAMES.join(", ")
+            )
+        })?;
+        Ok(FilterSpec {
+            name,
+            params,
+            integrator,
+        })
+    }
+
+    /// Build the filter these options describe, refusing bad names and values.
+    pub fn build(&self) -> Result<Box<dyn Filter + Send>> {
+        Ok(self.spec()?.build())
+    }
+
+    /// How logs are run with these options.
+    pub fn mode(&self) -> crate::pipeline::RunMode {
+        crate::pipeline::RunMode {
+            offline: self.offline,
+            speed_m_s: self.speed_m_s,
+            ignore_speed_column: self.no_speed,
+        }
+    }
+
+    /// A JSON description of the setting (for reports).
+    pub fn describe(&self) -> serde_json::Value {
+        match self.spec() {
+            Ok(s) => {
+                json!({"filter": s.name, "params": s.params, "integrator": s.integrator.name()})
+            }
+            Err(_) => json!({"filter": self.filter}),
+        }
+    }
+
+    /// A short human label of the setting.
+    pub fn label(&self) -> String {
+        let Ok(s) = self.spec() else {
+            return self.filter.clone();
+        };
+        let defaults = info(&s.name)
+            .map(|i| {
+                i.iter()
+                    .map(|p| (p.name, p.default))
+                    .collect::<BTreeMap<_, _>>()
+            })
+            .unwrap_or_default();
+        let changed: Vec<String> = s
+            .params
+            .iter()
+            .filter(|(k, v)| defaults.get(k.as_str()).is_some_and(|d| d != *v))
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        if s.name == "complementary" && changed.is_empty() {
+            return "complementary k=0.05".into();
+        }
+        let base = if changed.is_empty() {
+            s.name
+        } else {
+            format!("{} {}", s.name, changed.join(" "))
+        };
+        if self.offline {
+            format!("{base} (offline)")
+        } else {
+            base
+        }
+    }
+}
+
+impl FilterSpec {
+    /// The filter.
+    pub fn build(&self) -> Box<dyn Filter + Send> {
+        let p = |k: &str| self.params.get(k).copied().unwrap_or(f64::NAN);
+        match self.name.as_str() {
+            "default" => Box::new(InertialTilt::new(InertialTiltParams {
+                tau_acc_s: p("tau_acc_s"),
+                rest_bias_tau_s: p("rest_bias_tau_s"),
+                motion_bias_tau_s: p("motion_bias_tau_s"),
+                rest_gyro_deg_s: p("rest_gyro_deg_s"),
+                rest_accel_m_s2: p("rest_accel_m_s2"),
+                rest_min_s: p("rest_min_s"),
+                bias_clip_deg_s: p("bias_clip_deg_s"),
+                alignment_s: p("alignment_s"),
+                accel_saturation_m_s2: p("accel_saturation_m_s2"),
+                ..InertialTiltParams::default()
+            })),
+            "madgwick" => Box::new(Madgwick::new(MadgwickParams { beta: p("beta") })),
+            name => {
+                let gain = match name {
+                    "accel-only" => Gain::PerStep(1.0),
+                    "gyro-only" => Gain::PerStep(0.0),
+                    _ if p("tau_s") > 0.0 => Gain::TimeConstant { tau_s: p("tau_s") },
+                    _ => Gain::PerStep(p("k")),
+                };
+                let alignment_s = self.params.get("alignment_s").copied().unwrap_or(0.5);
+                Box::new(Complementary::new(ComplementaryParams {
+                    gain,
+                    integrator: self.integrator,
+                    alignment_s,
+                    reorthonormalise: true,
+                }))
+            }
         }
     }
 }
@@ -136,28 +358,15 @@ impl FilterOptions {
 /// Every filter the experiments compare, with a label: the baselines, the seed's setting and
 /// every other filter at its defaults.
 pub fn experiment_filters() -> Vec<(String, FilterOptions)> {
-    vec![
+    let mut v: Vec<(String, FilterOptions)> = vec![
         ("accel-only".into(), FilterOptions::named("accel-only")),
         ("gyro-only".into(), FilterOptions::named("gyro-only")),
         ("seed complementary, k = 0.05".into(), FilterOptions::seed()),
-        (
-            format!(
-                "project default ({})",
-                FilterOptions::project_default().label()
-            ),
-            FilterOptions::project_default(),
-        ),
-    ]
-}
-
-impl Default for FilterOptions {
-    fn default() -> Self {
-        Self {
-            filter: "complementary".into(),
-            k: None,
-            tau: None,
-            integrator: "exponential".into(),
-            alignment_s: 0.5,
+    ];
+    for (name, _, _) in FILTERS {
+        if !["accel-only", "gyro-only", "complementary"].contains(name) {
+            v.push((name.to_string(), FilterOptions::named(name)));
         }
     }
+    v
 }

@@ -2,6 +2,7 @@
 //! wires the library crates together.
 mod commands;
 mod filter_choice;
+mod loaded;
 mod pipeline;
 mod progress;
 mod scoring;
@@ -32,6 +33,12 @@ enum Command {
     Allan(commands::allan::AllanArgs),
     /// The seed's experiments: the static drift test and the moving-vehicle test.
     Experiment(commands::experiment::ExperimentArgs),
+    /// Inclination RMSE of several filters on several logs (files × filters table).
+    Compare(commands::compare::CompareArgs),
+    /// Find the filter parameters that minimise the mean inclination RMSE over logs.
+    Tune(commands::tune::TuneArgs),
+    /// List the filters and their parameters.
+    Filters,
 }
 
 fn main() {
@@ -44,6 +51,12 @@ fn main() {
         Command::Simulate(a) => commands::simulate::run(a),
         Command::Allan(a) => commands::allan::run(a),
         Command::Experiment(a) => commands::experiment::run(a),
+        Command::Compare(a) => commands::compare::run(a),
+        Command::Tune(a) => commands::tune::run(a),
+        Command::Filters => {
+            filter_choice::print_filters();
+            Ok(())
+        }
     };
     if let Err(e) = result {
         eprintln!("inclino: error: {e:#}");

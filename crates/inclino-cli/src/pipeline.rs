@@ -1,12 +1,27 @@
-//! One log through one filter: calibration, time checks, NaN handling, and a summary of what was
-//! skipped. Shared by `replay`, `evaluate` and the demo.
+//! One log through one filter: calibration, time checks, NaN handling, speed input, the
+//! offline smoother, and a summary of what was skipped. Shared by every command that runs a
+//! filter over a log.
 use std::fmt::Write as _;
 
 use anyhow::Result;
 use inclino_core::nalgebra::UnitQuaternion;
+use inclino_core::offline::forward_backward;
 use inclino_core::sample_clock::{SampleClock, TimeStep};
-use inclino_core::{Calibration, Filter, FilterStatus, UpdateOutcome};
-use inclino_io::{LogReader, LogRecord};
+use inclino_core::{Calibration, FilterStatus, ImuSample, UpdateOutcome};
+use inclino_io::{LogError, LogRecord};
+
+use crate::filter_choice::FilterSpec;
+
+/// How a log is run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunMode {
+    /// Forward–backward smoothing (needs the whole log in memory).
+    pub offline: bool,
+    /// A constant speed along body X, m/s, used where the log has no `speed_m_s` column.
+    pub speed_m_s: Option<f64>,
+    /// Ignore the log's `speed_m_s` column.
+    pub ignore_speed_column: bool,
+}
 
 /// What the pipeline skipped or re-aligned on, with the first line of each kind.
 #[derive(Debug, Default, Clone)]
@@ -23,6 +38,8 @@ pub struct Summary {
     pub bad_time_first_line: Option<u64>,
     /// Gaps longer than the clock's limit (filter re-aligned), as (line, gap in s).
     pub gaps: Vec<(u64, f64)>,
+    /// Rows whose accelerometer the filter rejected (saturation, free fall).
+    pub accel_rejected: u64,
 }
 
 impl Summary {
@@ -68,38 +85,60 @@ pub struct Step<'a> {
     pub status: FilterStatus,
 }
 
-/// Run every row of `reader` through `filter`, calling `consume` after each row. A read error
-/// stops the run after everything before it was consumed, and is returned.
+/// Run every row through the filter `spec` describes, calling `consume` after each row. A read
+/// error stops the run after everything before it was consumed (causal mode), and is returned.
 pub fn run_log(
-    reader: LogReader,
-    filter: &mut dyn Filter,
+    rows: impl Iterator<Item = Result<LogRecord, LogError>>,
+    spec: &FilterSpec,
     calibration: &Calibration,
+    mode: RunMode,
+    consume: impl FnMut(&Step) -> Result<()>,
+) -> Result<Summary> {
+    if mode.offline {
+        run_offline(rows, spec, calibration, mode, consume)
+    } else {
+        run_causal(rows, spec, calibration, mode, consume)
+    }
+}
+
+fn speed_of(r: &LogRecord, mode: &RunMode) -> Option<f64> {
+    let col = if mode.ignore_speed_column {
+        None
+    } else {
+        r.speed_m_s
+    };
+    col.or(mode.speed_m_s)
+}
+
+fn run_causal(
+    rows: impl Iterator<Item = Result<LogRecord, LogError>>,
+    spec: &FilterSpec,
+    calibration: &Calibration,
+    mode: RunMode,
     mut consume: impl FnMut(&Step) -> Result<()>,
 ) -> Result<Summary> {
+    let mut filter = spec.build();
     let mut clock = SampleClock::default();
     let mut summary = Summary::default();
-    for row in reader {
+    for row in rows {
         let record = row?;
         summary.rows += 1;
-        let dt_s = match clock.advance(record.t_s) {
-            TimeStep::First => Some(0.0),
-            TimeStep::Step { dt_s } => Some(dt_s),
-            TimeStep::NotIncreasing { .. } => {
-                summary.bad_time += 1;
-                summary.bad_time_first_line.get_or_insert(record.line);
-                None
-            }
-            TimeStep::Gap { dt_s } => {
-                summary.gaps.push((record.line, dt_s));
-                filter.reset();
-                Some(0.0)
-            }
-        };
+        let dt_s = classify(&mut clock, &record, &mut summary);
         if let Some(dt_s) = dt_s {
+            if dt_s == 0.0 && summary.rows > 1 {
+                filter.reset();
+            }
             let sample = calibration.apply(&record.gyro, &record.accel);
-            if filter.update(&sample, dt_s) == UpdateOutcome::SkippedNonFinite {
-                summary.non_finite += 1;
-                summary.non_finite_first_line.get_or_insert(record.line);
+            if let Some(v) = speed_of(&record, &mode) {
+                filter.set_speed(v);
+            }
+            match filter.update(&sample, dt_s) {
+                UpdateOutcome::SkippedNonFinite => {
+                    summary.non_finite += 1;
+                    summary.non_finite_first_line.get_or_insert(record.line);
+                }
+                _ if filter.status().accel_rejected => summary.accel_rejected += 1,
+                _ => {}
             }
         }
         consume(&Step {
@@ -110,6 +149,88 @@ pub fn run_log(
     }
     if summary.rows == 0 {
         anyhow::bail!("no data rows (the file has a header only)");
+    }
+    Ok(summary)
+}
+
+/// The clock's verdict on a row: `Some(dt)` to feed it (0 after a gap: re-align), `None` to skip.
+fn classify(clock: &mut SampleClock, record: &LogRecord, summary: &mut Summary) -> Option<f64> {
+    match clock.advance(record.t_s) {
+        TimeStep::First => Some(0.0),
+        TimeStep::Step { dt_s } => Some(dt_s),
+        TimeStep::NotIncreasing { .. } => {
+            summary.bad_time += 1;
+            summary.bad_time_first_line.get_or_insert(record.line);
+            None
+        }
+        TimeStep::Gap { dt_s } => {
+            summary.gaps.push((record.line, dt_s));
+            Some(0.0)
+        }
+    }
+}
+
+fn run_offline(
+    rows: impl Iterator<Item = Result<LogRecord, LogError>>,
+    spec: &FilterSpec,
+    calibration: &Calibration,
+    _mode: RunMode,
+    mut consume: impl FnMut(&Step) -> Result<()>,
+) -> Result<Summary> {
+    let records: Vec<LogRecord> = rows.collect::<Result<_, _>>()?;
+    if records.is_empty() {
+        anyhow::bail!("no data rows (the file has a header only)");
+    }
+    let mut summary = Summary {
+        rows: records.len() as u64,
+        ..Summary::default()
+    };
+    let mut clock = SampleClock::default();
+    // Usable rows (finite, increasing time), split into segments at gaps.
+    let mut segments: Vec<Vec<(usize, ImuSample, f64)>> = vec![Vec::new()];
+    for (i, r) in records.iter().enumerate() {
+        let Some(dt) = classify(&mut clock, r, &mut summary) else {
+            continue;
+        };
+        let s = calibration.apply(&r.gyro, &r.accel);
+        if !s.is_finite() {
+            summary.non_finite += 1;
+            summary.non_finite_first_line.get_or_insert(r.line);
+            continue;
+        }
+        if dt == 0.0 && !segments.last().is_some_and(|s| s.is_empty()) {
+            segments.push(Vec::new());
+        }
+        if let Some(seg) = segments.last_mut() {
+            seg.push((i, s, dt));
+        }
+    }
+    let mut attitude: Vec<Option<UnitQuaternion<f64>>> = vec![None; records.len()];
+    for seg in segments.iter().filter(|s| !s.is_empty()) {
+        let samples: Vec<ImuSample> = seg.iter().map(|x| x.1).collect();
+        let dts: Vec<f64> = seg.iter().map(|x| x.2).collect();
+        let mut out = vec![UnitQuaternion::identity(); seg.len()];
+        let mut w = vec![0.0; seg.len()];
+        let (mut fwd, mut bwd) = (spec.build(), spec.build());
+        forward_backward(&samples, &dts, fwd.as_mut(), bwd.as_mut(), &mut out, &mut w);
+        for (k, x) in seg.iter().enumerate() {
+            attitude[x.0] = Some(out[k]);
+        }
+    }
+    let status = FilterStatus {
+        initialising: false,
+        ..FilterStatus::default()
+    };
+    let mut held = UnitQuaternion::identity();
+    for (r, a) in records.iter().zip(attitude) {
+        if let Some(q) = a {
+            held = q;
+        }
+        consume(&Step {
+            record: r,
+            attitude: held,
+            status,
+        })?;
     }
     Ok(summary)
 }

@@ -59,6 +59,16 @@ pub trait Filter {
     fn status(&self) -> FilterStatus;
     /// Back to the state before the first sample (the next samples re-align).
     fn reset(&mut self);
+    /// The gyro bias estimate, rad/s, for filters that estimate one.
+    fn gyro_bias(&self) -> Option<nalgebra::Vector3<f64>> {
+        None
+    }
+    /// Start from a known gyro bias (rad/s) with its 1σ uncertainty; ignored by filters without
+    /// a bias estimate.
+    fn set_gyro_bias(&mut self, _bias_rad_s: nalgebra::Vector3<f64>, _sigma_rad_s: f64) {}
+    /// The vehicle's speed along body X for the next sample, m/s; filters that can use it remove
+    /// the longitudinal and centripetal accelerations it implies. Ignored by the others.
+    fn set_speed(&mut self, _speed_m_s: f64) {}
 }
 
 /// The common guard at the top of every `update`: `Some(outcome)` when the sample must be skipped.

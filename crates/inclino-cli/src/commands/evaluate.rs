@@ -40,9 +40,9 @@ pub fn evaluate_reader(
     if !reader.has_truth() {
         bail!("{name}: no truth columns (qw,qx,qy,qz); evaluate needs them");
     }
-    let mut f = filter.build()?;
+    let spec = filter.spec()?;
     let mut scorer = Scorer::new(sidecar);
-    let summary = run_log(reader, f.as_mut(), calibration, |step| {
+    let summary = run_log(reader, &spec, calibration, filter.mode(), |step| {
         scorer.add(step);
         Ok(())
     })

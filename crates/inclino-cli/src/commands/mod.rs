@@ -1,11 +1,13 @@
 //! One module per subcommand.
 pub mod allan;
+pub mod compare;
 pub mod coning;
 pub mod demo;
 pub mod evaluate;
 pub mod experiment;
 pub mod replay;
 pub mod simulate;
+pub mod tune;
 
 use std::path::PathBuf;
 

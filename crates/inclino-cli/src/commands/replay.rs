@@ -41,7 +41,7 @@ pub const STATUS_COLUMNS: [&str; 6] = [
 
 /// Run `inclino replay`.
 pub fn run(args: &ReplayArgs) -> Result<()> {
-    let mut filter = args.filter.build()?;
+    let spec = args.filter.spec()?;
     let calibration = args.calibration.load()?;
     let reader = LogReader::open(&args.input)?;
     if reader.units() == LogUnits::Raw && args.calibration.calibration.is_none() {
@@ -64,7 +64,7 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         &[]
     };
     let mut out = AttitudeWriter::new(sink, extra)?;
-    let result = run_log(reader, filter.as_mut(), &calibration, |step| {
+    let result = run_log(reader, &spec, &calibration, args.filter.mode(), |step| {
         let q = step.attitude;
         let a = EulerZyx::from_quaternion(&q);
         let st = &step.status;

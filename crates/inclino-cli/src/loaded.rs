@@ -1,0 +1,77 @@
+//! Logs held in memory, for the commands that run many filters over the same files (`compare`,
+//! `tune`): each file is parsed once.
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use inclino_core::Calibration;
+use inclino_io::{LogReader, LogRecord, Sidecar};
+use rayon::prelude::*;
+
+use crate::filter_choice::FilterOptions;
+use crate::pipeline::run_log;
+use crate::scoring::{FileScore, Scorer};
+
+/// One log in memory.
+pub struct LoadedLog {
+    /// Its path, as given.
+    pub name: String,
+    /// Every row.
+    pub records: Vec<LogRecord>,
+    /// Its sidecar, if any.
+    pub sidecar: Option<Sidecar>,
+}
+
+impl LoadedLog {
+    /// Read a log and its sidecar.
+    pub fn load(path: &Path) -> Result<Self> {
+        let reader = LogReader::open(path)?;
+        if !reader.has_truth() {
+            bail!(
+                "{}: no truth columns (qw,qx,qy,qz); scoring needs them",
+                path.display()
+            );
+        }
+        let records: Vec<LogRecord> = reader.collect::<Result<_, _>>()?;
+        Ok(Self {
+            name: path.display().to_string(),
+            records,
+            sidecar: Sidecar::load_for(path)?,
+        })
+    }
+
+    /// Load several logs in parallel, keeping the order.
+    pub fn load_all(paths: &[PathBuf]) -> Result<Vec<Self>> {
+        paths.par_iter().map(|p| Self::load(p)).collect()
+    }
+
+    /// Score a filter setting on this log.
+    pub fn score(&self, filter: &FilterOptions, calibration: &Calibration) -> Result<FileScore> {
+        let spec = filter.spec()?;
+        let mut scorer = Scorer::new(self.sidecar.clone());
+        run_log(
+            self.records.iter().map(|r| Ok(*r)),
+            &spec,
+            calibration,
+            filter.mode(),
+            |s| {
+                scorer.add(s);
+                Ok(())
+            },
+        )
+        .with_context(|| self.name.clone())?;
+        scorer
+            .finish(self.name.clone())
+            .with_context(|| format!("{}: no row with truth to score", self.name))
+    }
+}
+
+/// Score one setting on every log (in parallel); returns the per-file scores in order.
+pub fn score_all(
+    logs: &[LoadedLog],
+    filter: &FilterOptions,
+    calibration: &Calibration,
+) -> Result<Vec<FileScore>> {
+    logs.par_iter()
+        .map(|l| l.score(filter, calibration))
+        .collect()
+}

@@ -1,0 +1,440 @@
+//! `InertialTilt`, the project's default filter: tilt from the accelerometer low-passed in an
+//! almost-inertial frame, with gyro-bias estimation at rest and in motion.
+//!
+//! ## The physics
+//! The accelerometer measures `f = a − g` in body axes. Expressed in an inertial frame, gravity
+//! is constant while the linear acceleration integrates to a change of velocity — bounded for any
+//! vehicle or hand-held motion. So a low-pass filter of `f` *in an inertial frame* keeps gravity
+//! and removes the acceleration, however large, whereas low-pass filtering (or normalising) `f`
+//! in the body frame mixes the two as the body turns. The gyro gives such a frame for free: the
+//! strapdown attitude `q_gyr` (body → I) drifts only with the gyro bias, slowly.
+//!
+//! Per sample (after Laidig & Seel's VQF, written from the physics above):
+//! 1. strapdown: `q_gyr ← q_gyr ⊗ exp((ω − b) h)` (exact exponential);
+//! 2. `f_I = R(q_gyr) f`, second-order Butterworth low-pass of time constant `tau_acc_s` → `f̄_I`;
+//! 3. `f_E = R(q_inc) f̄_I`; the rotation `δ` (horizontal axis) that turns `f_E` onto the vertical is
+//!    applied in full to the inclination correction, `q_inc ← δ ⊗ q_inc`;
+//! 4. output `q = q_inc ⊗ q_gyr` (body → level; heading is whatever the gyro integrated);
+//! 5. gyro bias: at rest (gyro and accelerometer steady for `rest_min_s`) `b` follows the mean
+//!    gyro with time constant `rest_bias_tau_s`; in motion the correction rate `δ/h` *is* the
+//!    horizontal part of the bias error (in steady state the accelerometer loop cancels exactly the
+//!    drift the bias error causes), so `b ← b − (h/motion_bias_tau_s) R(q)ᵀ δ / h`, clipped to
+//!    `bias_clip_deg_s`.
+//!
+//! Health: `initialising` for the first `tau_acc_s`, `at_rest`, `accel_rejected` when a sample
+//! is not finite or saturated (the low-pass then holds its input). Confidence: a 1σ tilt
+//! uncertainty per angle from the gyro noise over `tau_acc_s`, the bias uncertainty (which rest
+//! and motion estimation shrink and time grows), the accelerometer noise and its bias floor, and
+//! the recent size of the corrections (what the accelerometer had to fix).
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::alignment::Alignment;
+use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::lowpass::{Butterworth2, FirstOrder};
+use crate::rotation::{quaternion_from_dcm, quaternion_from_rotation_vector};
+use crate::sample::ImuSample;
+use crate::STANDARD_GRAVITY_M_S2;
+
+/// Settings, in human units, with the defaults tuned once on the BROAD development trials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InertialTiltParams {
+    /// Time constant of the inertial-frame accelerometer low-pass, s (default 3).
+    pub tau_acc_s: f64,
+    /// Time constant of the bias estimate at rest, s (default 1.5).
+    pub rest_bias_tau_s: f64,
+    /// Time constant of the bias estimate in motion, s (default 40; 0 turns it off).
+    pub motion_bias_tau_s: f64,
+    /// Rest detection: largest deviation of the gyro from its 0.5 s mean, °/s (default 2).
+    pub rest_gyro_deg_s: f64,
+    /// Rest detection: largest deviation of the accelerometer from its 0.5 s mean, m/s² (0.5).
+    pub rest_accel_m_s2: f64,
+    /// Rest detection: how long both must hold, s (default 1.5).
+    pub rest_min_s: f64,
+    /// Largest bias magnitude per axis accepted, °/s (default 2).
+    pub bias_clip_deg_s: f64,
+    /// Initial alignment window (mean accelerometer), s (default 0.5).
+    pub alignment_s: f64,
+    /// Accelerometer saturation per axis, m/s² (samples at or above are rejected; default
+    /// infinite = unknown).
+    pub accel_saturation_m_s2: f64,
+    /// Gyro white-noise density used for the confidence, °/s/√Hz (default 0.005, MPU6050).
+    pub gyro_noise_deg_s_rt_hz: f64,
+    /// Accelerometer bias floor used for the confidence, m/s² (default 0.02).
+    pub accel_bias_floor_m_s2: f64,
+    /// Speed along body X, m/s, when the caller provides it (see [`InertialTilt::set_speed`]).
+    pub use_speed: bool,
+}
+
+impl Default for InertialTiltParams {
+    fn default() -> Self {
+        Self {
+            tau_acc_s: 3.0,
+            rest_bias_tau_s: 1.5,
+            motion_bias_tau_s: 40.0,
+            rest_gyro_deg_s: 2.0,
+            rest_accel_m_s2: 0.5,
+            rest_min_s: 1.5,
+            bias_clip_deg_s: 2.0,
+            alignment_s: 0.5,
+            accel_saturation_m_s2: f64::INFINITY,
+            gyro_noise_deg_s_rt_hz: 0.005,
+            accel_bias_floor_m_s2: 0.02,
+            use_speed: true,
+        }
+    }
+}
+
+/// Everything that evolves, inspectable.
+#[derive(Debug, Clone, Copy)]
+pub struct InertialTiltState {
+    /// Strapdown attitude, body → almost-inertial frame I.
+    pub q_gyr: UnitQuaternion<f64>,
+    /// Inclination correction, I → level.
+    pub q_inc: UnitQuaternion<f64>,
+    /// Gyro bias estimate, rad/s.
+    pub bias_rad_s: Vector3<f64>,
+    /// Variance of the bias estimate per body axis, (rad/s)².
+    pub bias_var: Vector3<f64>,
+    /// Time at rest so far, s.
+    pub rest_time_s: f64,
+    /// Time since the start, s.
+    pub time_s: f64,
+    /// Mean-square correction rate (rad/s)², smoothed over `tau_acc_s`.
+    pub correction_ms: f64,
+    /// Variance of the initial alignment error still present, rad² (decays with `tau_acc_s`).
+    pub alignment_var: f64,
+}
+
+/// The default filter.
+#[derive(Debug, Clone)]
+pub struct InertialTilt {
+    params: InertialTiltParams,
+    state: InertialTiltState,
+    alignment: Alignment,
+    aligned: bool,
+    acc_lp: Butterworth2<3>,
+    rest_gyro_lp: FirstOrder<3>,
+    rest_acc_lp: FirstOrder<3>,
+    last_f_i: Vector3<f64>,
+    speed_m_s: Option<(f64, f64)>,
+    status: FilterStatus,
+}
+
+const INIT_BIAS_SIGMA_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
+
+impl InertialTilt {
+    /// A filter with the given settings.
+    pub fn new(params: InertialTiltParams) -> Self {
+        Self {
+            params,
+            state: InertialTiltState {
+                q_gyr: UnitQuaternion::identity(),
+                q_inc: UnitQuaternion::identity(),
+                bias_rad_s: Vector3::zeros(),
+                bias_var: Vector3::repeat(INIT_BIAS_SIGMA_RAD_S * INIT_BIAS_SIGMA_RAD_S),
+                rest_time_s: 0.0,
+                time_s: 0.0,
+                correction_ms: 0.0,
+                alignment_var: 0.0,
+            },
+            alignment: Alignment::new(params.alignment_s),
+            aligned: false,
+            acc_lp: Butterworth2::new(params.tau_acc_s),
+            rest_gyro_lp: FirstOrder::new(0.5),
+            rest_acc_lp: FirstOrder::new(0.5),
+            last_f_i: Vector3::zeros(),
+            speed_m_s: None,
+            status: FilterStatus::default(),
+        }
+    }
+
+    /// The settings.
+    pub fn params(&self) -> &InertialTiltParams {
+        &self.params
+    }
+
+    /// The state.
+    pub fn state(&self) -> &InertialTiltState {
+        &self.state
+    }
+
+    /// Start with a known gyro bias (rad/s), e.g. from a previous run or the other pass of the
+    /// offline smoother, with its 1σ uncertainty.
+    pub fn set_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
+        self.state.bias_rad_s = bias_rad_s;
+        self.state.bias_var = Vector3::repeat(sigma_rad_s * sigma_rad_s);
+    }
+
+    /// Tell the filter the vehicle's speed along body X (m/s) for the next sample: the
+    /// longitudinal (`dv/dt`) and centripetal (`ω × v`) accelerations are then removed from the
+    /// specific force before it is used.
+    pub fn set_speed(&mut self, speed_m_s: f64) {
+        if speed_m_s.is_finite() && self.params.use_speed {
+            let prev = self.speed_m_s.map_or(speed_m_s, |(v, _)| v);
+            self.speed_m_s = Some((speed_m_s, prev));
+        }
+    }
+
+    fn saturated(&self, a: &Vector3<f64>) -> bool {
+        a.iter()
+            .any(|v| v.abs() >= self.params.accel_saturation_m_s2)
+    }
+
+    fn update_rest(&mut self, s: &ImuSample, dt: f64) -> bool {
+        let g = self.rest_gyro_lp.step(s.gyro_rad_s.into(), dt);
+        let a = self.rest_acc_lp.step(s.accel_m_s2.into(), dt);
+        let dg = (s.gyro_rad_s - Vector3::from(g)).norm();
+        let da = (s.accel_m_s2 - Vector3::from(a)).norm();
+        let steady =
+            dg < self.params.rest_gyro_deg_s.to_radians() && da < self.params.rest_accel_m_s2;
+        self.state.rest_time_s = if steady {
+            self.state.rest_time_s + dt
+        } else {
+            0.0
+        };
+        self.state.rest_time_s >= self.params.rest_min_s
+    }
+}
+
+impl Default for InertialTilt {
+    fn default() -> Self {
+        Self::new(InertialTiltParams::default())
+    }
+}
+
+/// The rotation (as a unit quaternion) that turns the direction `u` onto +z, about a horizontal
+/// axis; identity for `u` already vertical, a half turn about x for `u` pointing down.
+fn tilt_correction(u: &Vector3<f64>) -> (UnitQuaternion<f64>, Vector3<f64>) {
+    // axis ∝ u × e_z = [u_y, −u_x, 0]; angle = atan2(|u × e_z|, u_z).
+    let s = libm::sqrt(u.x * u.x + u.y * u.y);
+    let angle = libm::atan2(s, u.z);
+    if s < 1e-15 {
+        if u.z >= 0.0 {
+            return (UnitQuaternion::identity(), Vector3::zeros());
+        }
+        let v = Vector3::new(core::f64::consts::PI, 0.0, 0.0);
+        return (quaternion_from_rotation_vector(&v), v);
+    }
+    let v = Vector3::new(u.y / s, -u.x / s, 0.0) * angle;
+    (quaternion_from_rotation_vector(&v), v)
+}
+
+impl Filter for InertialTilt {
+    fn name(&self) -> &'static str {
+        "default"
+    }
+
+    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
+        if let Some(skip) = reject_sample(sample, dt_s) {
+            return skip;
+        }
+        let p = self.params;
+        let rejected = self.saturated(&sample.accel_m_s2);
+        let st = &mut self.state;
+        if !self.aligned {
+            let done = self.alignment.add(&sample.accel_m_s2, dt_s);
+            if let Some(c) = self.alignment.current() {
+                st.q_gyr = quaternion_from_dcm(&c);
+            }
+            self.aligned = done;
+            self.status.initialising = true;
+            if done {
+                // Aligning in motion mistakes acceleration for gravity: the error is about the
+                // deviation of |f| from g, in radians, plus a 0.5° floor.
+                let mean = self.alignment.mean_m_s2().unwrap_or(sample.accel_m_s2);
+                let dev = (mean.norm() - STANDARD_GRAVITY_M_S2) / STANDARD_GRAVITY_M_S2;
+                st.alignment_var = dev * dev
+                    + 0.5f64.to_radians().powi(2)
+                    + if st.rest_time_s > 0.0 { 0.0 } else { 0.05 };
+                let f_i = st.q_gyr * sample.accel_m_s2;
+                self.acc_lp.reset_to(f_i.into(), 1e-3);
+                self.last_f_i = f_i;
+            }
+            let _ = self.update_rest(sample, dt_s);
+            return UpdateOutcome::Applied;
+        }
+        let st = &mut self.state;
+        st.time_s += dt_s;
+        // 1. Strapdown with the bias removed.
+        let w = sample.gyro_rad_s - st.bias_rad_s;
+        let dq = quaternion_from_rotation_vector(&(w * dt_s));
+        st.q_gyr = UnitQuaternion::new_normalize(*st.q_gyr.quaternion() * *dq.quaternion());
+        // 2. Specific force in the almost-inertial frame, low-passed; a rejected sample repeats
+        //    the last accepted one so the filter's memory of the acceleration stays balanced.
+        let mut f_b = sample.accel_m_s2;
+        if let Some((v, v_prev)) = self.speed_m_s.take() {
+            // Remove the vehicle's own acceleration: f = [v̇, v ω_z, −v ω_y] + g up.
+            let v_dot = if dt_s > 0.0 { (v - v_prev) / dt_s } else { 0.0 };
+            f_b -= Vector3::new(v_dot, v * w.z, -v * w.y);
+            self.speed_m_s = Some((v, v));
+        }
+        let f_i = if rejected {
+            self.last_f_i
+        } else {
+            st.q_gyr * f_b
+        };
+        self.last_f_i = f_i;
+        let f_lp = Vector3::from(self.acc_lp.step(f_i.into(), dt_s));
+        // 3. Turn the filtered specific force onto the vertical.
+        let f_e = st.q_inc * f_lp;
+        let n = f_e.norm();
+        let mut corr_rate = Vector3::zeros();
+        if n > 1e-6 {
+            let (dq_inc, delta) = tilt_correction(&(f_e / n));
+            st.q_inc = UnitQuaternion::new_normalize(*dq_inc.quaternion() * *st.q_inc.quaternion());
+            corr_rate = delta / dt_s;
+        }
+        let q = st.q_inc * st.q_gyr;
+        // 5. Bias: at rest from the gyro's mean, in motion from the correction rate.
+        let at_rest = self.update_rest(sample, dt_s);
+        let st = &mut self.state;
+        let clip = p.bias_clip_deg_s.to_radians();
+        if at_rest {
+            let k = 1.0 - libm::exp(-dt_s / p.rest_bias_tau_s.max(1e-3));
+            let g = Vector3::from(self.rest_gyro_lp.value());
+            st.bias_rad_s += (g - st.bias_rad_s) * k;
+            // Variance of a mean over rest_bias_tau_s of white noise, floor (0.01 °/s)².
+            let noise = p.gyro_noise_deg_s_rt_hz.to_radians();
+            let target = noise * noise / (2.0 * p.rest_bias_tau_s) + 3e-8;
+            st.bias_var += (Vector3::repeat(target) - st.bias_var) * k;
+        } else if p.motion_bias_tau_s > 0.0 && n > 1e-6 {
+            let k = dt_s / p.motion_bias_tau_s;
+            let body = q.inverse() * corr_rate;
+            st.bias_rad_s -= body * k;
+            // Body axes that lie horizontal get information; every axis forgets slowly
+            // ((0.1 °/s)² per 100 s, the order of an MPU6050's bias wander).
+            let up = q.inverse() * Vector3::z();
+            let forget = 3.05e-6 / 100.0;
+            for i in 0..3 {
+                let observed = 1.0 - up[i] * up[i];
+                st.bias_var[i] = st.bias_var[i] * (1.0 - observed * k) + forget * dt_s;
+            }
+        }
+        st.bias_rad_s = st.bias_rad_s.map(|b| b.clamp(-clip, clip));
+        // Confidence.
+        let kc = (dt_s / p.tau_acc_s).min(1.0);
+        st.correction_ms += (corr_rate.norm_squared() - st.correction_ms) * kc;
+        let arw = p.gyro_noise_deg_s_rt_hz.to_radians();
+        let floor = p.accel_bias_floor_m_s2 / STANDARD_GRAVITY_M_S2;
+        st.alignment_var *= libm::exp(-2.0 * dt_s / p.tau_acc_s);
+        let common = arw * arw * p.tau_acc_s / 2.0
+            + floor * floor
+            + st.correction_ms * p.tau_acc_s * p.tau_acc_s
+            + st.alignment_var;
+        let t = p.tau_acc_s;
+        self.status.roll_sigma_rad = libm::sqrt(common + st.bias_var.x * t * t);
+        self.status.pitch_sigma_rad = libm::sqrt(common + st.bias_var.y * t * t);
+        self.status.initialising = st.time_s < p.tau_acc_s;
+        self.status.at_rest = at_rest;
+        self.status.accel_rejected = rejected;
+        self.status.accel_weight = if rejected { 0.0 } else { 1.0 };
+        UpdateOutcome::Applied
+    }
+
+    fn attitude(&self) -> UnitQuaternion<f64> {
+        self.state.q_inc * self.state.q_gyr
+    }
+
+    fn status(&self) -> FilterStatus {
+        self.status
+    }
+
+    fn gyro_bias(&self) -> Option<Vector3<f64>> {
+        Some(self.state.bias_rad_s)
+    }
+
+    fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
+        self.set_bias(bias_rad_s, sigma_rad_s);
+    }
+
+    fn set_speed(&mut self, speed_m_s: f64) {
+        InertialTilt::set_speed(self, speed_m_s);
+    }
+
+    fn reset(&mut self) {
+        let bias = self.state.bias_rad_s;
+        let var = self.state.bias_var;
+        *self = Self::new(self.params);
+        // The gyro bias survives a re-alignment: it is a property of the sensor, not the motion.
+        self.state.bias_rad_s = bias;
+        self.state.bias_var = var;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::angles::EulerZyx;
+    use crate::metrics::inclination_error_rad;
+    use crate::rotation::up_in_body;
+
+    #[test]
+    fn estimates_the_gyro_bias_at_rest_and_holds_the_tilt() {
+        let truth = EulerZyx::new(0.1, -0.2, 0.0).to_dcm();
+        let bias = Vector3::new(0.01, -0.005, 0.007);
+        let s = ImuSample::new(bias, up_in_body(&truth) * 9.81);
+        let mut f = InertialTilt::default();
+        for i in 0..3000 {
+            f.update(&s, if i == 0 { 0.0 } else { 0.01 });
+        }
+        assert!(f.status().at_rest);
+        assert!(
+            (f.state().bias_rad_s - bias).amax() < 1e-6,
+            "{:?}",
+            f.state().bias_rad_s
+        );
+        let e = inclination_error_rad(&quaternion_from_dcm(&truth), &f.attitude());
+        assert!(e < 1e-4, "{e}");
+    }
+
+    #[test]
+    fn learns_the_bias_in_motion_when_never_at_rest() {
+        // A slow rotation about the vertical with a wobble keeps the filter out of rest; the
+        // horizontal bias components must still be found.
+        let bias = Vector3::new(0.005, -0.004, 0.0);
+        let mut f = InertialTilt::new(InertialTiltParams {
+            rest_gyro_deg_s: 0.0,
+            ..Default::default()
+        });
+        let dt = 0.01;
+        let mut c = EulerZyx::new(0.05, 0.0, 0.0).to_dcm();
+        let mut worst_late = 0.0f64;
+        for i in 0..60_000 {
+            let t = i as f64 * dt;
+            let w = Vector3::new(0.0, 0.0, 0.3)
+                + Vector3::new(0.05 * (0.7 * t).cos(), 0.04 * (0.5 * t).sin(), 0.0);
+            c *= crate::rotation::dcm_from_rotation_vector(&(w * dt));
+            let s = ImuSample::new(w + bias, up_in_body(&c) * 9.81);
+            f.update(&s, if i == 0 { 0.0 } else { dt });
+            if t > 400.0 {
+                worst_late = worst_late.max(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+        }
+        assert!(
+            worst_late.to_degrees() < 0.05,
+            "late tilt error {}°",
+            worst_late.to_degrees()
+        );
+    }
+
+    #[test]
+    fn nan_and_gaps_never_make_the_state_nan() {
+        let mut f = InertialTilt::default();
+        let good = ImuSample::new(Vector3::new(0.1, 0.2, -0.1), Vector3::new(0.3, 0.1, 9.7));
+        for i in 0..500 {
+            f.update(&good, if i == 0 { 0.0 } else { 0.01 });
+        }
+        f.update(
+            &ImuSample::new(Vector3::new(f64::NAN, 0.0, 0.0), good.accel_m_s2),
+            0.01,
+        );
+        f.update(&good, 10.0);
+        f.update(&ImuSample::new(good.gyro_rad_s, Vector3::zeros()), 0.01);
+        let q = f.attitude();
+        assert!(q.coords.iter().all(|v| v.is_finite()));
+        assert!(f.status().roll_sigma_rad.is_finite());
+    }
+}

@@ -1,0 +1,159 @@
+//! Low-pass filters with their coefficients derived from a time constant and the sample time.
+
+/// Second-order Butterworth low-pass, one channel per element of `N`, bilinear transform with
+/// pre-warping. Cut-off `f_c = √2 / (2π τ)` (VQF's choice: its step response settles like a
+/// first-order filter of time constant τ).
+#[derive(Debug, Clone, Copy)]
+pub struct Butterworth2<const N: usize> {
+    b: [f64; 3],
+    a: [f64; 2],
+    state: [[f64; 2]; N],
+    tau_s: f64,
+    dt_s: f64,
+    initialised: bool,
+}
+
+impl<const N: usize> Butterworth2<N> {
+    /// A filter of time constant `tau_s` (≤ 0: pass-through), not yet initialised.
+    pub fn new(tau_s: f64) -> Self {
+        Self {
+            b: [1.0, 0.0, 0.0],
+            a: [0.0, 0.0],
+            state: [[0.0; 2]; N],
+            tau_s,
+            dt_s: f64::NAN,
+            initialised: false,
+        }
+    }
+
+    fn coefficients(&mut self, dt_s: f64) {
+        if dt_s == self.dt_s {
+            return;
+        }
+        self.dt_s = dt_s;
+        if self.tau_s <= 0.0 || dt_s <= 0.0 {
+            self.b = [1.0, 0.0, 0.0];
+            self.a = [0.0, 0.0];
+            return;
+        }
+        let fc = core::f64::consts::SQRT_2 / (2.0 * core::f64::consts::PI * self.tau_s);
+        // Keep the corner below Nyquist for very short τ.
+        let w = libm::tan(core::f64::consts::PI * (fc * dt_s).min(0.45));
+        let c = 1.0 / w;
+        let s2 = core::f64::consts::SQRT_2;
+        let d = 1.0 + s2 * c + c * c;
+        self.b = [1.0 / d, 2.0 / d, 1.0 / d];
+        self.a = [2.0 * (1.0 - c * c) / d, (1.0 - s2 * c + c * c) / d];
+    }
+
+    /// Start at a steady state equal to `x` (no transient).
+    pub fn reset_to(&mut self, x: [f64; N], dt_s: f64) {
+        self.coefficients(dt_s);
+        for (s, &xi) in self.state.iter_mut().zip(x.iter()) {
+            // Transposed direct form II steady state for input = output = xi.
+            s[0] = xi * (1.0 - self.b[0]);
+            s[1] = xi * (self.b[2] - self.a[1]);
+        }
+        self.initialised = true;
+    }
+
+    /// Whether the filter has been started.
+    pub fn is_initialised(&self) -> bool {
+        self.initialised
+    }
+
+    /// Filter one sample (the first sample initialises the filter at steady state).
+    #[inline]
+    pub fn step(&mut self, x: [f64; N], dt_s: f64) -> [f64; N] {
+        if !self.initialised {
+            self.reset_to(x, dt_s);
+            return x;
+        }
+        self.coefficients(dt_s);
+        let mut y = [0.0; N];
+        for i in 0..N {
+            let s = &mut self.state[i];
+            let yi = self.b[0] * x[i] + s[0];
+            s[0] = self.b[1] * x[i] - self.a[0] * yi + s[1];
+            s[1] = self.b[2] * x[i] - self.a[1] * yi;
+            y[i] = yi;
+        }
+        y
+    }
+}
+
+/// First-order low-pass `y ← y + (x − y)(1 − e^{−h/τ})`.
+#[derive(Debug, Clone, Copy)]
+pub struct FirstOrder<const N: usize> {
+    y: [f64; N],
+    tau_s: f64,
+    dt_s: f64,
+    k: f64,
+    initialised: bool,
+}
+
+impl<const N: usize> FirstOrder<N> {
+    /// A filter of time constant `tau_s`.
+    pub fn new(tau_s: f64) -> Self {
+        Self {
+            y: [0.0; N],
+            tau_s,
+            dt_s: f64::NAN,
+            k: 1.0,
+            initialised: false,
+        }
+    }
+
+    /// Filter one sample (the first one initialises).
+    #[inline]
+    pub fn step(&mut self, x: [f64; N], dt_s: f64) -> [f64; N] {
+        if !self.initialised {
+            self.y = x;
+            self.initialised = true;
+            return x;
+        }
+        if dt_s != self.dt_s {
+            self.dt_s = dt_s;
+            self.k = if self.tau_s > 0.0 {
+                1.0 - libm::exp(-dt_s / self.tau_s)
+            } else {
+                1.0
+            };
+        }
+        for (y, xi) in self.y.iter_mut().zip(x) {
+            *y += (xi - *y) * self.k;
+        }
+        self.y
+    }
+
+    /// The current output.
+    pub fn value(&self) -> [f64; N] {
+        self.y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn butterworth_passes_dc_and_settles_within_a_few_tau() {
+        let mut f = Butterworth2::<1>::new(1.0);
+        f.step([0.0], 0.01);
+        let mut y = [0.0];
+        for _ in 0..100 {
+            y = f.step([1.0], 0.01);
+        }
+        // After one τ the step response is 1 − e⁻¹(cos 1 + sin 1) ≈ 0.49; after 10 τ it is there.
+        assert!((y[0] - 0.492).abs() < 0.02, "{y:?}");
+        for _ in 0..900 {
+            y = f.step([1.0], 0.01);
+        }
+        assert!((y[0] - 1.0).abs() < 1e-4);
+        // Steady-state start: no transient.
+        let mut g = Butterworth2::<2>::new(3.0);
+        g.reset_to([2.0, -1.0], 0.0035);
+        let y = g.step([2.0, -1.0], 0.0035);
+        assert!((y[0] - 2.0).abs() < 1e-12 && (y[1] + 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,121 @@
+//! Madgwick's gradient-descent filter, 6D (gyro + accelerometer), as in his 2010 report and the
+//! `ahrs` Python package (`Madgwick.updateIMU`), including its conventions:
+//!
+//! * `q̇ = ½ q ⊗ ω − β ∇f/|∇f|`, `f(q) = up_body(q) − â` (the objective of the report, eq. 25),
+//!   explicit Euler step, normalised;
+//! * an update whose gyro reads exactly zero is skipped (as the reference implementation does);
+//! * initial attitude: the tilt of the first accelerometer sample, yaw 0.
+//!
+//! State: the quaternion `q` (body → level).
+use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
+
+use crate::alignment::Alignment;
+use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::rotation::quaternion_from_dcm;
+use crate::sample::ImuSample;
+
+/// Settings of the Madgwick filter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MadgwickParams {
+    /// Gradient-descent gain β, rad/s (default 0.033, the `ahrs` package's).
+    pub beta: f64,
+}
+
+impl Default for MadgwickParams {
+    fn default() -> Self {
+        Self { beta: 0.033 }
+    }
+}
+
+/// The Madgwick filter.
+#[derive(Debug, Clone)]
+pub struct Madgwick {
+    params: MadgwickParams,
+    q: Quaternion<f64>,
+    initialised: bool,
+    status: FilterStatus,
+}
+
+impl Madgwick {
+    /// A filter with the given gain.
+    pub fn new(params: MadgwickParams) -> Self {
+        Self {
+            params,
+            q: Quaternion::identity(),
+            initialised: false,
+            status: FilterStatus::default(),
+        }
+    }
+}
+
+impl Filter for Madgwick {
+    fn name(&self) -> &'static str {
+        "madgwick"
+    }
+
+    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
+        if let Some(skip) = reject_sample(sample, dt_s) {
+            return skip;
+        }
+        if !self.initialised {
+            let mut a = Alignment::new(0.0);
+            a.add(&sample.accel_m_s2, 0.0);
+            if let Some(c) = a.current() {
+                self.q = *quaternion_from_dcm(&c).quaternion();
+                self.initialised = true;
+                self.status.initialising = false;
+            }
+            return UpdateOutcome::Applied;
+        }
+        let w = &sample.gyro_rad_s;
+        if w.norm_squared() == 0.0 {
+            return UpdateOutcome::Applied;
+        }
+        let q = self.q;
+        let mut q_dot = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+        let a_norm = sample.accel_m_s2.norm();
+        self.status.accel_rejected = a_norm <= 0.0;
+        if a_norm > 0.0 {
+            let a = sample.accel_m_s2 / a_norm;
+            let n = q.norm();
+            let (qw, qx, qy, qz) = (q.w / n, q.i / n, q.j / n, q.k / n);
+            let f = Vector3::new(
+                2.0 * (qx * qz - qw * qy) - a.x,
+                2.0 * (qw * qx + qy * qz) - a.y,
+                2.0 * (0.5 - qx * qx - qy * qy) - a.z,
+            );
+            if f.norm_squared() > 0.0 {
+                // ∇ = Jᵀ f with J the Jacobian of up_body(q) (rows: x, y, z; columns: w, x, y, z).
+                let g = Vector4::new(
+                    -2.0 * qy * f.x + 2.0 * qx * f.y,
+                    2.0 * qz * f.x + 2.0 * qw * f.y - 4.0 * qx * f.z,
+                    -2.0 * qw * f.x + 2.0 * qz * f.y - 4.0 * qy * f.z,
+                    2.0 * qx * f.x + 2.0 * qy * f.y,
+                );
+                let gn = g.norm();
+                if gn > 0.0 {
+                    let g = g * (self.params.beta / gn);
+                    q_dot -= Quaternion::new(g[0], g[1], g[2], g[3]);
+                }
+            }
+        }
+        let next = q + q_dot * dt_s;
+        let n = next.norm();
+        if n > 0.0 && n.is_finite() {
+            self.q = next / n;
+        }
+        UpdateOutcome::Applied
+    }
+
+    fn attitude(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::new_unchecked(self.q)
+    }
+
+    fn status(&self) -> FilterStatus {
+        self.status
+    }
+
+    fn reset(&mut self) {
+        *self = Self::new(self.params);
+    }
+}
