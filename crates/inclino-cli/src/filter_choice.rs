@@ -33,15 +33,16 @@ macro_rules! params {
 /// Every filter: name, what it is, its parameters.
 pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
     ("default", "the project's filter: accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion", params![
-        "tau_acc_s" = 3.0, "time constant of the inertial-frame accelerometer low-pass, s";
-        "rest_bias_tau_s" = 1.5, "time constant of the bias estimate at rest, s";
-        "motion_bias_tau_s" = 40.0, "time constant of the bias estimate in motion, s (0: off)";
+        "tau_acc_s" = 2.75, "time constant of the inertial-frame accelerometer low-pass, s";
+        "rest_bias_tau_s" = 3.0, "time constant of the bias estimate at rest, s";
+        "motion_bias_tau_s" = 100.0, "time constant of the bias estimate in motion, s (0: off)";
         "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
         "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
         "rest_min_s" = 1.5, "rest detection: minimum duration, s";
         "bias_clip_deg_s" = 2.0, "largest accepted bias per axis, °/s";
         "alignment_s" = 0.5, "initial alignment window, s";
         "accel_saturation_m_s2" = f64::INFINITY, "accelerometer saturation per axis, m/s² (inf: unknown)";
+        "gyro_delay_s" = 0.002, "gyro group delay compensated by extrapolation, s";
     ]),
     ("complementary", "the seed's complementary DCM filter, eq. (5)", params![
         "k" = 0.05, "gain per step, 0 ≤ k < 1 (the seed's)";
@@ -333,6 +334,7 @@ impl FilterSpec {
                 bias_clip_deg_s: p("bias_clip_deg_s"),
                 alignment_s: p("alignment_s"),
                 accel_saturation_m_s2: p("accel_saturation_m_s2"),
+                gyro_delay_s: p("gyro_delay_s"),
                 ..InertialTiltParams::default()
             })),
             "madgwick" => Box::new(Madgwick::new(MadgwickParams { beta: p("beta") })),

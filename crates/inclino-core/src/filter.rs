@@ -69,6 +69,10 @@ pub trait Filter {
     /// The vehicle's speed along body X for the next sample, m/s; filters that can use it remove
     /// the longitudinal and centripetal accelerations it implies. Ignored by the others.
     fn set_speed(&mut self, _speed_m_s: f64) {}
+    /// Tell the filter it is fed the samples in reverse time order (the backward pass of the
+    /// offline smoother), so that anything it does with the time order (delay compensation)
+    /// runs the other way. Ignored by filters that do nothing of the kind.
+    fn set_time_reversed(&mut self, _reversed: bool) {}
 }
 
 /// The common guard at the top of every `update`: `Some(outcome)` when the sample must be skipped.

@@ -38,11 +38,11 @@ use crate::STANDARD_GRAVITY_M_S2;
 /// Settings, in human units, with the defaults tuned once on the BROAD development trials.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InertialTiltParams {
-    /// Time constant of the inertial-frame accelerometer low-pass, s (default 3).
+    /// Time constant of the inertial-frame accelerometer low-pass, s (default 2.75).
     pub tau_acc_s: f64,
-    /// Time constant of the bias estimate at rest, s (default 1.5).
+    /// Time constant of the bias estimate at rest, s (default 3).
     pub rest_bias_tau_s: f64,
-    /// Time constant of the bias estimate in motion, s (default 40; 0 turns it off).
+    /// Time constant of the bias estimate in motion, s (default 100; 0 turns it off).
     pub motion_bias_tau_s: f64,
     /// Rest detection: largest deviation of the gyro from its 0.5 s mean, °/s (default 2).
     pub rest_gyro_deg_s: f64,
@@ -63,14 +63,18 @@ pub struct InertialTiltParams {
     pub accel_bias_floor_m_s2: f64,
     /// Speed along body X, m/s, when the caller provides it (see [`InertialTilt::set_speed`]).
     pub use_speed: bool,
+    /// Group delay of the gyro relative to the accelerometer and the true motion, s: the rate
+    /// used for a step is extrapolated by this much, `ω + d (ω − ω_prev)/h` (default 2 ms,
+    /// tuned on the BROAD development trials; an MPU6050's DLPF has its own, 0 for DLPF off).
+    pub gyro_delay_s: f64,
 }
 
 impl Default for InertialTiltParams {
     fn default() -> Self {
         Self {
-            tau_acc_s: 3.0,
-            rest_bias_tau_s: 1.5,
-            motion_bias_tau_s: 40.0,
+            tau_acc_s: 2.75,
+            rest_bias_tau_s: 3.0,
+            motion_bias_tau_s: 100.0,
             rest_gyro_deg_s: 2.0,
             rest_accel_m_s2: 0.5,
             rest_min_s: 1.5,
@@ -80,6 +84,7 @@ impl Default for InertialTiltParams {
             gyro_noise_deg_s_rt_hz: 0.005,
             accel_bias_floor_m_s2: 0.02,
             use_speed: true,
+            gyro_delay_s: 0.002,
         }
     }
 }
@@ -118,6 +123,8 @@ pub struct InertialTilt {
     last_f_i: Vector3<f64>,
     speed_m_s: Option<(f64, f64)>,
     status: FilterStatus,
+    prev_gyro_rad_s: Option<Vector3<f64>>,
+    time_sign: f64,
 }
 
 const INIT_BIAS_SIGMA_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
@@ -145,6 +152,8 @@ impl InertialTilt {
             last_f_i: Vector3::zeros(),
             speed_m_s: None,
             status: FilterStatus::default(),
+            prev_gyro_rad_s: None,
+            time_sign: 1.0,
         }
     }
 
@@ -253,10 +262,20 @@ impl Filter for InertialTilt {
             let _ = self.update_rest(sample, dt_s);
             return UpdateOutcome::Applied;
         }
+        // 1. Strapdown with the bias removed and the gyro's delay compensated.
+        let prev = self
+            .prev_gyro_rad_s
+            .replace(sample.gyro_rad_s)
+            .unwrap_or(sample.gyro_rad_s);
+        let lead = if dt_s > 0.0 {
+            self.time_sign * p.gyro_delay_s / dt_s
+        } else {
+            0.0
+        };
+        let raw = sample.gyro_rad_s + (sample.gyro_rad_s - prev) * lead;
         let st = &mut self.state;
         st.time_s += dt_s;
-        // 1. Strapdown with the bias removed.
-        let w = sample.gyro_rad_s - st.bias_rad_s;
+        let w = raw - st.bias_rad_s;
         let dq = quaternion_from_rotation_vector(&(w * dt_s));
         st.q_gyr = UnitQuaternion::new_normalize(*st.q_gyr.quaternion() * *dq.quaternion());
         // 2. Specific force in the almost-inertial frame, low-passed; a rejected sample repeats
@@ -351,13 +370,19 @@ impl Filter for InertialTilt {
         InertialTilt::set_speed(self, speed_m_s);
     }
 
+    fn set_time_reversed(&mut self, reversed: bool) {
+        self.time_sign = if reversed { -1.0 } else { 1.0 };
+    }
+
     fn reset(&mut self) {
+        let sign = self.time_sign;
         let bias = self.state.bias_rad_s;
         let var = self.state.bias_var;
         *self = Self::new(self.params);
         // The gyro bias survives a re-alignment: it is a property of the sensor, not the motion.
         self.state.bias_rad_s = bias;
         self.state.bias_var = var;
+        self.time_sign = sign;
     }
 }
 

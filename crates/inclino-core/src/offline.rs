@@ -54,6 +54,7 @@ pub fn forward_backward(
             weight(st.roll_sigma_rad, st.pitch_sigma_rad)
         };
     }
+    backward.set_time_reversed(true);
     if let Some(b) = forward.gyro_bias() {
         backward.set_gyro_bias(-b, 0.05f64.to_radians());
     }
