@@ -10,7 +10,9 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use inclino_core::inertial_tilt::{InertialTilt, InertialTiltParams};
+use inclino_core::kalman::{Kalman, KalmanParams};
 use inclino_core::madgwick::{Madgwick, MadgwickParams};
+use inclino_core::mahony::{Mahony, MahonyParams};
 use inclino_core::poisson::{IntegratorKind, INTEGRATOR_NAMES};
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain};
 use serde::Deserialize;
@@ -51,6 +53,19 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
     ]),
     ("madgwick", "Madgwick's gradient-descent filter (6D)", params![
         "beta" = 0.033, "gradient-descent gain, rad/s";
+    ]),
+    ("mahony", "Mahony's explicit complementary filter with integral (bias) term and anti-windup", params![
+        "kp" = 0.74, "proportional gain, rad/s";
+        "ki" = 0.0012, "integral gain, rad/s²";
+        "integral_limit_deg_s" = 2.0, "anti-windup: largest integral correction per axis, °/s";
+    ]),
+    ("kalman", "multiplicative EKF on attitude with gyro-bias states", params![
+        "gyro_noise_deg_s_rt_hz" = 0.2, "gyro white-noise density (also covers scale errors), °/s/√Hz";
+        "bias_walk_deg_s_rt_s" = 0.0005, "gyro bias random walk, °/s/√s";
+        "accel_noise_rad" = 0.01, "accelerometer direction noise, rad";
+        "disturbance_gain" = 1.0, "noise inflation per unit of ||f| − g|/g";
+        "rejection" = 0.5, "||f| − g|/g above which a sample is not used";
+        "accel_prefilter_tau_s" = 2.75, "inertial-frame low-pass of the accelerometer, s (0: raw)";
     ]),
     ("accel-only", "tilt of each accelerometer sample (complementary k = 1)", params![]),
     ("gyro-only", "gyro integration from the initial alignment (complementary k = 0)", params![
@@ -338,6 +353,21 @@ impl FilterSpec {
                 ..InertialTiltParams::default()
             })),
             "madgwick" => Box::new(Madgwick::new(MadgwickParams { beta: p("beta") })),
+            "mahony" => Box::new(Mahony::new(MahonyParams {
+                kp: p("kp"),
+                ki: p("ki"),
+                integral_limit_deg_s: p("integral_limit_deg_s"),
+                ..MahonyParams::default()
+            })),
+            "kalman" => Box::new(Kalman::new(KalmanParams {
+                gyro_noise_deg_s_rt_hz: p("gyro_noise_deg_s_rt_hz"),
+                bias_walk_deg_s_rt_s: p("bias_walk_deg_s_rt_s"),
+                accel_noise_rad: p("accel_noise_rad"),
+                disturbance_gain: p("disturbance_gain"),
+                rejection: p("rejection"),
+                accel_prefilter_tau_s: p("accel_prefilter_tau_s"),
+                ..KalmanParams::default()
+            })),
             name => {
                 let gain = match name {
                     "accel-only" => Gain::PerStep(1.0),

@@ -5,6 +5,10 @@
 //! element throughput).
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use inclino_core::nalgebra::Vector3;
+use inclino_core::inertial_tilt::InertialTilt;
+use inclino_core::kalman::Kalman;
+use inclino_core::madgwick::Madgwick;
+use inclino_core::mahony::Mahony;
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain, ImuSample};
 
 const DT_S: f64 = 0.0035;
@@ -49,18 +53,25 @@ fn bench(c: &mut Criterion) {
             m.quat
         })
     });
+    fn run(f: &mut dyn Filter, data: &[ImuSample]) -> inclino_core::nalgebra::UnitQuaternion<f64> {
+        for s in data {
+            f.update(s, DT_S);
+        }
+        f.attitude()
+    }
     group.bench_function("complementary", |b| {
         b.iter(|| {
             let mut f = Complementary::new(ComplementaryParams {
                 gain: Gain::TimeConstant { tau_s: 3.0 },
                 ..Default::default()
             });
-            for s in &data {
-                f.update(s, DT_S);
-            }
-            f.attitude()
+            run(&mut f, &data)
         })
     });
+    group.bench_function("default", |b| b.iter(|| run(&mut InertialTilt::default(), &data)));
+    group.bench_function("madgwick", |b| b.iter(|| run(&mut Madgwick::new(Default::default()), &data)));
+    group.bench_function("mahony", |b| b.iter(|| run(&mut Mahony::new(Default::default()), &data)));
+    group.bench_function("kalman", |b| b.iter(|| run(&mut Kalman::new(Default::default()), &data)));
     group.finish();
 }
 

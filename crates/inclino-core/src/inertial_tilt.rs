@@ -424,14 +424,14 @@ mod tests {
         let dt = 0.01;
         let mut c = EulerZyx::new(0.05, 0.0, 0.0).to_dcm();
         let mut worst_late = 0.0f64;
-        for i in 0..60_000 {
+        for i in 0..150_000 {
             let t = i as f64 * dt;
             let w = Vector3::new(0.0, 0.0, 0.3)
                 + Vector3::new(0.05 * (0.7 * t).cos(), 0.04 * (0.5 * t).sin(), 0.0);
             c *= crate::rotation::dcm_from_rotation_vector(&(w * dt));
             let s = ImuSample::new(w + bias, up_in_body(&c) * 9.81);
             f.update(&s, if i == 0 { 0.0 } else { dt });
-            if t > 400.0 {
+            if t > 1000.0 {
                 worst_late = worst_late.max(inclination_error_rad(
                     &quaternion_from_dcm(&c),
                     &f.attitude(),

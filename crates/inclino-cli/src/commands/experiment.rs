@@ -149,7 +149,7 @@ fn simulate_run(
     })
 }
 
-fn run_filter(f: &mut dyn Filter, run: &Run) -> Vec<UnitQuaternion<f64>> {
+fn run_filter(f: &mut dyn Filter, run: &Run, use_speed: bool) -> Vec<UnitQuaternion<f64>> {
     let mut prev_t: Option<f64> = None;
     run.samples
         .iter()
@@ -157,6 +157,9 @@ fn run_filter(f: &mut dyn Filter, run: &Run) -> Vec<UnitQuaternion<f64>> {
         .map(|(s, x)| {
             let dt = prev_t.map_or(0.0, |p| s.t_s - p);
             prev_t = Some(s.t_s);
+            if let (true, Some(v)) = (use_speed, s.speed_m_s) {
+                f.set_speed(v);
+            }
             f.update(x, dt);
             f.attitude()
         })
@@ -253,7 +256,7 @@ fn run_static(a: &StaticArgs) -> Result<()> {
     let mut angle_series = Vec::new();
     for (label, opts) in &settings {
         let mut f = opts.build()?;
-        let att = run_filter(f.as_mut(), &run);
+        let att = run_filter(f.as_mut(), &run, false);
         let angles: Vec<EulerZyx> = att.iter().map(EulerZyx::from_quaternion).collect();
         let t: Vec<f64> = idx.iter().map(|&i| times[i]).collect();
         let pitch: Vec<f64> = idx
@@ -413,6 +416,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         inclino_core::Calibration::default(),
     )?;
     let mut settings = experiment_filters();
+    settings.push(("default + speed input".into(), FilterOptions { speed_m_s: Some(f64::NAN), ..FilterOptions::project_default() }));
     if let Some(t) = c.tau {
         settings.push((
             format!("complementary, tau = {t} s"),
@@ -427,7 +431,8 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
     let mut traces = Vec::new();
     for (label, opts) in &settings {
         let mut f = opts.build()?;
-        let att = run_filter(f.as_mut(), &run);
+        // The speed-aided row reads the drive's speed (the marker value NaN asks for it).
+        let att = run_filter(f.as_mut(), &run, opts.speed_m_s.is_some_and(f64::is_nan));
         let (mut ep, mut er, mut ei) = (
             ErrorStats::default(),
             ErrorStats::default(),

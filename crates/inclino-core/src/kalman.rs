@@ -1,0 +1,218 @@
+//! A multiplicative (error-state) extended Kalman filter on attitude with gyro-bias states.
+//!
+//! **What it models.** Nominal state: the attitude `q` (body → level) and the gyro bias `b`.
+//! Error state `x = [δθ, δb]` (6), with the true attitude `q ⊗ exp(δθ)` (body-frame error) and
+//! the true bias `b + δb`.
+//! * Process: the gyro measures `ω + b + n_g` (white noise density `gyro_noise_deg_s_rt_hz`);
+//!   the bias is a random walk (`bias_walk_deg_s_rt_s`). `δθ̇ = −[ω̂×] δθ − δb − n_g`,
+//!   `δḃ = n_b`, discretised as `Φ = I + F h`, `Q = diag(σ_g² h, σ_b² h)`.
+//! * Measurement: the direction of the specific force, `z = f/|f|`, predicted as gravity's
+//!   direction `v̂ = R(q)ᵀ e_z`, `H = [[v̂×], 0]`. Its noise is `accel_noise` (rad) plus an
+//!   inflation for the disturbance `disturbance_gain × | |f| − g | / g`, so a vehicle's or a hand's
+//!   acceleration is down-weighted instead of believed; samples whose |f| is off g by more than
+//!   `rejection` are not used at all.
+//! * With `accel_prefilter_tau_s > 0` (the default) the measurement is not the raw specific force
+//!   but the specific force low-passed in an almost-inertial frame (the gyro-integrated one, as in
+//!   the `default` filter) and rotated back into body axes: the linear acceleration of a moving
+//!   body averages out there, gravity does not. Its noise is then mostly correlated error, which
+//!   `accel_noise_rad` stands for.
+//! * The update is applied multiplicatively, `q ← q ⊗ exp(δθ̂)`, `b ← b + δb̂`; the covariance in
+//!   Joseph form.
+use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
+
+use crate::alignment::Alignment;
+use crate::lowpass::Butterworth2;
+use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::metrics::up_in_body_from_quaternion;
+use crate::rotation::{quaternion_from_rotation_vector, skew};
+use crate::sample::ImuSample;
+
+type M6 = SMatrix<f64, 6, 6>;
+type M36 = SMatrix<f64, 3, 6>;
+type M63 = SMatrix<f64, 6, 3>;
+
+/// Settings of the Kalman filter, in human units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KalmanParams {
+    /// Gyro white-noise density, °/s/√Hz (default 0.2: it also stands for the gyro's scale and
+    /// misalignment errors, which a white-noise model cannot represent otherwise).
+    pub gyro_noise_deg_s_rt_hz: f64,
+    /// Gyro bias random walk, °/s/√s (default 0.0005).
+    pub bias_walk_deg_s_rt_s: f64,
+    /// Accelerometer direction noise, rad (default 0.01).
+    pub accel_noise_rad: f64,
+    /// Inflation of the accelerometer noise per unit of | |f| − g | / g (default 1).
+    pub disturbance_gain: f64,
+    /// Samples with | |f| − g | / g above this are not used (default 0.5).
+    pub rejection: f64,
+    /// Initial bias uncertainty, °/s (default 0.5).
+    pub initial_bias_sigma_deg_s: f64,
+    /// Initial alignment window, s (default 0.5).
+    pub alignment_s: f64,
+    /// Time constant of the inertial-frame prefilter of the accelerometer, s (default 2.75;
+    /// 0 = raw samples).
+    pub accel_prefilter_tau_s: f64,
+}
+
+impl Default for KalmanParams {
+    fn default() -> Self {
+        Self {
+            gyro_noise_deg_s_rt_hz: 0.2,
+            bias_walk_deg_s_rt_s: 0.0005,
+            accel_noise_rad: 0.01,
+            disturbance_gain: 1.0,
+            rejection: 0.5,
+            initial_bias_sigma_deg_s: 0.5,
+            alignment_s: 0.5,
+            accel_prefilter_tau_s: 2.75,
+        }
+    }
+}
+
+/// The Kalman filter's state.
+#[derive(Debug, Clone)]
+pub struct Kalman {
+    params: KalmanParams,
+    q: UnitQuaternion<f64>,
+    bias_rad_s: Vector3<f64>,
+    p: M6,
+    alignment: Alignment,
+    aligned: bool,
+    status: FilterStatus,
+    q_gyr: UnitQuaternion<f64>,
+    prefilter: Butterworth2<3>,
+}
+
+impl Kalman {
+    /// A filter with the given settings.
+    pub fn new(params: KalmanParams) -> Self {
+        let sb = params.initial_bias_sigma_deg_s.to_radians();
+        let mut p = M6::zeros();
+        let st = 2f64.to_radians();
+        for i in 0..3 {
+            p[(i, i)] = st * st;
+            p[(i + 3, i + 3)] = sb * sb;
+        }
+        Self {
+            params,
+            q: UnitQuaternion::identity(),
+            bias_rad_s: Vector3::zeros(),
+            p,
+            alignment: Alignment::new(params.alignment_s),
+            aligned: false,
+            status: FilterStatus::default(),
+            q_gyr: UnitQuaternion::identity(),
+            prefilter: Butterworth2::new(params.accel_prefilter_tau_s),
+        }
+    }
+
+    /// The error covariance (δθ, δb).
+    pub fn covariance(&self) -> &M6 {
+        &self.p
+    }
+}
+
+impl Filter for Kalman {
+    fn name(&self) -> &'static str {
+        "kalman"
+    }
+
+    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
+        if let Some(skip) = reject_sample(sample, dt_s) {
+            return skip;
+        }
+        if !self.aligned {
+            self.aligned = self.alignment.add(&sample.accel_m_s2, dt_s);
+            if let Some(c) = self.alignment.current() {
+                self.q = crate::rotation::quaternion_from_dcm(&c);
+            }
+            self.status.initialising = !self.aligned;
+            return UpdateOutcome::Applied;
+        }
+        let pr = &self.params;
+        // Predict.
+        let w = sample.gyro_rad_s - self.bias_rad_s;
+        let dq = *quaternion_from_rotation_vector(&(w * dt_s)).quaternion();
+        self.q = UnitQuaternion::new_normalize(*self.q.quaternion() * dq);
+        self.q_gyr = UnitQuaternion::new_normalize(*self.q_gyr.quaternion() * dq);
+        let f_body = if pr.accel_prefilter_tau_s > 0.0 {
+            let f_i = self.q_gyr * sample.accel_m_s2;
+            let lp = Vector3::from(self.prefilter.step(f_i.into(), dt_s));
+            self.q_gyr.inverse() * lp
+        } else {
+            sample.accel_m_s2
+        };
+        let mut phi = M6::identity();
+        let a = Matrix3::identity() - skew(&w) * dt_s;
+        phi.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
+        phi.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-Matrix3::identity() * dt_s));
+        let sg = pr.gyro_noise_deg_s_rt_hz.to_radians();
+        let sb = pr.bias_walk_deg_s_rt_s.to_radians();
+        let mut q = M6::zeros();
+        for i in 0..3 {
+            q[(i, i)] = sg * sg * dt_s;
+            q[(i + 3, i + 3)] = sb * sb * dt_s;
+        }
+        self.p = phi * self.p * phi.transpose() + q;
+        // Update with the accelerometer direction.
+        let n = f_body.norm();
+        let g = crate::STANDARD_GRAVITY_M_S2;
+        let dev = if n > 0.0 { ((n - g) / g).abs() } else { f64::INFINITY };
+        let use_acc = dev <= pr.rejection;
+        self.status.accel_rejected = !use_acc;
+        if use_acc {
+            let z = f_body / n;
+            let v = up_in_body_from_quaternion(&self.q);
+            let mut h = M36::zeros();
+            h.fixed_view_mut::<3, 3>(0, 0).copy_from(&skew(&v));
+            let sigma = pr.accel_noise_rad + pr.disturbance_gain * dev;
+            let r = Matrix3::identity() * (sigma * sigma);
+            let s = h * self.p * h.transpose() + r;
+            if let Some(s_inv) = s.try_inverse() {
+                let k: M63 = self.p * h.transpose() * s_inv;
+                let dx: SVector<f64, 6> = k * (z - v);
+                let dth = Vector3::new(dx[0], dx[1], dx[2]);
+                self.q = UnitQuaternion::new_normalize(*self.q.quaternion() * *quaternion_from_rotation_vector(&dth).quaternion());
+                self.bias_rad_s += Vector3::new(dx[3], dx[4], dx[5]);
+                let ikh = M6::identity() - k * h;
+                self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
+            }
+            self.status.accel_weight = (pr.accel_noise_rad / sigma).powi(2);
+        } else {
+            self.status.accel_weight = 0.0;
+        }
+        self.p = (self.p + self.p.transpose()) * 0.5;
+        // Roll/pitch 1σ: the body-frame error's components about the level x and y axes.
+        let c = self.q.to_rotation_matrix().into_inner();
+        let pt = c * self.p.fixed_view::<3, 3>(0, 0) * c.transpose();
+        self.status.roll_sigma_rad = libm::sqrt(pt[(0, 0)].max(0.0));
+        self.status.pitch_sigma_rad = libm::sqrt(pt[(1, 1)].max(0.0));
+        self.status.initialising = false;
+        UpdateOutcome::Applied
+    }
+
+    fn attitude(&self) -> UnitQuaternion<f64> {
+        self.q
+    }
+
+    fn status(&self) -> FilterStatus {
+        self.status
+    }
+
+    fn reset(&mut self) {
+        let b = self.bias_rad_s;
+        *self = Self::new(self.params);
+        self.bias_rad_s = b;
+    }
+
+    fn gyro_bias(&self) -> Option<Vector3<f64>> {
+        Some(self.bias_rad_s)
+    }
+
+    fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
+        self.bias_rad_s = bias_rad_s;
+        for i in 3..6 {
+            self.p[(i, i)] = sigma_rad_s * sigma_rad_s;
+        }
+    }
+}

@@ -1,0 +1,104 @@
+//! Mahony's explicit complementary filter on SO(3) (6D), with an integral term for the gyro
+//! bias and anti-windup.
+//!
+//! `e = â × v̂` with `v̂ = R(q)ᵀ e_z` the estimated up direction in body axes;
+//! `b_I ← clamp(b_I + K_i e h)` (frozen while the accelerometer is rejected, clamped to
+//! `integral_limit_deg_s` per axis); `q ← q ⊗ exp((ω + K_p e + b_I) h)`.
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::alignment::Alignment;
+use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::metrics::up_in_body_from_quaternion;
+use crate::rotation::{quaternion_from_dcm, quaternion_from_rotation_vector};
+use crate::sample::ImuSample;
+
+/// Settings of the Mahony filter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MahonyParams {
+    /// Proportional gain K_p, rad/s (default 0.74, as in the BROAD peers' table).
+    pub kp: f64,
+    /// Integral gain K_i, rad/s² (default 0.0012).
+    pub ki: f64,
+    /// Anti-windup: largest integral (bias) correction per axis, °/s (default 2).
+    pub integral_limit_deg_s: f64,
+    /// The accelerometer is ignored when |f| differs from g by more than this fraction
+    /// (default 1 = never for ordinary motion).
+    pub accel_rejection: f64,
+}
+
+impl Default for MahonyParams {
+    fn default() -> Self {
+        Self { kp: 0.74, ki: 0.0012, integral_limit_deg_s: 2.0, accel_rejection: 1.0 }
+    }
+}
+
+/// The Mahony filter; state: `q` and the integral term.
+#[derive(Debug, Clone)]
+pub struct Mahony {
+    params: MahonyParams,
+    q: UnitQuaternion<f64>,
+    integral_rad_s: Vector3<f64>,
+    initialised: bool,
+    status: FilterStatus,
+}
+
+impl Mahony {
+    /// A filter with the given gains.
+    pub fn new(params: MahonyParams) -> Self {
+        Self { params, q: UnitQuaternion::identity(), integral_rad_s: Vector3::zeros(), initialised: false, status: FilterStatus::default() }
+    }
+}
+
+impl Filter for Mahony {
+    fn name(&self) -> &'static str {
+        "mahony"
+    }
+
+    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
+        if let Some(skip) = reject_sample(sample, dt_s) {
+            return skip;
+        }
+        if !self.initialised {
+            let mut a = Alignment::new(0.0);
+            a.add(&sample.accel_m_s2, 0.0);
+            if let Some(c) = a.current() {
+                self.q = quaternion_from_dcm(&c);
+                self.initialised = true;
+                self.status.initialising = false;
+            }
+            return UpdateOutcome::Applied;
+        }
+        let n = sample.accel_m_s2.norm();
+        let g = crate::STANDARD_GRAVITY_M_S2;
+        let use_acc = n > 0.0 && ((n - g) / g).abs() <= self.params.accel_rejection;
+        let mut e = Vector3::zeros();
+        if use_acc {
+            let a = sample.accel_m_s2 / n;
+            let v = up_in_body_from_quaternion(&self.q);
+            e = a.cross(&v);
+            let lim = self.params.integral_limit_deg_s.to_radians();
+            self.integral_rad_s = (self.integral_rad_s + e * (self.params.ki * dt_s)).map(|x| x.clamp(-lim, lim));
+        }
+        self.status.accel_rejected = !use_acc;
+        self.status.accel_weight = if use_acc { 1.0 } else { 0.0 };
+        let w = sample.gyro_rad_s + e * self.params.kp + self.integral_rad_s;
+        self.q = UnitQuaternion::new_normalize(*self.q.quaternion() * *quaternion_from_rotation_vector(&(w * dt_s)).quaternion());
+        UpdateOutcome::Applied
+    }
+
+    fn attitude(&self) -> UnitQuaternion<f64> {
+        self.q
+    }
+
+    fn status(&self) -> FilterStatus {
+        self.status
+    }
+
+    fn reset(&mut self) {
+        *self = Self::new(self.params);
+    }
+
+    fn gyro_bias(&self) -> Option<Vector3<f64>> {
+        Some(-self.integral_rad_s)
+    }
+}
