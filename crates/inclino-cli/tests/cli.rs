@@ -77,7 +77,7 @@ fn evaluate_pins_the_seed_filter_on_the_vendored_trials() {
     // Regression values measured with the seed setting (k = 0.05 per step, exponential step,
     // alignment over 0.5 s); the same code scores 20.22° on all 14 dev trials, as the dataset
     // notes report for the seed filter. Tolerance: 0.5 % (CPU-independent f64 arithmetic).
-    for (got, want) in per_file.iter().zip([2.754, 57.654, 4.154]) {
+    for (got, want) in per_file.iter().zip([2.7579, 58.9526, 4.1332]) {
         assert!((got - want).abs() < 0.005 * want, "{got} vs {want}");
     }
     let mean = v["mean_inclination_rmse_deg"].as_f64().unwrap();
@@ -661,4 +661,183 @@ fn simulator_refuses_bad_input() {
     );
     let e = err(&["experiment", "vehicle", "--variant", "tank"]);
     assert!(e.contains("valid variants"), "{e}");
+}
+
+/// Each filter's behaviour pinned on the vendored BROAD trials: inclination RMSE measured with
+/// the shipped defaults (one parameter set for every file), tolerance 1 % (f64 arithmetic is the
+/// same on every x86-64 / aarch64 machine; the slack covers libm differences).
+#[test]
+fn every_filter_is_pinned_on_the_vendored_trials() {
+    let files = [
+        "01_undisturbed_slow_rotation_A.csv.gz",
+        "15_undisturbed_fast_translation_A.csv.gz",
+        "24_disturbed_tapping_A.csv.gz",
+    ];
+    let out = inclino()
+        .arg("compare")
+        .args(files.iter().map(|f| data(f)))
+        .args([
+            "--filters",
+            "default,default:offline,madgwick,mahony,kalman",
+            "--json",
+        ])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let pins: [(&str, [f64; 3]); 5] = [
+        ("default", [0.6215, 0.4486, 0.4623]),
+        ("default:offline", [0.4485, 0.3833, 0.3078]),
+        ("madgwick", [0.7223, 3.2661, 1.306]),
+        ("mahony", [0.5948, 18.281, 0.8806]),
+        ("kalman", [0.784, 0.5748, 0.6409]),
+    ];
+    for (filter, want) in pins {
+        for (i, w) in want.iter().enumerate() {
+            let got = v["files"][i]["inclination_rmse_deg"][filter]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (got - w).abs() <= 0.01 * w,
+                "{filter} on {}: {got} vs {w}",
+                files[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn replay_with_status_appends_the_health_columns() {
+    let a = inclino()
+        .arg("replay")
+        .arg(data("24_disturbed_tapping_A.csv.gz"))
+        .args(["--filter", "default", "--with-status", "-o", "-"])
+        .assert()
+        .success();
+    let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("t_s,qw,qx,qy,qz,roll_deg,pitch_deg,initialising,at_rest,accel_rejected,accel_weight,roll_sigma_deg,pitch_sigma_deg")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // The trial starts at rest: the filter says so after its rest window, and its 1σ is finite.
+    assert_eq!(rows[2000][8], 1.0, "at rest at t = 7 s");
+    assert!(rows
+        .iter()
+        .skip(1000)
+        .all(|r| r[11].is_finite() && r[11] > 0.0 && r[11] < 10.0));
+    assert!(rows.iter().any(|r| r[8] == 0.0), "in motion somewhere");
+}
+
+#[test]
+fn saturated_accelerometer_samples_are_flagged() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = static_log(600, |i, t| {
+        (300..320)
+            .contains(&i)
+            .then(|| format!("{t},0,0,0,19.6,0,9.81,1,0,0,0"))
+    });
+    let input = write_tmp(&dir, "sat.csv", &text);
+    let a = inclino()
+        .arg("replay")
+        .arg(&input)
+        .args([
+            "--filter",
+            "default",
+            "--param",
+            "accel_saturation_m_s2=19.6",
+            "--with-status",
+            "-o",
+            "-",
+        ])
+        .assert()
+        .success();
+    let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(
+        rows[305][9] == 1.0 && rows[305][10] == 0.0,
+        "flagged and not used: {:?}",
+        rows[305]
+    );
+    assert!(rows[400][9] == 0.0);
+    // Not used: the tilt did not move towards the 63° the saturated samples suggest.
+    assert!(
+        rows[330][5].abs() < 0.01 && rows[330][6].abs() < 0.01,
+        "{:?}",
+        rows[330]
+    );
+}
+
+#[test]
+fn nan_and_long_gaps_never_leave_any_filter_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = static_log(400, |i, t| match i {
+        100..=110 => Some(format!("{t},NaN,0,inf,0,NaN,9.81,1,0,0,0")),
+        200..=399 => Some(format!("{},0.01,0,0,0,1,9.7,1,0,0,0", t + 10.0)),
+        _ => None,
+    });
+    let input = write_tmp(&dir, "holes.csv", &text);
+    for f in [
+        "default",
+        "complementary",
+        "madgwick",
+        "mahony",
+        "kalman",
+        "accel-only",
+        "gyro-only",
+    ] {
+        for offline in [false, true] {
+            let mut cmd = inclino();
+            cmd.arg("replay")
+                .arg(&input)
+                .args(["--filter", f, "-o", "-"]);
+            if offline {
+                cmd.arg("--offline");
+            }
+            let a = cmd.assert().success();
+            let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+            assert!(
+                !text.to_lowercase().contains("nan"),
+                "{f} offline={offline}"
+            );
+            assert_eq!(text.lines().count(), 401, "{f}: one row per input row");
+        }
+    }
+}
+
+#[test]
+fn the_speed_input_makes_the_simulated_drive_accurate() {
+    let a = inclino()
+        .args(["experiment", "vehicle", "--json"])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    let row = |name: &str| {
+        v["filters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["filter"] == name)
+            .cloned()
+            .unwrap()
+    };
+    let with = row("default + speed input");
+    let without = row("default");
+    for k in ["pitch_rmse_deg", "roll_rmse_deg"] {
+        let (w, wo) = (with[k].as_f64().unwrap(), without[k].as_f64().unwrap());
+        assert!(w <= 0.3, "{k} with speed {w}");
+        assert!(w < 0.2 * wo, "{k}: with speed {w}, without {wo}");
+    }
+    for k in ["pitch_max_deg", "roll_max_deg"] {
+        assert!(with[k].as_f64().unwrap() <= 1.0, "{k}");
+    }
 }

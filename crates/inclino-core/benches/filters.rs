@@ -4,11 +4,11 @@
 //! ns/update = time per iteration / 100 000 samples (criterion reports it as the inverse of the
 //! element throughput).
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use inclino_core::nalgebra::Vector3;
 use inclino_core::inertial_tilt::InertialTilt;
 use inclino_core::kalman::Kalman;
 use inclino_core::madgwick::Madgwick;
 use inclino_core::mahony::Mahony;
+use inclino_core::nalgebra::Vector3;
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain, ImuSample};
 
 const DT_S: f64 = 0.0035;
@@ -68,10 +68,18 @@ fn bench(c: &mut Criterion) {
             run(&mut f, &data)
         })
     });
-    group.bench_function("default", |b| b.iter(|| run(&mut InertialTilt::default(), &data)));
-    group.bench_function("madgwick", |b| b.iter(|| run(&mut Madgwick::new(Default::default()), &data)));
-    group.bench_function("mahony", |b| b.iter(|| run(&mut Mahony::new(Default::default()), &data)));
-    group.bench_function("kalman", |b| b.iter(|| run(&mut Kalman::new(Default::default()), &data)));
+    group.bench_function("default", |b| {
+        b.iter(|| run(&mut InertialTilt::default(), &data))
+    });
+    group.bench_function("madgwick", |b| {
+        b.iter(|| run(&mut Madgwick::new(Default::default()), &data))
+    });
+    group.bench_function("mahony", |b| {
+        b.iter(|| run(&mut Mahony::new(Default::default()), &data))
+    });
+    group.bench_function("kalman", |b| {
+        b.iter(|| run(&mut Kalman::new(Default::default()), &data))
+    });
     group.finish();
 }
 

@@ -3,19 +3,30 @@
 //! Per sample:
 //! 1. `C_ω = step(C, ω, h)` — Poisson integration of eq. (3) (integrator selectable);
 //! 2. `C_a` — pitch and roll from the specific force, yaw of `C_ω` ([`dcm_from_accel`]);
-//! 3. `C_out = (1 − k) C_ω + k C_a` — eq. (5), re-orthonormalised to the nearest rotation and
-//!    fed back as `C` for the next sample (the seed leaves both open; this is our reading).
+//! 3. `C_out = (1 − k) C_ω + k C_a` — eq. (5), re-orthonormalised towards the nearest rotation
+//!    (one Björck step per sample, which keeps the state orthonormal to roundoff because each
+//!    sample's departure is tiny) and fed back as `C` for the next sample (the seed leaves both
+//!    open; this is our reading).
+//!
+//! With the exponential integrator the blend is computed in closed form, exactly: if
+//! `C_a = C_ω R(m, α)` (a rotation about the body axis `m` by `α`), then
+//! `polar((1 − k) C_ω + k C_a) = C_ω R(m, β)` with `β = atan2(k sin α, 1 − k + k cos α)`, because
+//! `(1 − k) I + k R(m, α)` acts on the plane normal to `m` as the complex number
+//! `1 − k + k e^{iα}`. Here `C_a` is the accelerometer DCM whose heading is the gyro DCM's in the
+//! sense of the smallest tilt: `R(m, α)` is the shortest rotation from the measured up
+//! direction to the estimated one. No matrix is blended and none needs re-orthonormalising (a
+//! Björck step every 256 samples removes the roundoff), which makes the update cheap.
 //!
 //! The seed's gain is `k = 0.05` **per step**, so its meaning depends on the sample rate; a time
 //! constant `τ` gives `k = h / (τ + h)`, the same filter at 50 Hz and at 1 kHz.
 //! The filter starts by aligning to the mean specific force of the first `alignment_s` seconds.
-use nalgebra::{Matrix3, UnitQuaternion};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
-use crate::accel_dcm::dcm_from_accel;
+use crate::accel_dcm::{dcm_from_accel, MIN_SPECIFIC_FORCE_M_S2};
 use crate::alignment::Alignment;
 use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::poisson::{Integrator, IntegratorKind, PoissonIntegrator};
-use crate::rotation::{orthonormalise, quaternion_from_dcm};
+use crate::rotation::{dcm_from_rotation_vector, orthonormalise_step, quaternion_from_dcm};
 use crate::sample::ImuSample;
 
 /// The blend gain of eq. (5).
@@ -73,6 +84,7 @@ pub struct Complementary {
     integrator: Integrator,
     alignment: Alignment,
     status: FilterStatus,
+    steps: u64,
 }
 
 impl Complementary {
@@ -84,6 +96,7 @@ impl Complementary {
             integrator: params.integrator.build(),
             alignment: Alignment::new(params.alignment_s),
             status: FilterStatus::default(),
+            steps: 0,
         }
     }
 
@@ -104,6 +117,66 @@ impl Complementary {
         self.alignment = Alignment::new(0.0);
         let _ = self.alignment.add(&nalgebra::Vector3::z(), 0.0);
     }
+}
+
+impl Complementary {
+    /// The closed-form update for the exponential integrator (see the module docs).
+    #[inline]
+    fn update_exponential(&mut self, sample: &ImuSample, dt_s: f64) {
+        let c_gyro = self.c_level_from_body * dcm_from_rotation_vector(&(sample.gyro_rad_s * dt_s));
+        let a = &sample.accel_m_s2;
+        let na2 = a.norm_squared();
+        let k = self.params.gain.per_step(dt_s);
+        self.c_level_from_body = c_gyro;
+        if na2 > MIN_SPECIFIC_FORCE_M_S2 * MIN_SPECIFIC_FORCE_M_S2 && na2.is_finite() {
+            let u = a / libm::sqrt(na2);
+            let up_g = Vector3::new(c_gyro[(2, 0)], c_gyro[(2, 1)], c_gyro[(2, 2)]);
+            let axis = u.cross(&up_g); // |axis| = sin α
+            let (sn, cs) = (axis.norm(), u.dot(&up_g));
+            if sn > 1e-15 {
+                let beta = atan2_small(k * sn, 1.0 - k + k * cs);
+                self.c_level_from_body = c_gyro * dcm_from_rotation_vector(&(axis * (beta / sn)));
+            } else if cs < 0.0 && k > 0.5 {
+                // Upside down with a dominant accelerometer: the blend's polar factor is the half turn.
+                self.c_level_from_body = c_gyro
+                    * dcm_from_rotation_vector(&(orthogonal_unit(&u) * core::f64::consts::PI));
+            }
+            self.status.accel_rejected = false;
+            self.status.accel_weight = 1.0;
+        } else {
+            self.status.accel_rejected = true;
+            self.status.accel_weight = 0.0;
+        }
+        self.steps += 1;
+        if self.steps.is_multiple_of(256) && self.params.reorthonormalise {
+            orthonormalise_step(&mut self.c_level_from_body);
+        }
+    }
+}
+
+/// `atan2(y, x)` for `x > 0`, by its series when `|y/x| < 0.1` (the usual case: one step's
+/// correction is small), else by `libm::atan2`.
+#[inline]
+fn atan2_small(y: f64, x: f64) -> f64 {
+    if x > 0.0 && y.abs() < 0.1 * x {
+        let t = y / x;
+        let t2 = t * t;
+        t * (1.0
+            - t2 * (1.0 / 3.0
+                - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0))))))
+    } else {
+        libm::atan2(y, x)
+    }
+}
+
+/// Some unit vector orthogonal to `u`.
+fn orthogonal_unit(u: &Vector3<f64>) -> Vector3<f64> {
+    let t = if u.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    u.cross(&t).normalize()
 }
 
 impl Default for Complementary {
@@ -131,6 +204,10 @@ impl Filter for Complementary {
                 .step(&self.c_level_from_body, &sample.gyro_rad_s, 0.0);
             return UpdateOutcome::Applied;
         }
+        if let Integrator::Exponential(_) = self.integrator {
+            self.update_exponential(sample, dt_s);
+            return UpdateOutcome::Applied;
+        }
         let c_gyro = self
             .integrator
             .step(&self.c_level_from_body, &sample.gyro_rad_s, dt_s);
@@ -147,7 +224,7 @@ impl Filter for Complementary {
                 c_gyro
             }
         };
-        if self.params.reorthonormalise && !orthonormalise(&mut c) {
+        if self.params.reorthonormalise && !orthonormalise_step(&mut c) {
             // Degenerate blend (cannot happen for k in [0, 1) and rotation inputs): keep the gyro.
             c = c_gyro;
         }
@@ -211,6 +288,41 @@ mod tests {
             assert!(
                 (t - tau_s).abs() <= 0.05 * tau_s,
                 "τ = {tau_s} s at h = {dt_s}: reached 63 % after {t} s"
+            );
+        }
+    }
+
+    /// The closed form equals the literal eq. (5): blend the matrices, take the polar factor.
+    #[test]
+    fn closed_form_blend_equals_the_matrix_blend_and_polar_factor() {
+        use crate::rotation::{dcm_from_rotation_vector, orthonormalise};
+        for (tilt, k) in [(0.3, 0.05), (2.0, 0.5), (0.001, 0.9), (1.2, 0.3)] {
+            let c0 = EulerZyx::new(0.4, -0.7, 1.1).to_dcm();
+            let w = Vector3::new(0.3, -0.2, 0.5);
+            let h = 0.01;
+            let c_g = c0 * dcm_from_rotation_vector(&(w * h));
+            let up_g = up_in_body(&c_g);
+            // A measured up direction `tilt` rad away from the estimate.
+            let m = up_g.cross(&Vector3::new(0.2, 0.9, -0.1)).normalize();
+            let u = dcm_from_rotation_vector(&(m * tilt)) * up_g;
+            // C_a = C_g R(u → up_g): pitch and roll from u, the gyro's heading (smallest tilt).
+            let r = nalgebra::Rotation3::rotation_between(&u, &up_g)
+                .unwrap()
+                .into_inner();
+            let c_a = c_g * r;
+            assert!((up_in_body(&c_a) - u).amax() < 1e-12);
+            let mut literal = c_g * (1.0 - k) + c_a * k;
+            assert!(orthonormalise(&mut literal));
+            let mut f = Complementary::new(ComplementaryParams {
+                gain: Gain::PerStep(k),
+                ..Default::default()
+            });
+            f.set_dcm(c0);
+            f.update(&ImuSample::new(w, u * 9.81), h);
+            assert!(
+                (f.dcm() - literal).amax() < 1e-12,
+                "tilt {tilt}, k {k}: {:e}",
+                (f.dcm() - literal).amax()
             );
         }
     }

@@ -125,6 +125,9 @@ pub struct InertialTilt {
     status: FilterStatus,
     prev_gyro_rad_s: Option<Vector3<f64>>,
     time_sign: f64,
+    coefficients: StepCoefficients,
+    rest_gyro_sq: f64,
+    rest_accel_sq: f64,
 }
 
 const INIT_BIAS_SIGMA_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
@@ -154,6 +157,9 @@ impl InertialTilt {
             status: FilterStatus::default(),
             prev_gyro_rad_s: None,
             time_sign: 1.0,
+            coefficients: StepCoefficients::empty(),
+            rest_gyro_sq: params.rest_gyro_deg_s.to_radians().powi(2),
+            rest_accel_sq: params.rest_accel_m_s2 * params.rest_accel_m_s2,
         }
     }
 
@@ -192,10 +198,9 @@ impl InertialTilt {
     fn update_rest(&mut self, s: &ImuSample, dt: f64) -> bool {
         let g = self.rest_gyro_lp.step(s.gyro_rad_s.into(), dt);
         let a = self.rest_acc_lp.step(s.accel_m_s2.into(), dt);
-        let dg = (s.gyro_rad_s - Vector3::from(g)).norm();
-        let da = (s.accel_m_s2 - Vector3::from(a)).norm();
-        let steady =
-            dg < self.params.rest_gyro_deg_s.to_radians() && da < self.params.rest_accel_m_s2;
+        let dg = (s.gyro_rad_s - Vector3::from(g)).norm_squared();
+        let da = (s.accel_m_s2 - Vector3::from(a)).norm_squared();
+        let steady = dg < self.rest_gyro_sq && da < self.rest_accel_sq;
         self.state.rest_time_s = if steady {
             self.state.rest_time_s + dt
         } else {
@@ -211,21 +216,69 @@ impl Default for InertialTilt {
     }
 }
 
-/// The rotation (as a unit quaternion) that turns the direction `u` onto +z, about a horizontal
-/// axis; identity for `u` already vertical, a half turn about x for `u` pointing down.
+/// The rotation that turns the unit direction `u` onto +z about a horizontal axis, as a unit
+/// quaternion (`[1 + u_z, u × e_z]` normalised: the half-angle form, one square root, no
+/// trigonometry), and its rotation vector to first order (`2 v / w`, exact enough for the small
+/// corrections of one step; a half turn when `u` points straight down).
 fn tilt_correction(u: &Vector3<f64>) -> (UnitQuaternion<f64>, Vector3<f64>) {
-    // axis ∝ u × e_z = [u_y, −u_x, 0]; angle = atan2(|u × e_z|, u_z).
-    let s = libm::sqrt(u.x * u.x + u.y * u.y);
-    let angle = libm::atan2(s, u.z);
-    if s < 1e-15 {
-        if u.z >= 0.0 {
-            return (UnitQuaternion::identity(), Vector3::zeros());
-        }
+    let w = 1.0 + u.z;
+    if w < 1e-12 {
         let v = Vector3::new(core::f64::consts::PI, 0.0, 0.0);
         return (quaternion_from_rotation_vector(&v), v);
     }
-    let v = Vector3::new(u.y / s, -u.x / s, 0.0) * angle;
-    (quaternion_from_rotation_vector(&v), v)
+    let (x, y) = (u.y, -u.x);
+    let inv = 1.0 / libm::sqrt(w * w + x * x + y * y);
+    let q =
+        UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * inv, x * inv, y * inv, 0.0));
+    (q, Vector3::new(x, y, 0.0) * (2.0 / w))
+}
+
+/// The per-step coefficients, derived from the settings and the sample time, recomputed only
+/// when the sample time changes (VQF's "coefficients").
+#[derive(Debug, Clone, Copy)]
+struct StepCoefficients {
+    dt_s: f64,
+    inv_dt: f64,
+    lead: f64,
+    k_motion: f64,
+    k_confidence: f64,
+    k_rest: f64,
+    alignment_keep: f64,
+}
+
+impl StepCoefficients {
+    const fn empty() -> Self {
+        Self {
+            dt_s: f64::NAN,
+            inv_dt: 0.0,
+            lead: 0.0,
+            k_motion: 0.0,
+            k_confidence: 0.0,
+            k_rest: 0.0,
+            alignment_keep: 1.0,
+        }
+    }
+
+    #[inline]
+    fn for_dt(&mut self, dt_s: f64, p: &InertialTiltParams, time_sign: f64) -> &Self {
+        if dt_s != self.dt_s {
+            let inv_dt = if dt_s > 0.0 { 1.0 / dt_s } else { 0.0 };
+            *self = Self {
+                dt_s,
+                inv_dt,
+                lead: time_sign * p.gyro_delay_s * inv_dt,
+                k_motion: if p.motion_bias_tau_s > 0.0 {
+                    dt_s / p.motion_bias_tau_s
+                } else {
+                    0.0
+                },
+                k_confidence: (dt_s / p.tau_acc_s).min(1.0),
+                k_rest: 1.0 - libm::exp(-dt_s / p.rest_bias_tau_s.max(1e-3)),
+                alignment_keep: libm::exp(-2.0 * dt_s / p.tau_acc_s),
+            };
+        }
+        self
+    }
 }
 
 impl Filter for InertialTilt {
@@ -267,12 +320,8 @@ impl Filter for InertialTilt {
             .prev_gyro_rad_s
             .replace(sample.gyro_rad_s)
             .unwrap_or(sample.gyro_rad_s);
-        let lead = if dt_s > 0.0 {
-            self.time_sign * p.gyro_delay_s / dt_s
-        } else {
-            0.0
-        };
-        let raw = sample.gyro_rad_s + (sample.gyro_rad_s - prev) * lead;
+        let co = *self.coefficients.for_dt(dt_s, &p, self.time_sign);
+        let raw = sample.gyro_rad_s + (sample.gyro_rad_s - prev) * co.lead;
         let st = &mut self.state;
         st.time_s += dt_s;
         let w = raw - st.bias_rad_s;
@@ -283,7 +332,7 @@ impl Filter for InertialTilt {
         let mut f_b = sample.accel_m_s2;
         if let Some((v, v_prev)) = self.speed_m_s.take() {
             // Remove the vehicle's own acceleration: f = [v̇, v ω_z, −v ω_y] + g up.
-            let v_dot = if dt_s > 0.0 { (v - v_prev) / dt_s } else { 0.0 };
+            let v_dot = (v - v_prev) * co.inv_dt;
             f_b -= Vector3::new(v_dot, v * w.z, -v * w.y);
             self.speed_m_s = Some((v, v));
         }
@@ -299,9 +348,9 @@ impl Filter for InertialTilt {
         let n = f_e.norm();
         let mut corr_rate = Vector3::zeros();
         if n > 1e-6 {
-            let (dq_inc, delta) = tilt_correction(&(f_e / n));
+            let (dq_inc, delta) = tilt_correction(&(f_e * (1.0 / n)));
             st.q_inc = UnitQuaternion::new_normalize(*dq_inc.quaternion() * *st.q_inc.quaternion());
-            corr_rate = delta / dt_s;
+            corr_rate = delta * co.inv_dt;
         }
         let q = st.q_inc * st.q_gyr;
         // 5. Bias: at rest from the gyro's mean, in motion from the correction rate.
@@ -309,7 +358,7 @@ impl Filter for InertialTilt {
         let st = &mut self.state;
         let clip = p.bias_clip_deg_s.to_radians();
         if at_rest {
-            let k = 1.0 - libm::exp(-dt_s / p.rest_bias_tau_s.max(1e-3));
+            let k = co.k_rest;
             let g = Vector3::from(self.rest_gyro_lp.value());
             st.bias_rad_s += (g - st.bias_rad_s) * k;
             // Variance of a mean over rest_bias_tau_s of white noise, floor (0.01 °/s)².
@@ -317,7 +366,7 @@ impl Filter for InertialTilt {
             let target = noise * noise / (2.0 * p.rest_bias_tau_s) + 3e-8;
             st.bias_var += (Vector3::repeat(target) - st.bias_var) * k;
         } else if p.motion_bias_tau_s > 0.0 && n > 1e-6 {
-            let k = dt_s / p.motion_bias_tau_s;
+            let k = co.k_motion;
             let body = q.inverse() * corr_rate;
             st.bias_rad_s -= body * k;
             // Body axes that lie horizontal get information; every axis forgets slowly
@@ -330,19 +379,9 @@ impl Filter for InertialTilt {
             }
         }
         st.bias_rad_s = st.bias_rad_s.map(|b| b.clamp(-clip, clip));
-        // Confidence.
-        let kc = (dt_s / p.tau_acc_s).min(1.0);
-        st.correction_ms += (corr_rate.norm_squared() - st.correction_ms) * kc;
-        let arw = p.gyro_noise_deg_s_rt_hz.to_radians();
-        let floor = p.accel_bias_floor_m_s2 / STANDARD_GRAVITY_M_S2;
-        st.alignment_var *= libm::exp(-2.0 * dt_s / p.tau_acc_s);
-        let common = arw * arw * p.tau_acc_s / 2.0
-            + floor * floor
-            + st.correction_ms * p.tau_acc_s * p.tau_acc_s
-            + st.alignment_var;
-        let t = p.tau_acc_s;
-        self.status.roll_sigma_rad = libm::sqrt(common + st.bias_var.x * t * t);
-        self.status.pitch_sigma_rad = libm::sqrt(common + st.bias_var.y * t * t);
+        // Confidence ingredients (the square roots are taken when the status is asked for).
+        st.correction_ms += (corr_rate.norm_squared() - st.correction_ms) * co.k_confidence;
+        st.alignment_var *= co.alignment_keep;
         self.status.initialising = st.time_s < p.tau_acc_s;
         self.status.at_rest = at_rest;
         self.status.accel_rejected = rejected;
@@ -355,7 +394,17 @@ impl Filter for InertialTilt {
     }
 
     fn status(&self) -> FilterStatus {
-        self.status
+        let (p, st) = (&self.params, &self.state);
+        let arw = p.gyro_noise_deg_s_rt_hz.to_radians();
+        let floor = p.accel_bias_floor_m_s2 / STANDARD_GRAVITY_M_S2;
+        let t = p.tau_acc_s;
+        let common =
+            arw * arw * t / 2.0 + floor * floor + st.correction_ms * t * t + st.alignment_var;
+        FilterStatus {
+            roll_sigma_rad: libm::sqrt(common + st.bias_var.x * t * t),
+            pitch_sigma_rad: libm::sqrt(common + st.bias_var.y * t * t),
+            ..self.status
+        }
     }
 
     fn gyro_bias(&self) -> Option<Vector3<f64>> {

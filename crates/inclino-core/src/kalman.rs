@@ -5,7 +5,8 @@
 //! the true bias `b + δb`.
 //! * Process: the gyro measures `ω + b + n_g` (white noise density `gyro_noise_deg_s_rt_hz`);
 //!   the bias is a random walk (`bias_walk_deg_s_rt_s`). `δθ̇ = −[ω̂×] δθ − δb − n_g`,
-//!   `δḃ = n_b`, discretised as `Φ = I + F h`, `Q = diag(σ_g² h, σ_b² h)`.
+//!   `δḃ = n_b`, discretised with the exact attitude block `exp(−[ω̂×] h)` and `−h I` for the
+//!   bias coupling, `Q = diag(σ_g² h, σ_b² h)`.
 //! * Measurement: the direction of the specific force, `z = f/|f|`, predicted as gravity's
 //!   direction `v̂ = R(q)ᵀ e_z`, `H = [[v̂×], 0]`. Its noise is `accel_noise` (rad) plus an
 //!   inflation for the disturbance `disturbance_gain × | |f| − g | / g`, so a vehicle's or a hand's
@@ -21,8 +22,8 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::lowpass::Butterworth2;
 use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::lowpass::Butterworth2;
 use crate::metrics::up_in_body_from_quaternion;
 use crate::rotation::{quaternion_from_rotation_vector, skew};
 use crate::sample::ImuSample;
@@ -143,9 +144,11 @@ impl Filter for Kalman {
             sample.accel_m_s2
         };
         let mut phi = M6::identity();
-        let a = Matrix3::identity() - skew(&w) * dt_s;
+        // Exact transition of the body-frame attitude error over the step: exp(−[ω×] h).
+        let a = crate::rotation::dcm_from_rotation_vector(&(-w * dt_s));
         phi.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
-        phi.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-Matrix3::identity() * dt_s));
+        phi.fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&(-Matrix3::identity() * dt_s));
         let sg = pr.gyro_noise_deg_s_rt_hz.to_radians();
         let sb = pr.bias_walk_deg_s_rt_s.to_radians();
         let mut q = M6::zeros();
@@ -157,7 +160,11 @@ impl Filter for Kalman {
         // Update with the accelerometer direction.
         let n = f_body.norm();
         let g = crate::STANDARD_GRAVITY_M_S2;
-        let dev = if n > 0.0 { ((n - g) / g).abs() } else { f64::INFINITY };
+        let dev = if n > 0.0 {
+            ((n - g) / g).abs()
+        } else {
+            f64::INFINITY
+        };
         let use_acc = dev <= pr.rejection;
         self.status.accel_rejected = !use_acc;
         if use_acc {
@@ -172,7 +179,9 @@ impl Filter for Kalman {
                 let k: M63 = self.p * h.transpose() * s_inv;
                 let dx: SVector<f64, 6> = k * (z - v);
                 let dth = Vector3::new(dx[0], dx[1], dx[2]);
-                self.q = UnitQuaternion::new_normalize(*self.q.quaternion() * *quaternion_from_rotation_vector(&dth).quaternion());
+                self.q = UnitQuaternion::new_normalize(
+                    *self.q.quaternion() * *quaternion_from_rotation_vector(&dth).quaternion(),
+                );
                 self.bias_rad_s += Vector3::new(dx[3], dx[4], dx[5]);
                 let ikh = M6::identity() - k * h;
                 self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
@@ -182,6 +191,10 @@ impl Filter for Kalman {
             self.status.accel_weight = 0.0;
         }
         self.p = (self.p + self.p.transpose()) * 0.5;
+        if !self.p.iter().all(|v| v.is_finite()) {
+            // Numerical breakdown (absurd input): start the covariance over, keep the estimate.
+            self.p = Self::new(self.params).p;
+        }
         // Roll/pitch 1σ: the body-frame error's components about the level x and y axes.
         let c = self.q.to_rotation_matrix().into_inner();
         let pt = c * self.p.fixed_view::<3, 3>(0, 0) * c.transpose();

@@ -28,7 +28,12 @@ pub struct MahonyParams {
 
 impl Default for MahonyParams {
     fn default() -> Self {
-        Self { kp: 0.74, ki: 0.0012, integral_limit_deg_s: 2.0, accel_rejection: 1.0 }
+        Self {
+            kp: 0.74,
+            ki: 0.0012,
+            integral_limit_deg_s: 2.0,
+            accel_rejection: 1.0,
+        }
     }
 }
 
@@ -45,7 +50,13 @@ pub struct Mahony {
 impl Mahony {
     /// A filter with the given gains.
     pub fn new(params: MahonyParams) -> Self {
-        Self { params, q: UnitQuaternion::identity(), integral_rad_s: Vector3::zeros(), initialised: false, status: FilterStatus::default() }
+        Self {
+            params,
+            q: UnitQuaternion::identity(),
+            integral_rad_s: Vector3::zeros(),
+            initialised: false,
+            status: FilterStatus::default(),
+        }
     }
 }
 
@@ -77,12 +88,15 @@ impl Filter for Mahony {
             let v = up_in_body_from_quaternion(&self.q);
             e = a.cross(&v);
             let lim = self.params.integral_limit_deg_s.to_radians();
-            self.integral_rad_s = (self.integral_rad_s + e * (self.params.ki * dt_s)).map(|x| x.clamp(-lim, lim));
+            self.integral_rad_s =
+                (self.integral_rad_s + e * (self.params.ki * dt_s)).map(|x| x.clamp(-lim, lim));
         }
         self.status.accel_rejected = !use_acc;
         self.status.accel_weight = if use_acc { 1.0 } else { 0.0 };
         let w = sample.gyro_rad_s + e * self.params.kp + self.integral_rad_s;
-        self.q = UnitQuaternion::new_normalize(*self.q.quaternion() * *quaternion_from_rotation_vector(&(w * dt_s)).quaternion());
+        self.q = UnitQuaternion::new_normalize(
+            *self.q.quaternion() * *quaternion_from_rotation_vector(&(w * dt_s)).quaternion(),
+        );
         UpdateOutcome::Applied
     }
 

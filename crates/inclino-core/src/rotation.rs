@@ -17,13 +17,15 @@ pub fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
 #[inline]
 pub fn rodrigues_coefficients(theta_sq: f64) -> (f64, f64) {
     if theta_sq < 0.01 {
-        let t = theta_sq;
-        let a = 1.0
-            - t / 6.0 * (1.0 - t / 20.0 * (1.0 - t / 42.0 * (1.0 - t / 72.0 * (1.0 - t / 110.0))));
-        let b = 0.5
-            * (1.0
-                - t / 12.0
-                    * (1.0 - t / 30.0 * (1.0 - t / 56.0 * (1.0 - t / 90.0 * (1.0 - t / 132.0)))));
+        // Estrin's scheme: short dependency chains (this is on every filter's hot path).
+        let (t, t2) = (theta_sq, theta_sq * theta_sq);
+        let t4 = t2 * t2;
+        let a = (1.0 - t * (1.0 / 6.0))
+            + t2 * (1.0 / 120.0 - t * (1.0 / 5040.0))
+            + t4 * (1.0 / 362_880.0 - t * (1.0 / 39_916_800.0));
+        let b = (0.5 - t * (1.0 / 24.0))
+            + t2 * (1.0 / 720.0 - t * (1.0 / 40320.0))
+            + t4 * (1.0 / 3_628_800.0 - t * (1.0 / 479_001_600.0));
         (a, b)
     } else {
         let theta = libm::sqrt(theta_sq);
@@ -32,30 +34,67 @@ pub fn rodrigues_coefficients(theta_sq: f64) -> (f64, f64) {
     }
 }
 
-/// The rotation matrix `exp([φ×])` of a rotation vector φ (rad), by Rodrigues' formula.
+/// The rotation matrix `exp([φ×])` of a rotation vector φ (rad), by Rodrigues' formula written
+/// out: `R = (1 − bθ²) I + a [φ×] + b φφᵀ` (using `[φ×]² = φφᵀ − θ² I`).
 #[inline]
 pub fn dcm_from_rotation_vector(phi: &Vector3<f64>) -> Matrix3<f64> {
-    let (a, b) = rodrigues_coefficients(phi.norm_squared());
-    let k = skew(phi);
-    Matrix3::identity() + k * a + k * k * b
+    let t = phi.norm_squared();
+    let (a, b) = rodrigues_coefficients(t);
+    let (x, y, z) = (phi.x, phi.y, phi.z);
+    let d = 1.0 - b * t;
+    let (bxy, bxz, byz) = (b * x * y, b * x * z, b * y * z);
+    Matrix3::new(
+        d + b * x * x,
+        bxy - a * z,
+        bxz + a * y,
+        bxy + a * z,
+        d + b * y * y,
+        byz - a * x,
+        bxz - a * y,
+        byz + a * x,
+        d + b * z * z,
+    )
 }
 
-/// The unit quaternion `exp(φ/2)` of a rotation vector φ (rad).
+/// One re-orthonormalisation step for a matrix already close to a rotation (the filters' case):
+/// a single Björck–Bowie iteration `X ← X (I + ½(I − XᵀX))`, which squares the error (an error
+/// of 1e-4 becomes 7.5e-9, and the next step's correction takes it to roundoff). Falls back to
+/// [`orthonormalise`] when the error exceeds 1 %. Returns `false` when that fails.
+#[inline]
+pub fn orthonormalise_step(c: &mut Matrix3<f64>) -> bool {
+    let e = Matrix3::identity() - c.transpose() * *c;
+    if e.amax() < 0.01 {
+        *c += *c * e * 0.5;
+        true
+    } else {
+        orthonormalise(c)
+    }
+}
+
+/// The unit quaternion `exp(φ/2)` of a rotation vector φ (rad). Below 0.1 rad (θ² < 0.01) the
+/// half-angle cosine and `sin(θ/2)/θ` come from their Taylor series through θ⁸ (exact to
+/// roundoff, no trigonometry); above, from `sin` and `cos`.
 #[inline]
 pub fn quaternion_from_rotation_vector(phi: &Vector3<f64>) -> UnitQuaternion<f64> {
-    let theta = phi.norm();
-    let half = 0.5 * theta;
-    let s = if theta < 1e-6 {
-        0.5 - theta * theta / 48.0
+    let t = phi.norm_squared();
+    let (c, s) = if t < 0.01 {
+        // x = θ²/4: cos(θ/2) = Σ (−x)ⁿ/(2n)!, sin(θ/2)/θ = ½ Σ (−x)ⁿ/(2n+1)! (Estrin's scheme).
+        let x = 0.25 * t;
+        let (x2, x4) = (x * x, x * x * x * x);
+        let c = (1.0 - x * 0.5)
+            + x2 * (1.0 / 24.0 - x * (1.0 / 720.0))
+            + x4 * (1.0 / 40320.0 - x * (1.0 / 3_628_800.0));
+        let s = 0.5
+            * ((1.0 - x * (1.0 / 6.0))
+                + x2 * (1.0 / 120.0 - x * (1.0 / 5040.0))
+                + x4 * (1.0 / 362_880.0 - x * (1.0 / 39_916_800.0)));
+        (c, s)
     } else {
-        libm::sin(half) / theta
+        let theta = libm::sqrt(t);
+        let half = 0.5 * theta;
+        (libm::cos(half), libm::sin(half) / theta)
     };
-    UnitQuaternion::new_unchecked(Quaternion::new(
-        libm::cos(half),
-        s * phi.x,
-        s * phi.y,
-        s * phi.z,
-    ))
+    UnitQuaternion::new_unchecked(Quaternion::new(c, s * phi.x, s * phi.y, s * phi.z))
 }
 
 /// The rotation vector `log(q)` of a unit quaternion (rad), the shorter way round.
@@ -153,6 +192,8 @@ mod tests {
             Vector3::new(1e-9, 2e-9, -1e-9),
             Vector3::new(0.0, 0.0, 0.0),
             Vector3::new(3.1, 0.0, 0.0),
+            Vector3::new(0.05, -0.07, 0.02),
+            Vector3::new(0.0999, 0.0, 0.0),
         ] {
             let c = dcm_from_rotation_vector(&phi);
             let q = quaternion_from_rotation_vector(&phi);

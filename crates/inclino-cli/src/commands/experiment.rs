@@ -416,7 +416,13 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         inclino_core::Calibration::default(),
     )?;
     let mut settings = experiment_filters();
-    settings.push(("default + speed input".into(), FilterOptions { speed_m_s: Some(f64::NAN), ..FilterOptions::project_default() }));
+    settings.push((
+        "default + speed input".into(),
+        FilterOptions {
+            speed_m_s: Some(f64::NAN),
+            ..FilterOptions::project_default()
+        },
+    ));
     if let Some(t) = c.tau {
         settings.push((
             format!("complementary, tau = {t} s"),

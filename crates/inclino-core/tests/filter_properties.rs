@@ -1,0 +1,53 @@
+//! Properties every filter keeps under random rates and tilts: a unit quaternion, no NaN, and
+//! a finite status, whatever the input (including NaN samples and long steps).
+use inclino_core::angles::EulerZyx;
+use inclino_core::inertial_tilt::InertialTilt;
+use inclino_core::kalman::Kalman;
+use inclino_core::madgwick::Madgwick;
+use inclino_core::mahony::Mahony;
+use inclino_core::nalgebra::Vector3;
+use inclino_core::rotation::up_in_body;
+use inclino_core::{Complementary, Filter, ImuSample};
+use proptest::prelude::*;
+
+fn filters() -> Vec<Box<dyn Filter>> {
+    vec![
+        Box::new(InertialTilt::default()),
+        Box::new(Complementary::default()),
+        Box::new(Madgwick::new(Default::default())),
+        Box::new(Mahony::new(Default::default())),
+        Box::new(Kalman::new(Default::default())),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn unit_quaternion_and_no_nan(
+        roll in -3.1f64..3.1, pitch in -1.5f64..1.5,
+        w in prop::array::uniform3(-20.0f64..20.0),
+        acc_noise in prop::array::uniform3(-30.0f64..30.0),
+        dt in prop::sample::select(vec![0.0005f64, 0.0035, 0.01, 0.1, 2.0]),
+        nan_at in 0usize..200,
+    ) {
+        let up = up_in_body(&EulerZyx::new(roll, pitch, 0.0).to_dcm());
+        for mut f in filters() {
+            for i in 0..200 {
+                let mut s = ImuSample::new(
+                    Vector3::from(w) * (i as f64 * 0.01).sin(),
+                    up * 9.81 + Vector3::from(acc_noise) * ((i % 7) as f64 / 7.0),
+                );
+                if i == nan_at {
+                    s.gyro_rad_s.x = f64::NAN;
+                }
+                f.update(&s, if i == 0 { 0.0 } else { dt });
+                let q = f.attitude();
+                prop_assert!(q.coords.iter().all(|v| v.is_finite()), "{} at {i}", f.name());
+                prop_assert!((q.norm() - 1.0).abs() < 1e-9, "{}: |q| = {}", f.name(), q.norm());
+                let st = f.status();
+                prop_assert!(st.accel_weight.is_finite());
+                prop_assert!(st.roll_sigma_rad.is_nan() || st.roll_sigma_rad >= 0.0);
+            }
+        }
+    }
+}
