@@ -104,8 +104,9 @@ fn info(name: &str) -> Result<&'static [ParamInfo]> {
 /// Filter selection and settings shared by `replay`, `evaluate`, `compare`, `experiment`.
 #[derive(Debug, Clone, Args)]
 pub struct FilterOptions {
-    /// Attitude filter: default, complementary, madgwick, accel-only, gyro-only.
-    #[arg(long, default_value = "complementary", value_name = "NAME")]
+    /// Attitude filter: default (the project's), complementary (the seed's), madgwick, mahony,
+    /// kalman, accel-only, gyro-only.
+    #[arg(long, default_value = "default", value_name = "NAME")]
     pub filter: String,
     /// A filter parameter, `NAME=VALUE` (repeatable; `inclino filters` lists them).
     #[arg(long = "param", value_name = "NAME=VALUE")]
@@ -157,10 +158,10 @@ pub struct FilterSpec {
 }
 
 impl Default for FilterOptions {
-    /// The seed's complementary filter, as `--filter complementary` with no other option.
+    /// The project's default filter, as `--filter default` with no other option.
     fn default() -> Self {
         Self {
-            filter: "complementary".into(),
+            filter: "default".into(),
             params: Vec::new(),
             filter_config: None,
             k: None,

@@ -61,7 +61,7 @@ fn evaluate_pins_the_seed_filter_on_the_vendored_trials() {
     let out = inclino()
         .arg("evaluate")
         .args(files.iter().map(|f| data(f)))
-        .arg("--json")
+        .args(["--filter", "complementary", "--json"])
         .assert()
         .success()
         .get_output()
@@ -104,7 +104,7 @@ fn replay_writes_the_attitude_csv() {
     let out = inclino()
         .args(["replay"])
         .arg(&input)
-        .args(["-o", "-", "--tau", "2"])
+        .args(["-o", "-", "--filter", "complementary", "--tau", "2"])
         .assert()
         .success();
     let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
@@ -256,7 +256,7 @@ fn unknown_filter_and_integrator_list_the_valid_ones() {
     let a = inclino()
         .args(["evaluate"])
         .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
-        .arg("--tau=-1")
+        .args(["--filter", "complementary", "--tau=-1"])
         .assert()
         .failure();
     assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("--tau must be a positive"));
@@ -483,7 +483,7 @@ fn simulate_writes_a_log_that_evaluate_and_allan_read() {
         &inclino()
             .arg("evaluate")
             .arg(&out)
-            .args(["--tau", "5", "--json"])
+            .args(["--json"])
             .assert()
             .success(),
     );

@@ -2,7 +2,8 @@
 //!
 //! Replays a real recording (BROAD trial 01, slow rotations, CC BY 4.0, compiled into the binary)
 //! through the seed's complementary filter and reports its inclination accuracy against the
-//! optical truth, next to the same filter with a rate-independent time constant.
+//! optical truth, next to the same filter with a rate-independent time constant and the
+//! project's default filter.
 use anyhow::Result;
 use clap::Args;
 use inclino_core::Calibration;
@@ -25,17 +26,22 @@ pub fn run(_args: &DemoArgs) -> Result<()> {
     let settings = [
         (
             "seed: complementary, k = 0.05 per step",
-            FilterOptions::default(),
+            FilterOptions::seed(),
         ),
         (
             "complementary, tau = 3 s",
             FilterOptions {
                 tau: Some(3.0),
-                ..FilterOptions::default()
+                ..FilterOptions::seed()
             },
+        ),
+        (
+            "default: the project's filter",
+            FilterOptions::project_default(),
         ),
     ];
     println!("{NAME}: 199 s of hand-held rotations at 285.7 Hz, optical truth.\n");
+    let mut scores = Vec::new();
     for (label, opts) in settings {
         let reader = LogReader::from_reader(NAME, std::io::Cursor::new(TRIAL))?;
         let (score, _) = evaluate_reader(
@@ -45,9 +51,9 @@ pub fn run(_args: &DemoArgs) -> Result<()> {
             &opts,
             &Calibration::default(),
         )?;
-        print!("{}", table(std::slice::from_ref(&score)));
-        println!();
+        scores.push(score);
     }
+    println!("{}", table(&scores).replacen("| file |", "| filter |", 1));
     println!("Inclination error = angle between the true and the estimated up direction, over the trial's movement phases.");
     Ok(())
 }

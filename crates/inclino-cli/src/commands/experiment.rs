@@ -244,7 +244,7 @@ fn run_static(a: &StaticArgs) -> Result<()> {
             format!("complementary, tau = {t} s"),
             FilterOptions {
                 tau: Some(t),
-                ..FilterOptions::default()
+                ..FilterOptions::seed()
             },
         ));
     }
@@ -428,7 +428,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             format!("complementary, tau = {t} s"),
             FilterOptions {
                 tau: Some(t),
-                ..FilterOptions::default()
+                ..FilterOptions::seed()
             },
         ));
     }
