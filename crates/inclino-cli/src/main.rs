@@ -39,6 +39,8 @@ enum Command {
     Tune(commands::tune::TuneArgs),
     /// List the filters and their parameters.
     Filters,
+    /// Estimate a calibration profile (K, U_a0, R, U_ω0) from static poses and rotations.
+    Calibrate(commands::calibrate::CalibrateArgs),
 }
 
 fn main() {
@@ -53,6 +55,7 @@ fn main() {
         Command::Experiment(a) => commands::experiment::run(a),
         Command::Compare(a) => commands::compare::run(a),
         Command::Tune(a) => commands::tune::run(a),
+        Command::Calibrate(a) => commands::calibrate::run(a),
         Command::Filters => {
             filter_choice::print_filters();
             Ok(())

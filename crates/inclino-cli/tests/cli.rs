@@ -841,3 +841,174 @@ fn the_speed_input_makes_the_simulated_drive_accurate() {
         assert!(with[k].as_f64().unwrap() <= 1.0, "{k}");
     }
 }
+
+#[test]
+fn calibrate_round_trip_then_the_static_test_reads_the_table_tilt() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n);
+    let seed_profile =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../profiles/seed-kpi-2020.toml");
+    inclino()
+        .args([
+            "simulate",
+            "positions",
+            "--poses",
+            "12",
+            "--seed",
+            "3",
+            "--calibration-truth",
+        ])
+        .arg(&seed_profile)
+        .arg("-o")
+        .arg(p("pos.csv"))
+        .assert()
+        .success();
+    let mut runs = Vec::new();
+    for (i, (axis, rate)) in [
+        ("x", "90"),
+        ("x", "-90"),
+        ("y", "90"),
+        ("y", "-90"),
+        ("z", "90"),
+        ("z", "-45"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let f = p(&format!("tt{i}.csv"));
+        inclino()
+            .args([
+                "simulate",
+                "turntable",
+                "--axis",
+                axis,
+                "--rate-deg-s",
+                rate,
+                "--duration",
+                "25",
+                "--seed",
+                &format!("{}", 20 + i),
+                "--calibration-truth",
+            ])
+            .arg(&seed_profile)
+            .arg("-o")
+            .arg(&f)
+            .assert()
+            .success();
+        runs.push(format!("{}:{axis}:{rate}", f.display()));
+    }
+    let mut cmd = inclino();
+    cmd.args(["calibrate", "all", "--accel"])
+        .arg(p("pos.csv"))
+        .arg("--poses")
+        .arg(p("pos.json"));
+    for r in &runs {
+        cmd.args(["--turntable", r]);
+    }
+    cmd.arg("-o").arg(p("rec.toml")).arg("--json");
+    let v = json_of(&cmd.assert().success());
+    let k = &v["profile"]["accelerometer"]["scale"];
+    assert!((k[0][1].as_f64().unwrap() - 1.01).abs() < 0.002, "K01 {k}");
+    assert!((k[1][0].as_f64().unwrap() + 0.99).abs() < 0.002, "K10 {k}");
+    let r = &v["profile"]["gyroscope"]["scale"];
+    assert!((r[0][0].as_f64().unwrap() - 58.159).abs() < 0.06, "R00 {r}");
+    assert!((v["profile"]["gyroscope"]["offset"][0].as_f64().unwrap() - 0.034).abs() < 0.01);
+    // The profile loads and the static test with it reads the table's tilt within 0.05°.
+    let st = json_of(
+        &inclino()
+            .args([
+                "experiment",
+                "static",
+                "--duration",
+                "120",
+                "--sensor",
+                "mpu6050",
+                "--json",
+                "--calibration-truth",
+            ])
+            .arg(&seed_profile)
+            .arg("--calibration")
+            .arg(p("rec.toml"))
+            .assert()
+            .success(),
+    );
+    let d = &st["filters"][1];
+    assert!(
+        d["pitch_mean_error_deg"].as_f64().unwrap().abs() < 0.05
+            && d["roll_mean_error_deg"].as_f64().unwrap().abs() < 0.05,
+        "{d}"
+    );
+    // Uncalibrated (identity): the raw °/s gyro and the swapped accelerometer axes ruin it.
+    let st = json_of(
+        &inclino()
+            .args([
+                "experiment",
+                "static",
+                "--duration",
+                "120",
+                "--sensor",
+                "mpu6050",
+                "--json",
+                "--calibration-truth",
+            ])
+            .arg(&seed_profile)
+            .assert()
+            .success(),
+    );
+    assert!(
+        st["filters"][1]["pitch_mean_error_deg"]
+            .as_f64()
+            .unwrap()
+            .abs()
+            > 1.0
+    );
+}
+
+#[test]
+fn calibrate_refuses_data_that_cannot_determine_the_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n);
+    let err = |cmd: &mut Command| {
+        String::from_utf8_lossy(&cmd.assert().failure().get_output().stderr).to_string()
+    };
+    // Too few poses without known poses.
+    inclino()
+        .args(["simulate", "positions", "--poses", "4", "-o"])
+        .arg(p("few.csv"))
+        .assert()
+        .success();
+    let e = err(inclino().args(["calibrate", "accel"]).arg(p("few.csv")));
+    assert!(e.contains("at least 9"), "{e}");
+    // Poses all on one hemisphere (the same Z-up pose listed for each interval).
+    std::fs::write(p("ups.json"), "[[0,0,1],[0.1,0,1],[0,0.1,1],[0.1,0.1,1]]").unwrap();
+    let e = err(inclino()
+        .args(["calibrate", "accel"])
+        .arg(p("few.csv"))
+        .arg("--poses")
+        .arg(p("ups.json")));
+    assert!(
+        e.contains("record at least 6") || e.contains("Z down"),
+        "{e}"
+    );
+    // A file with no static interval at all: a long coning motion.
+    inclino()
+        .args(["simulate", "coning", "--duration", "20", "-o"])
+        .arg(p("cone.csv"))
+        .assert()
+        .success();
+    let e = err(inclino().args(["calibrate", "accel"]).arg(p("cone.csv")));
+    assert!(
+        e.contains("no static interval") || e.contains("poses"),
+        "{e}"
+    );
+    // A turntable run that is not at a constant rate (coning is anything but).
+    let e = err(inclino()
+        .args(["calibrate", "gyro", "--turntable"])
+        .arg(format!("{}:z:90", p("cone.csv").display())));
+    assert!(
+        e.contains("not constant") || e.contains("no steady") || e.contains("constant rate"),
+        "{e}"
+    );
+    let e = err(inclino().args(["calibrate", "gyro", "--turntable", "x.csv:w:90"]));
+    assert!(e.contains("axis `w`"), "{e}");
+}

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 pub mod allan;
+pub mod calibrate;
 pub mod compare;
 pub mod coning;
 pub mod demo;

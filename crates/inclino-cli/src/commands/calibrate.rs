@@ -1,0 +1,367 @@
+//! `inclino calibrate accel|gyro|all`: estimate K, U_a0, R, U_ω0 (eqs. (1)–(2)) from logs and
+//! write the profile `--calibration` loads.
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use inclino_calib::accel_fit::{fit_known, fit_unknown, AccelFit};
+use inclino_calib::gyro_fit::{fit_rotations, fit_turntable, GyroFit, TurntableRun};
+use inclino_calib::static_detect::{detect, DetectorSettings};
+use inclino_calib::RawSeries;
+use inclino_core::calibration::Sensor;
+use inclino_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use inclino_core::{Calibration, SensorModel};
+use inclino_io::profile::ProfileFile;
+use inclino_io::LogReader;
+use serde_json::json;
+
+/// `inclino calibrate` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum CalibrateCommand {
+    /// Accelerometer K and U_a0 from static poses (known with --poses, else unknown poses).
+    Accel(AccelArgs),
+    /// Gyroscope R and U_ω0 from turntable runs or hand rotations.
+    Gyro(GyroArgs),
+    /// Both, merged into one profile.
+    All(AllArgs),
+}
+
+/// Arguments of `inclino calibrate`.
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    #[command(subcommand)]
+    pub command: CalibrateCommand,
+}
+
+/// Output options.
+#[derive(Debug, Args)]
+pub struct Output {
+    /// Write the profile (TOML) here; the report goes into its comments too.
+    #[arg(short = 'o', long = "output", value_name = "profile.toml")]
+    pub output: Option<PathBuf>,
+    /// Take the part not calibrated here from this profile (default: identity).
+    #[arg(long, value_name = "FILE")]
+    pub base: Option<PathBuf>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Accelerometer options.
+#[derive(Debug, Args)]
+pub struct AccelOptions {
+    /// Logs with static poses (raw or SI columns), in order.
+    #[arg(value_name = "FILES")]
+    pub files: Vec<PathBuf>,
+    /// The up direction (body axes) or pose quaternion of each static interval, in order: JSON,
+    /// e.g. the sidecar `inclino simulate positions` writes, or `[[0,0,1],[0,0,-1],…]`.
+    #[arg(long, value_name = "FILE")]
+    pub poses: Option<PathBuf>,
+}
+
+/// Gyro options.
+#[derive(Debug, Args)]
+pub struct GyroOptions {
+    /// A turntable run: `FILE:AXIS:RATE_DEG_S` (AXIS x, y or z up on the table; RATE signed).
+    #[arg(long, value_name = "FILE:AXIS:RATE_DEG_S")]
+    pub turntable: Vec<String>,
+    /// A log of hand rotations between static poses (no turntable).
+    #[arg(long, value_name = "FILE")]
+    pub rotations: Vec<PathBuf>,
+}
+
+/// Arguments of `inclino calibrate accel`.
+#[derive(Debug, Args)]
+pub struct AccelArgs {
+    #[command(flatten)]
+    pub accel: AccelOptions,
+    #[command(flatten)]
+    pub out: Output,
+}
+
+/// Arguments of `inclino calibrate gyro`.
+#[derive(Debug, Args)]
+pub struct GyroArgs {
+    #[command(flatten)]
+    pub gyro: GyroOptions,
+    /// Accelerometer calibration for the gravity directions of `--rotations` (default: the
+    /// `--base` profile's, else identity).
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
+    #[command(flatten)]
+    pub out: Output,
+}
+
+/// Arguments of `inclino calibrate all`.
+#[derive(Debug, Args)]
+pub struct AllArgs {
+    /// Logs with static poses for the accelerometer.
+    #[arg(long = "accel", value_name = "FILE", required = true)]
+    pub accel_files: Vec<PathBuf>,
+    /// Poses of the accelerometer files' static intervals (JSON).
+    #[arg(long, value_name = "FILE")]
+    pub poses: Option<PathBuf>,
+    #[command(flatten)]
+    pub gyro: GyroOptions,
+    #[command(flatten)]
+    pub out: Output,
+}
+
+fn load_series(path: &Path) -> Result<RawSeries> {
+    let reader = LogReader::open(path)?;
+    let mut s = RawSeries {
+        name: path.display().to_string(),
+        ..Default::default()
+    };
+    for row in reader {
+        let r = row?;
+        if r.t_s.is_finite() && r.gyro.iter().chain(r.accel.iter()).all(|v| v.is_finite()) {
+            s.t_s.push(r.t_s);
+            s.gyro.push(r.gyro);
+            s.accel.push(r.accel);
+        }
+    }
+    if s.len() < 10 {
+        bail!(
+            "{}: {} usable rows; record a longer log",
+            path.display(),
+            s.len()
+        );
+    }
+    Ok(s)
+}
+
+fn load_poses(path: &Path) -> Result<Vec<Vector3<f64>>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not valid JSON", path.display()))?;
+    let list = v
+        .pointer("/trajectory/poses")
+        .or_else(|| v.get("poses"))
+        .or(Some(&v))
+        .and_then(|x| x.as_array())
+        .with_context(|| {
+            format!(
+                "{}: expected a list of poses (or a sidecar with trajectory.poses)",
+                path.display()
+            )
+        })?;
+    let num = |x: &serde_json::Value| x.as_f64();
+    list.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let bad = || {
+                anyhow::anyhow!(
+                    "{}: pose {i}: give `up_body` [x,y,z] or `quaternion` [w,x,y,z]",
+                    path.display()
+                )
+            };
+            let arr = |x: &serde_json::Value, n: usize| -> Option<Vec<f64>> {
+                let a = x.as_array()?;
+                (a.len() == n)
+                    .then(|| a.iter().filter_map(num).collect::<Vec<f64>>())
+                    .filter(|v| v.len() == n)
+            };
+            if let Some(u) = arr(p, 3).or_else(|| p.get("up_body").and_then(|x| arr(x, 3))) {
+                let v = Vector3::new(u[0], u[1], u[2]);
+                if v.norm() < 1e-9 {
+                    return Err(bad());
+                }
+                return Ok(v.normalize());
+            }
+            if let Some(q) = p.get("quaternion").and_then(|x| arr(x, 4)) {
+                let q = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]));
+                return Ok(q.inverse() * Vector3::z());
+            }
+            Err(bad())
+        })
+        .collect()
+}
+
+fn accel_fit(o: &AccelOptions) -> Result<(AccelFit, serde_json::Value)> {
+    if o.files.is_empty() {
+        bail!("no accelerometer log given; record static poses (each axis up, then down) and pass the files");
+    }
+    let mut means = Vec::new();
+    let mut detections = Vec::new();
+    for f in &o.files {
+        let s = load_series(f)?;
+        let d = detect(&s, DetectorSettings::default());
+        if d.intervals.is_empty() {
+            bail!(
+                "{}: no static interval found; hold the device still for at least 2 s in each pose",
+                f.display()
+            );
+        }
+        means.extend(d.intervals.iter().map(|i| i.accel()));
+        detections.push(json!({"file": f.display().to_string(), "static_intervals": d.intervals.len(),
+            "gyro_variance_threshold": d.gyro_variance_threshold, "accel_variance_threshold": d.accel_variance_threshold,
+            "window_s": d.settings.window_s, "min_duration_s": d.settings.min_duration_s}));
+    }
+    let fit = match &o.poses {
+        Some(p) => fit_known(&means, &load_poses(p)?)?,
+        None => fit_unknown(&means)?,
+    };
+    Ok((fit, json!(detections)))
+}
+
+fn parse_run(spec: &str) -> Result<TurntableRun> {
+    let mut parts = spec.rsplitn(3, ':');
+    let (rate, axis, file) = (parts.next(), parts.next(), parts.next());
+    let (Some(rate), Some(axis), Some(file)) = (rate, axis, file) else {
+        bail!("--turntable wants FILE:AXIS:RATE_DEG_S, got `{spec}`");
+    };
+    let axis = match axis {
+        "x" | "X" => 0,
+        "y" | "Y" => 1,
+        "z" | "Z" => 2,
+        a => bail!("--turntable {spec}: axis `{a}` must be x, y or z"),
+    };
+    let rate: f64 = rate
+        .parse()
+        .with_context(|| format!("--turntable {spec}: `{rate}` is not a rate in °/s"))?;
+    if !rate.is_finite() || rate == 0.0 {
+        bail!("--turntable {spec}: the rate must be a non-zero number of °/s");
+    }
+    Ok(TurntableRun {
+        series: load_series(Path::new(file))?,
+        axis,
+        rate_deg_s: rate,
+    })
+}
+
+fn gyro_fit(o: &GyroOptions, accel: &SensorModel) -> Result<GyroFit> {
+    match (o.turntable.is_empty(), o.rotations.is_empty()) {
+        (false, true) => {
+            let runs: Vec<TurntableRun> = o.turntable.iter().map(|s| parse_run(s)).collect::<Result<_>>()?;
+            Ok(fit_turntable(&runs)?)
+        }
+        (true, false) => {
+            let series: Vec<RawSeries> = o.rotations.iter().map(|p| load_series(p)).collect::<Result<_>>()?;
+            let a = *accel;
+            Ok(fit_rotations(&series, &move |u| a.apply(u).normalize())?)
+        }
+        (true, true) => bail!("give turntable runs (--turntable FILE:AXIS:RATE_DEG_S, about x, y and z) or hand rotations (--rotations FILE)"),
+        (false, false) => bail!("give either --turntable runs or --rotations logs, not both"),
+    }
+}
+
+fn matrix(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| r[i][j])
+}
+
+fn base(out: &Output) -> Result<Calibration> {
+    match &out.base {
+        Some(p) => inclino_io::load_profile(p).context("cannot use the --base profile"),
+        None => Ok(Calibration::default()),
+    }
+}
+
+fn coverage_warnings(fit: &AccelFit) -> Vec<String> {
+    fit.warnings.clone()
+}
+
+fn finish(
+    cal: Calibration,
+    accel: Option<(&AccelFit, serde_json::Value)>,
+    gyro: Option<&GyroFit>,
+    out: &Output,
+) -> Result<()> {
+    let report = json!({
+        "accelerometer": accel.as_ref().map(|(f, d)| json!({"fit": f, "detection": d})),
+        "gyroscope": gyro,
+    });
+    let mut text =
+        String::from("# Calibration profile written by `inclino calibrate` (eqs. (1)-(2)).\n");
+    if let Some((f, _)) = &accel {
+        text += &format!(
+            "# accelerometer: {} poses, residual RMS {:.4} m/s^2, cond(K) {:.3}; {}\n",
+            f.poses, f.residual_rms_m_s2, f.condition_number, f.convention
+        );
+        text += &format!("#   offset 1-sigma {:?}\n", f.offset_sigma);
+        for w in coverage_warnings(f) {
+            text += &format!("#   warning: {w}\n");
+        }
+    } else {
+        text += "# accelerometer: not calibrated here (from --base or identity)\n";
+    }
+    if let Some(g) = gyro {
+        text += &format!(
+            "# gyroscope: {} runs/rotations, cond(R) {:.3}, offset 1-sigma {:?}\n",
+            g.residuals.len(),
+            g.condition_number,
+            g.offset_sigma
+        );
+        for r in &g.residuals {
+            text += &format!("#   residual {:.3e}  {}\n", r.residual, r.source);
+        }
+        for w in &g.warnings {
+            text += &format!("#   warning: {w}\n");
+        }
+    } else {
+        text += "# gyroscope: not calibrated here (from --base or identity)\n";
+    }
+    text += &ProfileFile::from_calibration(&cal).to_toml();
+    if let Some(p) = &out.output {
+        std::fs::write(p, &text).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if out.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({"profile": ProfileFile::from_calibration(&cal), "report": report, "output": out.output.as_ref().map(|p| p.display().to_string())})
+            )?
+        );
+    } else {
+        print!("{text}");
+    }
+    Ok(())
+}
+
+fn accel_model(f: &AccelFit) -> Result<SensorModel> {
+    SensorModel::new(
+        Sensor::Accelerometer,
+        matrix(&f.scale),
+        Vector3::from(f.offset),
+    )
+    .map_err(|e| anyhow::anyhow!("the fitted K was refused: {e}"))
+}
+
+fn gyro_model(f: &GyroFit) -> Result<SensorModel> {
+    SensorModel::new(Sensor::Gyroscope, matrix(&f.scale), Vector3::from(f.offset))
+        .map_err(|e| anyhow::anyhow!("the fitted R was refused: {e}"))
+}
+
+/// Run `inclino calibrate`.
+pub fn run(args: &CalibrateArgs) -> Result<()> {
+    match &args.command {
+        CalibrateCommand::Accel(a) => {
+            let mut cal = base(&a.out)?;
+            let (fit, det) = accel_fit(&a.accel)?;
+            cal.accelerometer = accel_model(&fit)?;
+            finish(cal, Some((&fit, det)), None, &a.out)
+        }
+        CalibrateCommand::Gyro(g) => {
+            let mut cal = base(&g.out)?;
+            let accel = match &g.calibration {
+                Some(p) => inclino_io::load_profile(p)?.accelerometer,
+                None => cal.accelerometer,
+            };
+            let fit = gyro_fit(&g.gyro, &accel)?;
+            cal.gyroscope = gyro_model(&fit)?;
+            finish(cal, None, Some(&fit), &g.out)
+        }
+        CalibrateCommand::All(a) => {
+            let mut cal = base(&a.out)?;
+            let (afit, det) = accel_fit(&AccelOptions {
+                files: a.accel_files.clone(),
+                poses: a.poses.clone(),
+            })?;
+            cal.accelerometer = accel_model(&afit)?;
+            let gfit = gyro_fit(&a.gyro, &cal.accelerometer)?;
+            cal.gyroscope = gyro_model(&gfit)?;
+            finish(cal, Some((&afit, det)), Some(&gfit), &a.out)
+        }
+    }
+}
