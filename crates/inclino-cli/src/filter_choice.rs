@@ -35,7 +35,7 @@ macro_rules! params {
 /// Every filter: name, what it is, its parameters.
 pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
     ("default", "the project's filter: accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion", params![
-        "tau_acc_s" = 2.75, "time constant of the inertial-frame accelerometer low-pass, s";
+        "tau_acc_s" = 2.5, "time constant of the inertial-frame accelerometer low-pass, s";
         "rest_bias_tau_s" = 3.0, "time constant of the bias estimate at rest, s";
         "motion_bias_tau_s" = 100.0, "time constant of the bias estimate in motion, s (0: off)";
         "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";

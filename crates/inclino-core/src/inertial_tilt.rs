@@ -38,7 +38,7 @@ use crate::STANDARD_GRAVITY_M_S2;
 /// Settings, in human units, with the defaults tuned once on the BROAD development trials.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InertialTiltParams {
-    /// Time constant of the inertial-frame accelerometer low-pass, s (default 2.75).
+    /// Time constant of the inertial-frame accelerometer low-pass, s (default 2.5).
     pub tau_acc_s: f64,
     /// Time constant of the bias estimate at rest, s (default 3).
     pub rest_bias_tau_s: f64,
@@ -72,7 +72,7 @@ pub struct InertialTiltParams {
 impl Default for InertialTiltParams {
     fn default() -> Self {
         Self {
-            tau_acc_s: 2.75,
+            tau_acc_s: 2.5,
             rest_bias_tau_s: 3.0,
             motion_bias_tau_s: 100.0,
             rest_gyro_deg_s: 2.0,
