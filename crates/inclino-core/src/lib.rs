@@ -36,6 +36,7 @@ pub mod poisson;
 pub mod rotation;
 pub mod sample;
 pub mod sample_clock;
+pub mod servo_dial;
 pub mod strapdown;
 
 pub use nalgebra;

@@ -7,8 +7,10 @@
 #![warn(missing_docs)]
 
 pub mod attitude_csv;
+pub mod firmata;
 pub mod log_csv;
 pub mod log_writer;
+pub mod mpu6050;
 pub mod plot;
 pub mod profile;
 pub mod sidecar;

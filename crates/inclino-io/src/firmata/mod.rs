@@ -1,0 +1,8 @@
+//! Firmata (StandardFirmata on an Arduino Uno): our own codec and client.
+//!
+//! Protocol facts (framing, the 7-bit rule, StandardFirmata's limits) as summarised in the
+//! project's hardware notes: messages are MIDI-like, every data byte is 7-bit, 14-bit values go
+//! LSB group first, 8-bit bytes inside sysex go as two 7-bit bytes.
+pub mod codec;
+
+pub use codec::{I2cMode, Message, Parser, PinMode, Role};
