@@ -41,6 +41,10 @@ enum Command {
     Filters,
     /// Estimate a calibration profile (K, U_a0, R, U_ω0) from static poses and rotations.
     Calibrate(commands::calibrate::CalibrateArgs),
+    /// The instrument: read the IMU (Firmata Arduino, Linux I2C, simulation or a log), drive the dials.
+    Run(commands::run::RunArgs),
+    /// Draw a printable dial face (SVG) matching the servo mapping.
+    DialFace(commands::dial_face::DialFaceArgs),
 }
 
 fn main() {
@@ -56,6 +60,8 @@ fn main() {
         Command::Compare(a) => commands::compare::run(a),
         Command::Tune(a) => commands::tune::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),
+        Command::Run(a) => commands::run::run(a),
+        Command::DialFace(a) => commands::dial_face::run(a),
         Command::Filters => {
             filter_choice::print_filters();
             Ok(())

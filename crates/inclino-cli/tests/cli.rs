@@ -1012,3 +1012,198 @@ fn calibrate_refuses_data_that_cannot_determine_the_answer() {
     let e = err(inclino().args(["calibrate", "gyro", "--turntable", "x.csv:w:90"]));
     assert!(e.contains("axis `w`"), "{e}");
 }
+
+mod instrument {
+    use super::*;
+    use inclino_io::firmata::fake::{run_fake_board, FakeBoard, FakeLog};
+    use inclino_io::mpu6050::{to_si, Config, RawSample};
+    use serialport::SerialPort;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::{Arc, Mutex};
+    use std::time::{Duration, Instant};
+
+    struct Fake {
+        path: String,
+        stop: Arc<AtomicBool>,
+        log: Arc<Mutex<FakeLog>>,
+        thread: Option<std::thread::JoinHandle<std::io::Result<()>>>,
+        _slave: serialport::TTYPort,
+    }
+
+    impl Drop for Fake {
+        fn drop(&mut self) {
+            self.stop.store(true, Ordering::Relaxed);
+            if let Some(t) = self.thread.take() {
+                let _ = t.join();
+            }
+        }
+    }
+
+    /// A fake StandardFirmata board on a pty, playing a slow tilt: pitch 10° sin(0.5 t).
+    fn fake(who_am_i: Option<u8>, not_firmata: bool) -> Fake {
+        let (mut master, slave) = serialport::TTYPort::pair().expect("pty pair");
+        master.set_timeout(Duration::from_millis(2)).unwrap();
+        let path = slave.name().expect("pty name");
+        let stop = Arc::new(AtomicBool::new(false));
+        let log = Arc::new(Mutex::new(FakeLog::default()));
+        let sample = Box::new(|n: u64| {
+            let t = n as f64 * 0.01;
+            let pitch = 10f64.to_radians() * (0.5 * t).sin();
+            let g = 16384.0;
+            let rate = 10f64.to_radians() * 0.5 * (0.5 * t).cos();
+            RawSample {
+                accel: [
+                    (-pitch.sin() * g).round() as i16,
+                    0,
+                    (pitch.cos() * g).round() as i16,
+                ],
+                temperature: 0,
+                gyro: [0, (rate.to_degrees() * 131.0).round() as i16, 0],
+            }
+            .to_bytes()
+        });
+        let (s, l) = (stop.clone(), log.clone());
+        let thread = std::thread::spawn(move || {
+            run_fake_board(
+                master,
+                FakeBoard {
+                    who_am_i,
+                    not_firmata,
+                    sample,
+                },
+                s,
+                l,
+            )
+        });
+        Fake {
+            path,
+            stop,
+            log,
+            thread: Some(thread),
+            _slave: slave,
+        }
+    }
+
+    #[test]
+    fn run_on_a_fake_standard_firmata_logs_every_sample_and_drives_the_servos() {
+        let f = fake(Some(0x68), false);
+        let dir = tempfile::tempdir().unwrap();
+        let log_path = dir.path().join("run.csv");
+        let out = inclino()
+            .args([
+                "run",
+                "--port",
+                &f.path,
+                "--no-tui",
+                "--duration",
+                "5",
+                "--log",
+            ])
+            .arg(&log_path)
+            .timeout(Duration::from_secs(40))
+            .assert()
+            .success();
+        let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+        let text = std::fs::read_to_string(&log_path).unwrap();
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        assert!(rows.len() >= 495, "{} rows; {err}", rows.len());
+        // Device time: 100 samples per second at the 10 ms interval.
+        let span = rows.last().unwrap()[0] - rows[0][0];
+        let rate = (rows.len() - 1) as f64 / span;
+        assert!(rate >= 95.0, "rate {rate}");
+        // The logged sensor values are exactly the played-back bursts after conversion.
+        let fl = f.log.lock().unwrap().clone();
+        let cfg = Config::default();
+        for (row, burst) in rows.iter().zip(&fl.bursts) {
+            let s = to_si(&RawSample::from_bytes(burst), &cfg);
+            assert_eq!(row[1], s.gyro_rad_s.x);
+            assert_eq!(row[5], s.accel_m_s2.y);
+            assert_eq!(row[6], s.accel_m_s2.z);
+        }
+        // Servos: both attached, pitch pulses follow the logged pitch within 1° of dial angle.
+        assert!(
+            fl.servo_writes.iter().any(|w| w.0 == 9) && fl.servo_writes.iter().any(|w| w.0 == 10)
+        );
+        let last_pitch_us = fl.servo_writes.iter().rev().find(|w| w.0 == 9).unwrap().1 as f64;
+        let last_pitch_deg = rows.last().unwrap()[13];
+        let dial = inclino_core::servo_dial::DialParams {
+            scale: 1.5,
+            ..Default::default()
+        };
+        assert!(
+            (dial.pointer_of_pulse(last_pitch_us) - dial.pointer_deg(last_pitch_deg)).abs()
+                <= 1.0 + dial.dead_band_deg,
+            "{last_pitch_us} µs vs pitch {last_pitch_deg}"
+        );
+        assert!(err.contains("latency"), "{err}");
+    }
+
+    #[test]
+    fn no_mpu6050_and_not_firmata_are_reported_within_5_s() {
+        let f = fake(None, false);
+        let t = Instant::now();
+        let a = inclino()
+            .args(["run", "--port", &f.path, "--no-tui", "--duration", "1"])
+            .timeout(Duration::from_secs(20))
+            .assert()
+            .failure();
+        assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(
+            e.contains("no MPU6050 at 0x68 — check SDA→A4, SCL→A5, 3.3 V"),
+            "{e}"
+        );
+        drop(f);
+        let f = fake(Some(0x68), true);
+        let t = Instant::now();
+        let a = inclino()
+            .args(["run", "--port", &f.path, "--no-tui", "--duration", "1"])
+            .timeout(Duration::from_secs(20))
+            .assert()
+            .failure();
+        assert!(t.elapsed() < Duration::from_secs(6), "{:?}", t.elapsed());
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(e.contains("StandardFirmata"), "{e}");
+    }
+
+    #[test]
+    fn run_on_the_simulated_drive_logs_a_replayable_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let log_path = dir.path().join("sim.csv");
+        inclino()
+            .args([
+                "run",
+                "--speed",
+                "0",
+                "--duration",
+                "60",
+                "--no-tui",
+                "--log",
+            ])
+            .arg(&log_path)
+            .assert()
+            .success();
+        let v = json_of(
+            &inclino()
+                .arg("evaluate")
+                .arg(&log_path)
+                .arg("--json")
+                .assert()
+                .success(),
+        );
+        assert!(v["mean_inclination_rmse_deg"].as_f64().unwrap() < 0.5);
+        let a = inclino()
+            .args(["dial-face", "--axis", "roll", "-o"])
+            .arg(dir.path().join("f.svg"))
+            .assert()
+            .success();
+        drop(a);
+        assert!(std::fs::read_to_string(dir.path().join("f.svg"))
+            .unwrap()
+            .contains("ROLL"));
+    }
+}

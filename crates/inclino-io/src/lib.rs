@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod attitude_csv;
+pub mod dial_face;
 pub mod firmata;
 pub mod log_csv;
 pub mod log_writer;

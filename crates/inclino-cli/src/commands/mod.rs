@@ -4,9 +4,11 @@ pub mod calibrate;
 pub mod compare;
 pub mod coning;
 pub mod demo;
+pub mod dial_face;
 pub mod evaluate;
 pub mod experiment;
 pub mod replay;
+pub mod run;
 pub mod simulate;
 pub mod tune;
 

@@ -3,6 +3,9 @@
 //! Protocol facts (framing, the 7-bit rule, StandardFirmata's limits) as summarised in the
 //! project's hardware notes: messages are MIDI-like, every data byte is 7-bit, 14-bit values go
 //! LSB group first, 8-bit bytes inside sysex go as two 7-bit bytes.
+pub mod client;
 pub mod codec;
+pub mod fake;
 
+pub use client::{FirmataClient, FirmataError, FirmataI2c};
 pub use codec::{I2cMode, Message, Parser, PinMode, Role};

@@ -1,0 +1,588 @@
+//! `inclino run`: the instrument. Reads an MPU6050 (through a stock StandardFirmata Arduino, or
+//! Linux i2c-dev), or a simulated or logged motion, runs the filter, drives the two servo dials
+//! and logs everything.
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use inclino_core::angles::EulerZyx;
+use inclino_core::nalgebra::{UnitQuaternion, Vector3};
+use inclino_core::sample_clock::{SampleClock, TimeStep};
+use inclino_core::servo_dial::{Dial, DialParams};
+use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
+use inclino_io::mpu6050::{self, Mpu6050, RawSample};
+use inclino_io::{LogReader, LogUnits, LogWriter};
+use inclino_sim::scenario::{build, simulate, ScenarioOptions, SimSample};
+use inclino_sim::sensor::{Sensor, SensorProfile};
+
+use super::CalibrationOption;
+use crate::filter_choice::FilterOptions;
+
+/// Arguments of `inclino run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Serial port of an Arduino running StandardFirmata (MPU6050 on A4/A5, servos on the pins).
+    #[arg(long, value_name = "PATH", conflicts_with_all = ["i2c", "sim", "replay"])]
+    pub port: Option<PathBuf>,
+    /// Linux I2C bus with the MPU6050 (a Raspberry Pi: /dev/i2c-1).
+    #[arg(long, value_name = "DEV", conflicts_with_all = ["sim", "replay"])]
+    pub i2c: Option<PathBuf>,
+    /// Simulated scenario (see `inclino simulate`), in real time; the default source.
+    #[arg(long, value_name = "SCENARIO", conflicts_with = "replay")]
+    pub sim: Option<String>,
+    /// Replay a log in real time.
+    #[arg(long, value_name = "FILE")]
+    pub replay: Option<PathBuf>,
+    /// Playback speed for --sim/--replay (1 = real time, 0 = as fast as possible).
+    #[arg(long, default_value_t = 1.0, value_name = "X")]
+    pub speed: f64,
+    /// Sample rate, Hz (Firmata: sampling interval = 1000/rate ms; StandardFirmata 2.4 allows ≤ 100).
+    #[arg(long, default_value_t = 100.0, value_name = "HZ")]
+    pub rate: f64,
+    /// Stop after this many seconds of samples (device time).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Log file (CSV): the canonical columns (sensor as read), then roll, pitch, status, gap.
+    #[arg(long, value_name = "FILE.csv")]
+    pub log: Option<PathBuf>,
+    /// One text line per update instead of the live view (automatic when stdout is not a terminal).
+    #[arg(long)]
+    pub no_tui: bool,
+    /// Servo pin of the pitch dial.
+    #[arg(long, default_value_t = 9)]
+    pub pitch_pin: u8,
+    /// Servo pin of the roll dial.
+    #[arg(long, default_value_t = 10)]
+    pub roll_pin: u8,
+    /// Degrees of tilt at each end of a dial (the dial-face range).
+    #[arg(long, default_value_t = 60.0, value_name = "DEG")]
+    pub range_deg: f64,
+    #[command(flatten)]
+    pub filter: FilterOptions,
+    #[command(flatten)]
+    pub calibration: CalibrationOption,
+}
+
+/// One sample from a source, as read.
+struct Reading {
+    t_s: f64,
+    gyro: Vector3<f64>,
+    accel: Vector3<f64>,
+    truth: Option<UnitQuaternion<f64>>,
+    speed_m_s: Option<f64>,
+    /// When the last byte of it arrived (for latency).
+    arrived: Instant,
+    /// Samples missed just before this one.
+    gap: u64,
+}
+
+trait Source {
+    /// The next reading; `Ok(None)` at the end.
+    fn next(&mut self, stop: &AtomicBool) -> Result<Option<Reading>>;
+    fn name(&self) -> String;
+    fn servos(&mut self) -> Option<&mut dyn ServoOut> {
+        None
+    }
+}
+
+trait ServoOut {
+    fn write_us(&mut self, pin: u8, us: u16) -> Result<()>;
+}
+
+fn pace(start: Instant, t_s: f64, speed: f64) {
+    if speed > 0.0 {
+        let due = start + Duration::from_secs_f64(t_s / speed);
+        let now = Instant::now();
+        if due > now {
+            std::thread::sleep(due - now);
+        }
+    }
+}
+
+struct SimSource {
+    samples: std::vec::IntoIter<SimSample>,
+    start: Instant,
+    speed: f64,
+    name: String,
+}
+
+impl Source for SimSource {
+    fn next(&mut self, _stop: &AtomicBool) -> Result<Option<Reading>> {
+        let Some(s) = self.samples.next() else {
+            return Ok(None);
+        };
+        pace(self.start, s.t_s, self.speed);
+        Ok(Some(Reading {
+            t_s: s.t_s,
+            gyro: s.output.gyro,
+            accel: s.output.accel,
+            truth: Some(s.truth),
+            speed_m_s: s.speed_m_s,
+            arrived: Instant::now(),
+            gap: 0,
+        }))
+    }
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+}
+
+struct ReplaySource {
+    reader: LogReader,
+    start: Instant,
+    t0: Option<f64>,
+    speed: f64,
+    name: String,
+}
+
+impl Source for ReplaySource {
+    fn next(&mut self, _stop: &AtomicBool) -> Result<Option<Reading>> {
+        let Some(r) = self.reader.next() else {
+            return Ok(None);
+        };
+        let r = r?;
+        let t0 = *self.t0.get_or_insert(r.t_s);
+        pace(self.start, r.t_s - t0, self.speed);
+        Ok(Some(Reading {
+            t_s: r.t_s,
+            gyro: r.gyro,
+            accel: r.accel,
+            truth: r.truth,
+            speed_m_s: r.speed_m_s,
+            arrived: Instant::now(),
+            gap: 0,
+        }))
+    }
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+}
+
+struct FirmataSource {
+    path: PathBuf,
+    client: FirmataClient<serialport::TTYPort>,
+    config: mpu6050::Config,
+    interval_ms: u16,
+    n: u64,
+    pending_gap: u64,
+}
+
+fn open_port(path: &std::path::Path) -> Result<serialport::TTYPort> {
+    let p = serialport::new(path.to_string_lossy(), 57600)
+        .timeout(Duration::from_millis(20))
+        .open_native()
+        .with_context(|| {
+            format!(
+                "cannot open {}: check the cable and the port name",
+                path.display()
+            )
+        })?;
+    Ok(p)
+}
+
+impl FirmataSource {
+    fn connect(path: &std::path::Path, rate_hz: f64) -> Result<Self> {
+        let port = open_port(path)?;
+        let mut client = FirmataClient::new(port);
+        let (major, minor, name) = client
+            .handshake(Duration::from_secs(5))
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        if !name.starts_with("StandardFirmata") {
+            eprintln!(
+                "{}: firmware `{name}` {major}.{minor} is not StandardFirmata; trying anyway",
+                path.display()
+            );
+        }
+        if (major, minor) < (2, 5) && rate_hz > 100.0 {
+            eprintln!(
+                "{}: StandardFirmata {major}.{minor} reads at most 100 times a second",
+                path.display()
+            );
+        }
+        client.i2c_config()?;
+        let config = mpu6050::Config::default();
+        let id = {
+            let mut m = Mpu6050::new(FirmataI2c::new(&mut client, Duration::from_millis(1000)));
+            m.init(config).map_err(|e| match e {
+                mpu6050::Error::NotFound { .. } => anyhow::anyhow!("no MPU6050 at 0x68 — check SDA→A4, SCL→A5, 3.3 V"),
+                mpu6050::Error::I2c(_) => anyhow::anyhow!("no MPU6050 at 0x68 — check SDA→A4, SCL→A5, 3.3 V (the board's I2C read failed)"),
+            })?
+        };
+        if !id.genuine {
+            eprintln!("WHO_AM_I answered 0x{:02X}, not 0x68: a clone or a related chip (MPU6500/9250?); continuing", id.who_am_i);
+        }
+        let interval_ms = (1000.0 / rate_hz).round().clamp(1.0, 16383.0) as u16;
+        client.sampling_interval(interval_ms)?;
+        client.i2c_read_continuous(0x68, 0x3B, 14)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            client,
+            config,
+            interval_ms,
+            n: 0,
+            pending_gap: 0,
+        })
+    }
+
+    fn reconnect(&mut self, stop: &AtomicBool) -> Result<bool> {
+        let mut wait = Duration::from_millis(500);
+        while !stop.load(Ordering::Relaxed) {
+            std::thread::sleep(wait);
+            match FirmataSource::connect(&self.path, 1000.0 / f64::from(self.interval_ms)) {
+                Ok(fresh) => {
+                    eprintln!("{}: reconnected", self.path.display());
+                    self.client = fresh.client;
+                    return Ok(true);
+                }
+                Err(e) => {
+                    eprintln!(
+                        "{}: reconnect failed ({e:#}); retrying in {:.1} s",
+                        self.path.display(),
+                        wait.as_secs_f64()
+                    );
+                    wait = (wait * 2).min(Duration::from_secs(5));
+                }
+            }
+        }
+        Ok(false)
+    }
+}
+
+impl Source for FirmataSource {
+    fn next(&mut self, stop: &AtomicBool) -> Result<Option<Reading>> {
+        let dt = f64::from(self.interval_ms) / 1000.0;
+        loop {
+            if stop.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
+            match self.client.recv(Duration::from_millis(200)) {
+                Ok(Some(Message::I2cReply {
+                    address: 0x68,
+                    register: 0x3B,
+                    data,
+                })) if data.len() == 14 => {
+                    let arrived = Instant::now();
+                    let mut b = [0u8; 14];
+                    b.copy_from_slice(&data);
+                    let raw = RawSample::from_bytes(&b);
+                    let si = mpu6050::to_si(&raw, &self.config);
+                    // Device time: one sampling interval per reply (the firmware catches up
+                    // back-to-back when it falls behind, so host-time silences are not losses);
+                    // a lost connection adds the samples it could not deliver.
+                    let gap = std::mem::take(&mut self.pending_gap);
+                    self.n += 1 + gap;
+                    return Ok(Some(Reading {
+                        t_s: self.n as f64 * dt,
+                        gyro: si.gyro_rad_s,
+                        accel: si.accel_m_s2,
+                        truth: None,
+                        speed_m_s: None,
+                        arrived,
+                        gap,
+                    }));
+                }
+                Ok(Some(Message::Text(t))) => eprintln!("board says: {t}"),
+                Ok(_) => {}
+                Err(e) => {
+                    eprintln!(
+                        "{}: connection lost ({e}); reconnecting with back-off",
+                        self.path.display()
+                    );
+                    let lost_at = Instant::now();
+                    if !self.reconnect(stop)? {
+                        return Ok(None);
+                    }
+                    self.pending_gap += (lost_at.elapsed().as_secs_f64() / dt).round() as u64;
+                }
+            }
+        }
+    }
+    fn name(&self) -> String {
+        self.path.display().to_string()
+    }
+    fn servos(&mut self) -> Option<&mut dyn ServoOut> {
+        Some(self)
+    }
+}
+
+impl ServoOut for FirmataSource {
+    fn write_us(&mut self, pin: u8, us: u16) -> Result<()> {
+        self.client.servo_write_us(pin, us).context("servo write")
+    }
+}
+
+#[cfg(target_os = "linux")]
+struct LinuxI2cSource {
+    dev: Mpu6050<linux_i2c::I2cdev>,
+    start: Instant,
+    dt: f64,
+    n: u64,
+}
+
+#[cfg(target_os = "linux")]
+mod linux_i2c {
+    pub use linux_embedded_hal::I2cdev;
+}
+
+#[cfg(target_os = "linux")]
+impl Source for LinuxI2cSource {
+    fn next(&mut self, stop: &AtomicBool) -> Result<Option<Reading>> {
+        if stop.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        self.n += 1;
+        pace(self.start, self.n as f64 * self.dt, 1.0);
+        let s = self.dev.read().map_err(|e| anyhow::anyhow!("{e}"))?;
+        Ok(Some(Reading {
+            t_s: self.n as f64 * self.dt,
+            gyro: s.gyro_rad_s,
+            accel: s.accel_m_s2,
+            truth: None,
+            speed_m_s: None,
+            arrived: Instant::now(),
+            gap: 0,
+        }))
+    }
+    fn name(&self) -> String {
+        "i2c".into()
+    }
+}
+
+fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
+    if !(args.rate.is_finite() && args.rate > 0.0) {
+        bail!("--rate must be a positive number of Hz, got {}", args.rate);
+    }
+    if let Some(p) = &args.port {
+        return Ok(Box::new(FirmataSource::connect(p, args.rate)?));
+    }
+    if let Some(dev) = &args.i2c {
+        #[cfg(target_os = "linux")]
+        {
+            let mut m =
+                mpu6050::open_linux(&dev.to_string_lossy()).map_err(|e| anyhow::anyhow!(e))?;
+            let id = m
+                .init(mpu6050::Config::default())
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            if !id.genuine {
+                eprintln!(
+                    "WHO_AM_I answered 0x{:02X}, not 0x68: a clone; continuing",
+                    id.who_am_i
+                );
+            }
+            return Ok(Box::new(LinuxI2cSource {
+                dev: m,
+                start: Instant::now(),
+                dt: 1.0 / args.rate,
+                n: 0,
+            }));
+        }
+        #[cfg(not(target_os = "linux"))]
+        bail!("--i2c {} needs Linux i2c-dev", dev.display());
+    }
+    if let Some(f) = &args.replay {
+        let reader = LogReader::open(f)?;
+        return Ok(Box::new(ReplaySource {
+            reader,
+            start: Instant::now(),
+            t0: None,
+            speed: args.speed,
+            name: f.display().to_string(),
+        }));
+    }
+    let scenario = args.sim.clone().unwrap_or_else(|| "vehicle".into());
+    let o = ScenarioOptions {
+        duration_s: args.duration.map(|d| d.max(60.0)),
+        ..Default::default()
+    };
+    let tr = build(&scenario, &o)?;
+    let mut sensor = Sensor::new(
+        SensorProfile::builtin("mpu6050-calibrated").unwrap_or_else(SensorProfile::ideal),
+        args.rate,
+        1,
+        None,
+        false,
+    );
+    let mut samples = Vec::new();
+    simulate(tr.as_ref(), &mut sensor, args.rate, |s| -> Result<(), ()> {
+        samples.push(*s);
+        Ok(())
+    })
+    .ok();
+    Ok(Box::new(SimSource {
+        samples: samples.into_iter(),
+        start: Instant::now(),
+        speed: args.speed,
+        name: format!("simulated {scenario}"),
+    }))
+}
+
+/// Run `inclino run`.
+pub fn run(args: &RunArgs) -> Result<()> {
+    let spec = args.filter.spec()?;
+    let calibration = args.calibration.load()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let s = stop.clone();
+        let _ = ctrlc::set_handler(move || s.store(true, Ordering::Relaxed));
+    }
+    let mut src = source(args)?;
+    let mut filter = spec.build();
+    let dial_params = DialParams {
+        scale: 90.0 / args.range_deg.max(1.0),
+        ..DialParams::default()
+    };
+    let (mut pitch_dial, mut roll_dial) = (Dial::new(dial_params), Dial::new(dial_params));
+    if let Some(servos) = src.servos() {
+        // Attach both servos with the dial's pulse limits.
+        let _ = servos.write_us(args.pitch_pin, dial_params.pulse_us(90.0) as u16);
+        let _ = servos.write_us(args.roll_pin, dial_params.pulse_us(90.0) as u16);
+    }
+    let lines = args.no_tui || !std::io::stdout().is_terminal();
+    if !lines {
+        eprintln!("(the live dial view is not built yet: printing one line per update)");
+    }
+    let mut log = match &args.log {
+        Some(p) => Some(
+            LogWriter::create(
+                p,
+                LogUnits::Si,
+                true,
+                &[
+                    "speed_m_s",
+                    "roll_deg",
+                    "pitch_deg",
+                    "initialising",
+                    "at_rest",
+                    "accel_rejected",
+                    "roll_sigma_deg",
+                    "pitch_sigma_deg",
+                    "gap_samples",
+                ],
+            )
+            .with_context(|| format!("cannot create {}", p.display()))?,
+        ),
+        None => None,
+    };
+    let mut clock = SampleClock::default();
+    let mut last_flush = Instant::now();
+    let (mut n, mut gaps, mut gap_samples) = (0u64, 0u64, 0u64);
+    let mut latencies: Vec<f64> = Vec::new();
+    let mut t_first: Option<f64> = None;
+    let mut t_last = 0.0;
+    let result = (|| -> Result<()> {
+        while let Some(r) = src.next(&stop)? {
+            let dt = match clock.advance(r.t_s) {
+                TimeStep::First => 0.0,
+                TimeStep::Step { dt_s } => dt_s,
+                TimeStep::NotIncreasing { .. } => continue,
+                TimeStep::Gap { .. } => {
+                    filter.reset();
+                    0.0
+                }
+            };
+            if r.gap > 0 {
+                gaps += 1;
+                gap_samples += r.gap;
+            }
+            let sample = calibration.apply(&r.gyro, &r.accel);
+            if let Some(v) = r.speed_m_s {
+                filter.set_speed(v);
+            }
+            filter.update(&sample, dt);
+            let q = filter.attitude();
+            let e = EulerZyx::from_quaternion(&q);
+            let st = filter.status();
+            let (pp, pm) = pitch_dial.update(e.pitch_rad, dt);
+            let (rp, rm) = roll_dial.update(e.roll_rad, dt);
+            if let Some(servos) = src.servos() {
+                if pm {
+                    servos.write_us(args.pitch_pin, dial_params.pulse_us(pp).round() as u16)?;
+                }
+                if rm {
+                    servos.write_us(args.roll_pin, dial_params.pulse_us(rp).round() as u16)?;
+                }
+                if pm || rm {
+                    latencies.push(r.arrived.elapsed().as_secs_f64() * 1e3);
+                }
+            }
+            n += 1;
+            t_first.get_or_insert(r.t_s);
+            t_last = r.t_s;
+            if let Some(w) = log.as_mut() {
+                let flag = |b: bool| if b { 1.0 } else { 0.0 };
+                let truth = r.truth.map(|t| [t.w, t.i, t.j, t.k]);
+                w.row(
+                    r.t_s,
+                    r.gyro.into(),
+                    r.accel.into(),
+                    truth,
+                    &[
+                        r.speed_m_s.unwrap_or(f64::NAN),
+                        e.roll_rad.to_degrees(),
+                        e.pitch_rad.to_degrees(),
+                        flag(st.initialising),
+                        flag(st.at_rest),
+                        flag(st.accel_rejected),
+                        st.roll_sigma_rad.to_degrees(),
+                        st.pitch_sigma_rad.to_degrees(),
+                        r.gap as f64,
+                    ],
+                )?;
+                if last_flush.elapsed() >= Duration::from_millis(500) {
+                    w.flush()?;
+                    last_flush = Instant::now();
+                }
+            }
+            if lines {
+                println!(
+                    "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}",
+                    r.t_s,
+                    e.roll_rad.to_degrees(),
+                    e.pitch_rad.to_degrees(),
+                    pp,
+                    rp,
+                    if st.at_rest { " rest" } else { "" },
+                    if st.accel_rejected {
+                        " acc-rejected"
+                    } else {
+                        ""
+                    }
+                );
+            }
+            if let Some(d) = args.duration {
+                if r.t_s - t_first.unwrap_or(r.t_s) >= d {
+                    break;
+                }
+            }
+        }
+        Ok(())
+    })();
+    if let Some(w) = log.take() {
+        w.finish().context("cannot finish the log")?;
+    }
+    let span = t_last - t_first.unwrap_or(t_last);
+    let rate = if span > 0.0 {
+        (n.saturating_sub(1)) as f64 / span
+    } else {
+        0.0
+    };
+    eprintln!("{}: {n} samples, {:.1} samples/s in device time, {gaps} gaps ({gap_samples} samples missed)", src.name(), rate);
+    if !latencies.is_empty() {
+        latencies.sort_by(f64::total_cmp);
+        let pct = |p: f64| {
+            latencies
+                [((p * (latencies.len() - 1) as f64).round() as usize).min(latencies.len() - 1)]
+        };
+        eprintln!(
+            "host latency, reply → servo command: median {:.3} ms, p99 {:.3} ms, max {:.3} ms",
+            pct(0.5),
+            pct(0.99),
+            pct(1.0)
+        );
+    }
+    result
+}
