@@ -90,6 +90,7 @@ trait Source {
 }
 
 trait ServoOut {
+    fn attach(&mut self, pin: u8, min_us: u16, max_us: u16) -> Result<()>;
     fn write_us(&mut self, pin: u8, us: u16) -> Result<()>;
 }
 
@@ -310,6 +311,11 @@ impl Source for FirmataSource {
 }
 
 impl ServoOut for FirmataSource {
+    fn attach(&mut self, pin: u8, min_us: u16, max_us: u16) -> Result<()> {
+        self.client
+            .servo_config(pin, min_us, max_us)
+            .context("servo config")
+    }
     fn write_us(&mut self, pin: u8, us: u16) -> Result<()> {
         self.client.servo_write_us(pin, us).context("servo write")
     }
@@ -437,9 +443,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
     };
     let (mut pitch_dial, mut roll_dial) = (Dial::new(dial_params), Dial::new(dial_params));
     if let Some(servos) = src.servos() {
-        // Attach both servos with the dial's pulse limits.
-        let _ = servos.write_us(args.pitch_pin, dial_params.pulse_us(90.0) as u16);
-        let _ = servos.write_us(args.roll_pin, dial_params.pulse_us(90.0) as u16);
+        // Attach both servos with the dial's pulse limits, pointers at zero tilt.
+        for pin in [args.pitch_pin, args.roll_pin] {
+            servos.attach(pin, dial_params.min_us as u16, dial_params.max_us as u16)?;
+            servos.write_us(
+                pin,
+                dial_params.pulse_us(dial_params.zero_deg).round() as u16,
+            )?;
+        }
     }
     let lines = args.no_tui || !std::io::stdout().is_terminal();
     if !lines {
@@ -475,6 +486,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let mut t_last = 0.0;
     let result = (|| -> Result<()> {
         while let Some(r) = src.next(&stop)? {
+            if stop.load(Ordering::Relaxed) {
+                break;
+            }
             let dt = match clock.advance(r.t_s) {
                 TimeStep::First => 0.0,
                 TimeStep::Step { dt_s } => dt_s,
