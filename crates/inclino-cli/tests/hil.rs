@@ -137,44 +137,78 @@ fn trajectory(dir: &Path) -> Traj {
     Traj { raw, truth }
 }
 
+struct Harness {
+    child: std::process::Child,
+    lines: Arc<Mutex<Vec<String>>>,
+    reader: Option<std::thread::JoinHandle<()>>,
+    pty: String,
+}
+
+impl Harness {
+    fn start(bin: &Path, hex: &Path, play: &Path) -> Self {
+        let mut child = Proc::new(bin)
+            .args(["-s", "1", "-r", "100", "-p"])
+            .arg(play)
+            .arg(hex)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start the harness");
+        let lines = Arc::new(Mutex::new(Vec::<String>::new()));
+        let out = child.stdout.take().unwrap();
+        let l2 = lines.clone();
+        let reader = std::thread::spawn(move || {
+            for line in BufReader::new(out).lines().map_while(Result::ok) {
+                l2.lock().unwrap().push(line);
+            }
+        });
+        let t0 = Instant::now();
+        let pty = loop {
+            if let Some(p) = lines
+                .lock()
+                .unwrap()
+                .iter()
+                .find_map(|l| l.strip_prefix("pty /dev/").map(|p| format!("/dev/{p}")))
+            {
+                break p;
+            }
+            assert!(
+                t0.elapsed() < Duration::from_secs(10),
+                "the harness did not report its pty"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        Self {
+            child,
+            lines,
+            reader: Some(reader),
+            pty,
+        }
+    }
+
+    fn stop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        if let Some(r) = self.reader.take() {
+            let _ = r.join();
+        }
+    }
+}
+
+impl Drop for Harness {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
 #[test]
 fn the_real_standard_firmata_in_simavr_drives_the_dials() {
     let dir = work();
     let bin = harness(&dir);
     let hex = firmware(&dir);
     let traj = trajectory(&dir);
-    let mut child = Proc::new(&bin)
-        .args(["-s", "1", "-r", "100", "-p"])
-        .arg(dir.join("play.csv"))
-        .arg(&hex)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start the harness");
-    let lines = Arc::new(Mutex::new(Vec::<String>::new()));
-    let out = child.stdout.take().unwrap();
-    let l2 = lines.clone();
-    let reader = std::thread::spawn(move || {
-        for line in BufReader::new(out).lines().map_while(Result::ok) {
-            l2.lock().unwrap().push(line);
-        }
-    });
-    let t0 = Instant::now();
-    let pty = loop {
-        if let Some(p) = lines
-            .lock()
-            .unwrap()
-            .iter()
-            .find_map(|l| l.strip_prefix("pty /dev/").map(|p| format!("/dev/{p}")))
-        {
-            break p;
-        }
-        assert!(
-            t0.elapsed() < Duration::from_secs(10),
-            "the harness did not report its pty"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let mut h = Harness::start(&bin, &hex, &dir.join("play.csv"));
+    let (pty, lines) = (h.pty.clone(), h.lines.clone());
     let log = dir.join("run.csv");
     let run = Command::cargo_bin("inclino")
         .unwrap()
@@ -191,9 +225,7 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         .timeout(Duration::from_secs(90))
         .output()
         .unwrap();
-    let _ = child.kill();
-    let _ = child.wait();
-    let _ = reader.join();
+    h.stop();
     let stderr = String::from_utf8_lossy(&run.stderr).to_string();
     assert!(run.status.success(), "inclino run failed: {stderr}");
     eprintln!("{stderr}");
@@ -293,5 +325,72 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
     eprintln!(
         "HIL: rate {:.1}/s, angle RMS {:.3}°, {} pulses within 1°",
         v.x, v.y, v.z
+    );
+
+    // 5. The port vanishing mid-run: kill the emulated board, restart it; the run reconnects
+    //    (through simavr's fixed /tmp/simavr-uart0 link), marks the gap and keeps what it had.
+    let h1 = Harness::start(&bin, &hex, &dir.join("play.csv"));
+    let log2 = dir.join("run2.csv");
+    let mut run = Proc::new(assert_cmd::cargo::cargo_bin("inclino"))
+        .args([
+            "run",
+            "--port",
+            "/tmp/simavr-uart0",
+            "--no-tui",
+            "--duration",
+            "14",
+            "--log",
+        ])
+        .arg(&log2)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(9));
+    let before = std::fs::read_to_string(&log2).unwrap().lines().count();
+    drop(h1);
+    std::thread::sleep(Duration::from_secs(2));
+    let _h2 = Harness::start(&bin, &hex, &dir.join("play.csv"));
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = run.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run did not finish after the reconnect"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(run.stderr.as_mut().unwrap(), &mut err).unwrap();
+    eprintln!("{err}");
+    assert!(status.success(), "{err}");
+    assert!(
+        err.contains("connection lost") && err.contains("reconnected"),
+        "{err}"
+    );
+    let text = std::fs::read_to_string(&log2).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(
+        rows.len() + 1 > before,
+        "rows lost: {before} before, {} after",
+        rows.len() + 1
+    );
+    let gap_rows: Vec<&Vec<f64>> = rows.iter().filter(|r| r[19] > 0.0).collect();
+    assert_eq!(gap_rows.len(), 1, "exactly one gap marked");
+    assert!(
+        gap_rows[0][19] >= 100.0,
+        "the gap covers the ~2 s outage: {} samples",
+        gap_rows[0][19]
+    );
+    let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert!(
+        t.windows(2).all(|w| w[1] > w[0]),
+        "device time keeps increasing across the gap"
     );
 }
