@@ -2,6 +2,7 @@
 //! wires the library crates together.
 mod commands;
 mod filter_choice;
+mod live_view;
 mod loaded;
 mod pipeline;
 mod progress;

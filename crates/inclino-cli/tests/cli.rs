@@ -1165,7 +1165,7 @@ mod instrument {
             .timeout(Duration::from_secs(20))
             .assert()
             .failure();
-        assert!(t.elapsed() < Duration::from_secs(6), "{:?}", t.elapsed());
+        assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
         let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
         assert!(e.contains("StandardFirmata"), "{e}");
     }
@@ -1206,4 +1206,31 @@ mod instrument {
             .unwrap()
             .contains("ROLL"));
     }
+}
+
+#[test]
+fn ctrl_c_flushes_and_closes_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.csv.gz");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("inclino"))
+        .args(["run", "--no-tui", "--log"])
+        .arg(&log)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let ok = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "exit status {status:?}");
+    // A gzip stream that was finished properly reads back to the end, every row complete.
+    let rows: Vec<_> = inclino_io::LogReader::open(&log)
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert!(rows.len() > 100, "{} rows", rows.len());
 }

@@ -190,7 +190,7 @@ impl FirmataSource {
         let port = open_port(path)?;
         let mut client = FirmataClient::new(port);
         let (major, minor, name) = client
-            .handshake(Duration::from_secs(5))
+            .handshake(Duration::from_millis(4000))
             .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         if !name.starts_with("StandardFirmata") {
             eprintln!(
@@ -453,9 +453,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     }
     let lines = args.no_tui || !std::io::stdout().is_terminal();
-    if !lines {
-        eprintln!("(the live dial view is not built yet: printing one line per update)");
-    }
+    let mut view = if lines {
+        None
+    } else {
+        Some(crate::live_view::LiveView::start(dial_params))
+    };
+    let mut rate_window: std::collections::VecDeque<f64> = std::collections::VecDeque::new();
     let mut log = match &args.log {
         Some(p) => Some(
             LogWriter::create(
@@ -478,6 +481,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         ),
         None => None,
     };
+    let src_name = src.name();
     let mut clock = SampleClock::default();
     let mut last_flush = Instant::now();
     let (mut n, mut gaps, mut gap_samples) = (0u64, 0u64, 0u64);
@@ -551,6 +555,37 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     last_flush = Instant::now();
                 }
             }
+            rate_window.push_back(r.t_s);
+            while rate_window.front().is_some_and(|&t0| r.t_s - t0 > 1.0) {
+                rate_window.pop_front();
+            }
+            if let Some(v) = view.as_mut() {
+                let span = rate_window.back().copied().unwrap_or(0.0)
+                    - rate_window.front().copied().unwrap_or(0.0);
+                let state = crate::live_view::ViewState {
+                    source: &src_name,
+                    pitch_deg: e.pitch_rad.to_degrees(),
+                    roll_deg: e.roll_rad.to_degrees(),
+                    pitch_pointer: pp,
+                    roll_pointer: rp,
+                    rate_hz: if span > 0.0 {
+                        (rate_window.len() - 1) as f64 / span
+                    } else {
+                        0.0
+                    },
+                    initialising: st.initialising,
+                    at_rest: st.at_rest,
+                    accel_rejected: st.accel_rejected,
+                    sigma_deg: (
+                        st.pitch_sigma_rad.to_degrees(),
+                        st.roll_sigma_rad.to_degrees(),
+                    ),
+                    t_s: r.t_s,
+                };
+                if v.frame(&state)? {
+                    break;
+                }
+            }
             if lines {
                 println!(
                     "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}",
@@ -575,6 +610,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         Ok(())
     })();
+    drop(view.take());
     if let Some(w) = log.take() {
         w.finish().context("cannot finish the log")?;
     }
