@@ -15,15 +15,71 @@ pub enum Axis {
     Roll,
 }
 
+/// The servo dial mapping, shared by `inclino run` and `inclino dial-face` so the printed face and
+/// the pointer agree.
+#[derive(Debug, Args, Clone)]
+pub struct DialOptions {
+    /// Degrees of tilt at each end of a dial: ±DEG over the servo's 180° of travel.
+    #[arg(long, default_value_t = 60.0, value_name = "DEG")]
+    pub range_deg: f64,
+    /// Servo angle that shows zero tilt, degrees of travel.
+    #[arg(long, default_value_t = 90.0, value_name = "DEG")]
+    pub zero_deg: f64,
+    /// Pointer changes smaller than this are not sent, degrees of travel.
+    #[arg(long, default_value_t = 0.5, value_name = "DEG")]
+    pub dead_band_deg: f64,
+    /// Fastest pointer motion, degrees of travel per second (0: unlimited).
+    #[arg(long, default_value_t = 360.0, value_name = "DEG_S")]
+    pub slew_deg_s: f64,
+    /// Servo pulse at 0° of travel, µs.
+    #[arg(long, default_value_t = 544.0, value_name = "US")]
+    pub min_us: f64,
+    /// Servo pulse at 180° of travel, µs.
+    #[arg(long, default_value_t = 2400.0, value_name = "US")]
+    pub max_us: f64,
+}
+
+impl DialOptions {
+    /// The checked mapping.
+    pub fn params(&self) -> Result<DialParams> {
+        if !(self.range_deg.is_finite() && (5.0..=180.0).contains(&self.range_deg)) {
+            bail!(
+                "--range-deg must be between 5 and 180 degrees, got {}",
+                self.range_deg
+            );
+        }
+        if !(self.zero_deg.is_finite() && (0.0..=180.0).contains(&self.zero_deg)) {
+            bail!(
+                "--zero-deg must be between 0 and 180 degrees of servo travel, got {}",
+                self.zero_deg
+            );
+        }
+        if !(self.dead_band_deg >= 0.0 && self.slew_deg_s >= 0.0) {
+            bail!("--dead-band-deg and --slew-deg-s must not be negative");
+        }
+        if !(self.min_us >= 400.0 && self.max_us <= 2600.0 && self.min_us < self.max_us) {
+            bail!("servo pulse limits must satisfy 400 ≤ --min-us < --max-us ≤ 2600 µs");
+        }
+        Ok(DialParams {
+            zero_deg: self.zero_deg,
+            scale: 90.0 / self.range_deg,
+            range_deg: 180.0,
+            min_us: self.min_us,
+            max_us: self.max_us,
+            dead_band_deg: self.dead_band_deg,
+            max_slew_deg_s: self.slew_deg_s,
+        })
+    }
+}
+
 /// Arguments of `inclino dial-face`.
 #[derive(Debug, Args)]
 pub struct DialFaceArgs {
     /// Which dial.
     #[arg(long, value_enum)]
     pub axis: Axis,
-    /// Degrees of tilt at each end of the dial (same as `inclino run --range-deg`).
-    #[arg(long, default_value_t = 60.0, value_name = "DEG")]
-    pub range_deg: f64,
+    #[command(flatten)]
+    pub dial: DialOptions,
     /// Diameter of the printed face, mm.
     #[arg(long, default_value_t = 60.0, value_name = "MM")]
     pub diameter_mm: f64,
@@ -34,19 +90,10 @@ pub struct DialFaceArgs {
 
 /// Run `inclino dial-face`.
 pub fn run(a: &DialFaceArgs) -> Result<()> {
-    if !(a.range_deg.is_finite() && a.range_deg >= 5.0 && a.range_deg <= 180.0) {
-        bail!(
-            "--range-deg must be between 5 and 180 degrees, got {}",
-            a.range_deg
-        );
-    }
     if !(a.diameter_mm.is_finite() && a.diameter_mm >= 20.0) {
         bail!("--diameter-mm must be at least 20, got {}", a.diameter_mm);
     }
-    let params = DialParams {
-        scale: 90.0 / a.range_deg,
-        ..DialParams::default()
-    };
+    let params = a.dial.params()?;
     let label = match a.axis {
         Axis::Pitch => "PITCH",
         Axis::Roll => "ROLL",

@@ -12,7 +12,7 @@ use clap::Args;
 use inclino_core::angles::EulerZyx;
 use inclino_core::nalgebra::{UnitQuaternion, Vector3};
 use inclino_core::sample_clock::{SampleClock, TimeStep};
-use inclino_core::servo_dial::{Dial, DialParams};
+use inclino_core::servo_dial::Dial;
 use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
 use inclino_io::mpu6050::{self, Mpu6050, RawSample};
 use inclino_io::{LogReader, LogUnits, LogWriter};
@@ -58,9 +58,8 @@ pub struct RunArgs {
     /// Servo pin of the roll dial.
     #[arg(long, default_value_t = 10)]
     pub roll_pin: u8,
-    /// Degrees of tilt at each end of a dial (the dial-face range).
-    #[arg(long, default_value_t = 60.0, value_name = "DEG")]
-    pub range_deg: f64,
+    #[command(flatten)]
+    pub dial: super::dial_face::DialOptions,
     #[command(flatten)]
     pub filter: FilterOptions,
     #[command(flatten)]
@@ -437,10 +436,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     let mut src = source(args)?;
     let mut filter = spec.build();
-    let dial_params = DialParams {
-        scale: 90.0 / args.range_deg.max(1.0),
-        ..DialParams::default()
-    };
+    let dial_params = args.dial.params()?;
     let (mut pitch_dial, mut roll_dial) = (Dial::new(dial_params), Dial::new(dial_params));
     if let Some(servos) = src.servos() {
         // Attach both servos with the dial's pulse limits, pointers at zero tilt.
