@@ -3,6 +3,7 @@ use inclino_core::STANDARD_GRAVITY_M_S2 as G;
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 use serde::Serialize;
 
+use crate::matrix_report::{condition, rows};
 use crate::CalibError;
 
 /// The fitted accelerometer model and its quality.
@@ -26,19 +27,6 @@ pub struct AccelFit {
     pub convention: String,
     /// What to be careful about.
     pub warnings: Vec<String>,
-}
-
-fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
-    [
-        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
-    ]
-}
-
-fn condition(m: &Matrix3<f64>) -> f64 {
-    let sv = m.singular_values();
-    sv.max() / sv.min()
 }
 
 /// Refuse pose sets that cannot determine K and the offsets: each body axis must have been

@@ -3,6 +3,7 @@ use inclino_core::rotation::dcm_from_rotation_vector;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::Serialize;
 
+use crate::matrix_report::{condition, rows};
 use crate::series::RawSeries;
 use crate::static_detect::{detect, summarise, DetectorSettings, Interval};
 use crate::CalibError;
@@ -44,19 +45,6 @@ pub struct TurntableRun {
     pub axis: usize,
     /// Table rate, °/s (signed).
     pub rate_deg_s: f64,
-}
-
-fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
-    [
-        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
-    ]
-}
-
-fn condition(m: &Matrix3<f64>) -> f64 {
-    let sv = m.singular_values();
-    sv.max() / sv.min()
 }
 
 /// Rest and constant-rate intervals of one turntable file.

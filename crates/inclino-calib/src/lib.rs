@@ -18,6 +18,7 @@
 
 pub mod accel_fit;
 pub mod gyro_fit;
+pub mod matrix_report;
 pub mod series;
 pub mod static_detect;
 

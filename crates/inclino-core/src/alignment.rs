@@ -59,3 +59,13 @@ impl Alignment {
         *self = Self::new(self.window_s);
     }
 }
+
+/// The level attitude (yaw 0) of a single specific-force sample, as a unit quaternion; `None`
+/// when the sample gives no direction (free fall, not finite). The alignment of the filters that
+/// start from their first sample (Madgwick, Mahony).
+pub fn attitude_from_one_sample(
+    accel_m_s2: &Vector3<f64>,
+) -> Option<nalgebra::UnitQuaternion<f64>> {
+    dcm_from_accel(accel_m_s2, &Matrix3::identity())
+        .map(|c| crate::rotation::quaternion_from_dcm(&c))
+}

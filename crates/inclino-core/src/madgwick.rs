@@ -9,9 +9,8 @@
 //! State: the quaternion `q` (body → level).
 use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
 
-use crate::alignment::Alignment;
+use crate::alignment::attitude_from_one_sample;
 use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
-use crate::rotation::quaternion_from_dcm;
 use crate::sample::ImuSample;
 
 /// Settings of the Madgwick filter.
@@ -58,10 +57,8 @@ impl Filter for Madgwick {
             return skip;
         }
         if !self.initialised {
-            let mut a = Alignment::new(0.0);
-            a.add(&sample.accel_m_s2, 0.0);
-            if let Some(c) = a.current() {
-                self.q = *quaternion_from_dcm(&c).quaternion();
+            if let Some(q) = attitude_from_one_sample(&sample.accel_m_s2) {
+                self.q = *q.quaternion();
                 self.initialised = true;
                 self.status.initialising = false;
             }

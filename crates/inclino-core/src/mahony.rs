@@ -6,10 +6,10 @@
 //! `integral_limit_deg_s` per axis); `q ← q ⊗ exp((ω + K_p e + b_I) h)`.
 use nalgebra::{UnitQuaternion, Vector3};
 
-use crate::alignment::Alignment;
+use crate::alignment::attitude_from_one_sample;
 use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::metrics::up_in_body_from_quaternion;
-use crate::rotation::{quaternion_from_dcm, quaternion_from_rotation_vector};
+use crate::rotation::quaternion_from_rotation_vector;
 use crate::sample::ImuSample;
 
 /// Settings of the Mahony filter.
@@ -70,10 +70,8 @@ impl Filter for Mahony {
             return skip;
         }
         if !self.initialised {
-            let mut a = Alignment::new(0.0);
-            a.add(&sample.accel_m_s2, 0.0);
-            if let Some(c) = a.current() {
-                self.q = quaternion_from_dcm(&c);
+            if let Some(q) = attitude_from_one_sample(&sample.accel_m_s2) {
+                self.q = q;
                 self.initialised = true;
                 self.status.initialising = false;
             }
