@@ -62,6 +62,23 @@ impl EulerZyx {
         Self::from_dcm(&dcm_from_quaternion(q))
     }
 
+    /// Roll and pitch only (rad), straight from a unit quaternion: the third row of its DCM is
+    /// `[2(xz − wy), 2(yz + wx), w² − x² − y² + z²]` (no yaw, no matrix: the hot path of replay).
+    #[inline]
+    pub fn roll_pitch_from_quaternion(q: &UnitQuaternion<f64>) -> (f64, f64) {
+        let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+        let c31 = 2.0 * (x * z - w * y);
+        let c32 = 2.0 * (y * z + w * x);
+        let c33 = w * w - x * x - y * y + z * z;
+        let horizontal = libm::sqrt(c32 * c32 + c33 * c33);
+        let roll = if horizontal > 1e-12 {
+            libm::atan2(c32, c33)
+        } else {
+            0.0
+        };
+        (roll, libm::atan2(-c31, horizontal))
+    }
+
     /// The rotation matrix `Rz(yaw) Ry(pitch) Rx(roll)`.
     pub fn to_dcm(&self) -> Matrix3<f64> {
         let (sr, cr) = (libm::sin(self.roll_rad), libm::cos(self.roll_rad));
@@ -153,6 +170,8 @@ mod tests {
             prop_assert!((c2 - c).amax() < 1e-14);
             let b2 = EulerZyx::from_quaternion(&q);
             prop_assert!((b2.pitch_rad - pitch).abs() < 1e-9);
+            let (r3, p3) = EulerZyx::roll_pitch_from_quaternion(&q);
+            prop_assert!((r3 - b2.roll_rad).abs() < 1e-9 && (p3 - b2.pitch_rad).abs() < 1e-9);
         }
     }
 }

@@ -138,7 +138,7 @@ struct Columns {
 /// A streaming reader of the canonical log: constant memory whatever the file's length.
 pub struct LogReader {
     path: PathBuf,
-    reader: csv::Reader<Box<dyn Read>>,
+    reader: csv::Reader<Box<dyn Read + Send>>,
     record: csv::ByteRecord,
     columns: Columns,
     units: LogUnits,
@@ -148,7 +148,9 @@ pub struct LogReader {
 }
 
 /// Wrap a buffered stream in a gzip decoder when it starts with the gzip magic bytes.
-pub fn decompress_if_gz<R: BufRead + 'static>(mut inner: R) -> std::io::Result<Box<dyn Read>> {
+pub fn decompress_if_gz<R: BufRead + Send + 'static>(
+    mut inner: R,
+) -> std::io::Result<Box<dyn Read + Send>> {
     let buf = inner.fill_buf()?;
     if buf.len() >= 2 && buf[0] == 0x1f && buf[1] == 0x8b {
         Ok(Box::new(BufReader::with_capacity(
@@ -174,7 +176,7 @@ impl LogReader {
 
     /// Read a log (plain or gzipped) from any buffered byte stream; `path` is only used in
     /// messages.
-    pub fn from_reader<R: BufRead + 'static>(
+    pub fn from_reader<R: BufRead + Send + 'static>(
         path: impl AsRef<Path>,
         inner: R,
     ) -> Result<Self, LogError> {
@@ -186,7 +188,7 @@ impl LogReader {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .flexible(true)
-            .trim(csv::Trim::All)
+            .trim(csv::Trim::Headers)
             .buffer_capacity(1 << 16)
             .from_reader(inner);
         let header = match reader.byte_headers() {
@@ -266,6 +268,15 @@ impl LogReader {
 
     fn field(&self, idx: usize, line: u64) -> Result<f64, LogError> {
         let bytes = self.record.get(idx).unwrap_or(b"");
+        // Fields are not trimmed by the CSV layer (that costs an allocation per row); surrounding
+        // spaces are stripped here, only when there are any.
+        let bytes = if bytes.first().is_some_and(u8::is_ascii_whitespace)
+            || bytes.last().is_some_and(u8::is_ascii_whitespace)
+        {
+            bytes.trim_ascii()
+        } else {
+            bytes
+        };
         match fast_float2::parse::<f64, _>(bytes) {
             Ok(v) => Ok(v),
             Err(_) => Err(LogError::NotANumber {
@@ -342,6 +353,30 @@ fn csv_error(path: &Path, e: csv::Error) -> LogError {
             line,
             message: format!("{kind:?}"),
         },
+    }
+}
+
+impl LogReader {
+    /// Parse on a second thread, `chunk` rows at a time, while the caller consumes: the rows
+    /// come out in order, then the first error (if any), exactly as from the reader itself.
+    pub fn read_ahead(self, chunk: usize) -> impl Iterator<Item = Result<LogRecord, LogError>> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Result<LogRecord, LogError>>>(4);
+        let chunk = chunk.max(1);
+        std::thread::spawn(move || {
+            let mut buf = Vec::with_capacity(chunk);
+            for row in self {
+                buf.push(row);
+                if buf.len() == chunk
+                    && tx
+                        .send(std::mem::replace(&mut buf, Vec::with_capacity(chunk)))
+                        .is_err()
+                {
+                    return;
+                }
+            }
+            let _ = tx.send(buf);
+        });
+        rx.into_iter().flatten()
     }
 }
 
@@ -424,6 +459,35 @@ mod tests {
             r.next(),
             Some(Err(LogError::ShortRow { line: 2, .. }))
         ));
+    }
+
+    #[test]
+    fn read_ahead_gives_the_same_rows_and_the_same_error() {
+        let mut text = format!("{CANONICAL_HEADER}\n");
+        for i in 0..10_000 {
+            text += &format!("{},{i},0,0,0,0,9.8,1,0,0,0\n", i as f64 * 0.01);
+        }
+        text += "x,0,0,0,0,0,0,1,0,0,0\n";
+        let direct: Vec<String> = reader(&text).unwrap().map(|r| format!("{r:?}")).collect();
+        let ahead: Vec<String> = reader(&text)
+            .unwrap()
+            .read_ahead(333)
+            .map(|r| format!("{r:?}"))
+            .collect();
+        assert_eq!(direct.len(), 10_001);
+        assert_eq!(direct, ahead);
+    }
+
+    #[test]
+    fn spaces_around_fields_and_names_are_accepted() {
+        let r = reader(
+            "t_s, gx_rad_s ,gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2\n 0.5 , 1 ,2,3,4,5, 6\n",
+        )
+        .unwrap();
+        let rows: Vec<_> = r.collect::<Result<_, _>>().unwrap();
+        assert_eq!(rows[0].t_s, 0.5);
+        assert_eq!(rows[0].gyro.x, 1.0);
+        assert_eq!(rows[0].accel.z, 6.0);
     }
 
     #[test]

@@ -64,28 +64,34 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         &[]
     };
     let mut out = AttitudeWriter::new(sink, extra)?;
-    let result = run_log(reader, &spec, &calibration, args.filter.mode(), |step| {
-        let q = step.attitude;
-        let a = EulerZyx::from_quaternion(&q);
-        let st = &step.status;
-        let flag = |b: bool| if b { 1.0 } else { 0.0 };
-        let status = [
-            flag(st.initialising),
-            flag(st.at_rest),
-            flag(st.accel_rejected),
-            st.accel_weight,
-            st.roll_sigma_rad.to_degrees(),
-            st.pitch_sigma_rad.to_degrees(),
-        ];
-        out.row(
-            step.record.t_s,
-            [q.w, q.i, q.j, q.k],
-            a.roll_rad.to_degrees(),
-            a.pitch_rad.to_degrees(),
-            if args.with_status { &status } else { &[] },
-        )?;
-        Ok(())
-    });
+    let result = run_log(
+        reader.read_ahead(4096),
+        &spec,
+        &calibration,
+        args.filter.mode(),
+        |step| {
+            let q = step.attitude;
+            let (roll_rad, pitch_rad) = EulerZyx::roll_pitch_from_quaternion(&q);
+            let st = &step.status;
+            let flag = |b: bool| if b { 1.0 } else { 0.0 };
+            let status = [
+                flag(st.initialising),
+                flag(st.at_rest),
+                flag(st.accel_rejected),
+                st.accel_weight,
+                st.roll_sigma_rad.to_degrees(),
+                st.pitch_sigma_rad.to_degrees(),
+            ];
+            out.row(
+                step.record.t_s,
+                [q.w, q.i, q.j, q.k],
+                roll_rad.to_degrees(),
+                pitch_rad.to_degrees(),
+                if args.with_status { &status } else { &[] },
+            )?;
+            Ok(())
+        },
+    );
     // Whatever happened, what was computed is written out.
     out.flush()
         .with_context(|| format!("cannot write {}", args.output.display()))?;
