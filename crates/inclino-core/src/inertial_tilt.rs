@@ -233,6 +233,32 @@ fn tilt_correction(u: &Vector3<f64>) -> (UnitQuaternion<f64>, Vector3<f64>) {
     (q, Vector3::new(x, y, 0.0) * (2.0 / w))
 }
 
+/// `R(q) v` for a unit quaternion, written out (`t = 2 q⃗ × v`, `v + w t + q⃗ × t`) so it inlines
+/// on the hot path.
+#[inline(always)]
+fn rotate(q: &UnitQuaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = Vector3::new(q.i, q.j, q.k);
+    let t = u.cross(v) * 2.0;
+    v + t * q.w + u.cross(&t)
+}
+
+/// The product of two unit quaternions, renormalised by one Newton step for `1/|q|`
+/// (`q (3 − |q|²)/2`): the product of unit quaternions is unit to roundoff, so this keeps it
+/// there without a square root or a division.
+#[inline(always)]
+fn product_unit(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let p = *a.quaternion() * *b.quaternion();
+    UnitQuaternion::new_unchecked(p * (1.5 - 0.5 * p.norm_squared()))
+}
+
+/// `R(q)ᵀ v`.
+#[inline(always)]
+fn rotate_back(q: &UnitQuaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = Vector3::new(-q.i, -q.j, -q.k);
+    let t = u.cross(v) * 2.0;
+    v + t * q.w + u.cross(&t)
+}
+
 /// The per-step coefficients, derived from the settings and the sample time, recomputed only
 /// when the sample time changes (VQF's "coefficients").
 #[derive(Debug, Clone, Copy)]
@@ -326,7 +352,7 @@ impl Filter for InertialTilt {
         st.time_s += dt_s;
         let w = raw - st.bias_rad_s;
         let dq = quaternion_from_rotation_vector(&(w * dt_s));
-        st.q_gyr = UnitQuaternion::new_normalize(*st.q_gyr.quaternion() * *dq.quaternion());
+        st.q_gyr = product_unit(&st.q_gyr, &dq);
         // 2. Specific force in the almost-inertial frame, low-passed; a rejected sample repeats
         //    the last accepted one so the filter's memory of the acceleration stays balanced.
         let mut f_b = sample.accel_m_s2;
@@ -339,20 +365,19 @@ impl Filter for InertialTilt {
         let f_i = if rejected {
             self.last_f_i
         } else {
-            st.q_gyr * f_b
+            rotate(&st.q_gyr, &f_b)
         };
         self.last_f_i = f_i;
         let f_lp = Vector3::from(self.acc_lp.step(f_i.into(), dt_s));
         // 3. Turn the filtered specific force onto the vertical.
-        let f_e = st.q_inc * f_lp;
+        let f_e = rotate(&st.q_inc, &f_lp);
         let n = f_e.norm();
         let mut corr_rate = Vector3::zeros();
         if n > 1e-6 {
             let (dq_inc, delta) = tilt_correction(&(f_e * (1.0 / n)));
-            st.q_inc = UnitQuaternion::new_normalize(*dq_inc.quaternion() * *st.q_inc.quaternion());
+            st.q_inc = product_unit(&dq_inc, &st.q_inc);
             corr_rate = delta * co.inv_dt;
         }
-        let q = st.q_inc * st.q_gyr;
         // 5. Bias: at rest from the gyro's mean, in motion from the correction rate.
         let at_rest = self.update_rest(sample, dt_s);
         let st = &mut self.state;
@@ -367,11 +392,12 @@ impl Filter for InertialTilt {
             st.bias_var += (Vector3::repeat(target) - st.bias_var) * k;
         } else if p.motion_bias_tau_s > 0.0 && n > 1e-6 {
             let k = co.k_motion;
-            let body = q.inverse() * corr_rate;
+            let q = product_unit(&st.q_inc, &st.q_gyr);
+            let body = rotate_back(&q, &corr_rate);
             st.bias_rad_s -= body * k;
             // Body axes that lie horizontal get information; every axis forgets slowly
             // ((0.1 °/s)² per 100 s, the order of an MPU6050's bias wander).
-            let up = q.inverse() * Vector3::z();
+            let up = crate::metrics::up_in_body_from_quaternion(&q);
             let forget = 3.05e-6 / 100.0;
             for i in 0..3 {
                 let observed = 1.0 - up[i] * up[i];
