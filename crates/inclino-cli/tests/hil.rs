@@ -236,10 +236,6 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         .skip(1)
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    // 1. Rate in device time at the firmware's 10 ms interval.
-    let span = rows.last().unwrap()[0] - rows[0][0];
-    let rate = (rows.len() - 1) as f64 / span;
-    assert!(rate >= 95.0, "logged rate {rate:.1}/s");
     // 2. Every logged sample is exactly the burst the emulated MPU6050 served for it.
     let all = lines.lock().unwrap().clone();
     let latches: Vec<(f64, usize)> = all
@@ -259,6 +255,16 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         "{} bursts served, {} logged",
         latches.len(),
         rows.len()
+    );
+    // 1. Rate in device time: bursts the firmware read per second of simulated (board) time,
+    //    over the logged ones, at its 10 ms sampling interval.
+    let (s0, s1) = (latches[0].0, latches[rows.len() - 1].0);
+    let rate = (rows.len() - 1) as f64 / (s1 - s0);
+    assert!(rate >= 95.0, "logged rate {rate:.1}/s of board time");
+    let span = rows.last().unwrap()[0] - rows[0][0];
+    assert!(
+        ((rows.len() - 1) as f64 / span - 100.0).abs() < 1.0,
+        "log time stamps at the sampling interval"
     );
     let cfg = Config::default();
     for (k, row) in rows.iter().enumerate() {
