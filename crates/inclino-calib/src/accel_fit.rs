@@ -31,7 +31,7 @@ pub struct AccelFit {
 
 /// Refuse pose sets that cannot determine K and the offsets: each body axis must have been
 /// seen pointing (at least half-way) up and down.
-pub fn check_coverage(ups: &[Vector3<f64>]) -> Result<Vec<String>, CalibError> {
+pub fn check_coverage(ups: &[Vector3<f64>]) -> Result<(), CalibError> {
     let names = ["X", "Y", "Z"];
     let mut missing = Vec::new();
     for (i, name) in names.iter().enumerate() {
@@ -48,7 +48,7 @@ pub fn check_coverage(ups: &[Vector3<f64>]) -> Result<Vec<String>, CalibError> {
             missing.join(", ")
         )));
     }
-    Ok(Vec::new())
+    Ok(())
 }
 
 /// Known poses: `up_body[i]` is the up direction in true body axes during static interval `i`,

@@ -193,12 +193,6 @@ pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
     if per_axis.iter().any(|&c| c < 2) {
         warnings.push("fewer than two runs about some axis: the residuals cannot show a nonlinearity or a misread rate; record several rates, both directions".into());
     }
-    let noise_sigma = spins
-        .iter()
-        .map(|(s, _)| Vector3::from(s.gyro_std))
-        .sum::<Vector3<f64>>()
-        / n as f64;
-    let _ = noise_sigma;
     Ok(GyroFit {
         scale: rows(&r),
         offset: u0.into(),
@@ -389,9 +383,4 @@ pub fn fit_rotations(
         condition_number: condition(&rmat),
         warnings: vec!["without a turntable the scale comes from the rotation angles between poses: accuracy depends on how far and how often you turned".into()],
     })
-}
-
-/// The raw-gyro summary of samples `[a, b)`, for reports.
-pub fn interval_of(s: &RawSeries, a: usize, b: usize) -> Interval {
-    summarise(s, a, b)
 }

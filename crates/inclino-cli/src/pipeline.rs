@@ -38,8 +38,6 @@ pub struct Summary {
     pub bad_time_first_line: Option<u64>,
     /// Gaps longer than the clock's limit (filter re-aligned), as (line, gap in s).
     pub gaps: Vec<(u64, f64)>,
-    /// Rows whose accelerometer the filter rejected (saturation, free fall).
-    pub accel_rejected: u64,
 }
 
 impl Summary {
@@ -132,13 +130,9 @@ fn run_causal(
             if let Some(v) = speed_of(&record, &mode) {
                 filter.set_speed(v);
             }
-            match filter.update(&sample, dt_s) {
-                UpdateOutcome::SkippedNonFinite => {
-                    summary.non_finite += 1;
-                    summary.non_finite_first_line.get_or_insert(record.line);
-                }
-                _ if filter.status().accel_rejected => summary.accel_rejected += 1,
-                _ => {}
+            if filter.update(&sample, dt_s) == UpdateOutcome::SkippedNonFinite {
+                summary.non_finite += 1;
+                summary.non_finite_first_line.get_or_insert(record.line);
             }
         }
         consume(&Step {

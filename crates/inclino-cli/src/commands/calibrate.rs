@@ -258,10 +258,6 @@ fn base(out: &Output) -> Result<Calibration> {
     }
 }
 
-fn coverage_warnings(fit: &AccelFit) -> Vec<String> {
-    fit.warnings.clone()
-}
-
 fn finish(
     cal: Calibration,
     accel: Option<(&AccelFit, serde_json::Value)>,
@@ -280,7 +276,7 @@ fn finish(
             f.poses, f.residual_rms_m_s2, f.condition_number, f.convention
         );
         text += &format!("#   offset 1-sigma {:?}\n", f.offset_sigma);
-        for w in coverage_warnings(f) {
+        for w in &f.warnings {
             text += &format!("#   warning: {w}\n");
         }
     } else {

@@ -200,9 +200,10 @@ impl IncrementAlgorithm {
         normalise: bool,
     ) {
         let phi = self.rotation_vector(d, prev);
-        let e = quaternion_from_rotation_vector(&phi).into_inner();
         match state {
-            AttitudeState::Quaternion(q) => *q *= e,
+            AttitudeState::Quaternion(q) => {
+                *q *= quaternion_from_rotation_vector(&phi).into_inner()
+            }
             AttitudeState::Dcm(c) => *c *= crate::rotation::dcm_from_rotation_vector(&phi),
         }
         if normalise {
