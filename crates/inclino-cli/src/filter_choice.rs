@@ -14,6 +14,7 @@ use inclino_core::kalman::{Kalman, KalmanParams};
 use inclino_core::madgwick::{Madgwick, MadgwickParams};
 use inclino_core::mahony::{Mahony, MahonyParams};
 use inclino_core::poisson::{IntegratorKind, INTEGRATOR_NAMES};
+use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain};
 use serde::Deserialize;
 use serde_json::json;
@@ -45,6 +46,19 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "alignment_s" = 0.5, "initial alignment window, s";
         "accel_saturation_m_s2" = f64::INFINITY, "accelerometer saturation per axis, m/s² (inf: unknown)";
         "gyro_delay_s" = 0.002, "gyro group delay compensated by extrapolation, s";
+    ]),
+    ("vehicle", "for a sensor fixed in a wheeled vehicle, X forward: estimates the speed from the no-side-slip constraint and removes turn and braking accelerations", params![
+        "lateral_noise_m_s2" = 0.3, "lateral model error (side slip, lever arm, vibration), 1σ, m/s²";
+        "longitudinal_noise_m_s2_rt_hz" = 0.05, "longitudinal acceleration noise, m/s²/√Hz";
+        "gyro_noise_deg_s_rt_hz" = 0.005, "gyro white-noise density, °/s/√Hz";
+        "bias_walk_deg_s_rt_s" = 0.006, "gyro bias random walk, °/s/√s";
+        "rest_accel_noise_m_s2" = 0.05, "accelerometer noise at rest, 1σ per axis, m/s²";
+        "speed_noise_m_s" = 0.05, "1σ of a speed input, m/s";
+        "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
+        "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
+        "rest_min_s" = 1.5, "rest detection: minimum duration, s";
+        "alignment_s" = 0.5, "initial alignment window, s";
+        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer saturation per axis, m/s² (inf: unknown)";
     ]),
     ("complementary", "the seed's complementary DCM filter, eq. (5)", params![
         "k" = 0.05, "gain per step, 0 ≤ k < 1 (the seed's)";
@@ -104,8 +118,9 @@ fn info(name: &str) -> Result<&'static [ParamInfo]> {
 /// Filter selection and settings shared by `replay`, `evaluate`, `compare`, `experiment`.
 #[derive(Debug, Clone, Args)]
 pub struct FilterOptions {
-    /// Attitude filter: default (the project's), complementary (the seed's), madgwick, mahony,
-    /// kalman, accel-only, gyro-only.
+    /// Attitude filter: default (the project's), vehicle (the project's, for a sensor fixed in a
+    /// wheeled vehicle), complementary (the seed's), madgwick, mahony, kalman, accel-only,
+    /// gyro-only.
     #[arg(long, default_value = "default", value_name = "NAME")]
     pub filter: String,
     /// A filter parameter, `NAME=VALUE` (repeatable; `inclino filters` lists them).
@@ -130,7 +145,7 @@ pub struct FilterOptions {
     #[arg(long)]
     pub offline: bool,
     /// Constant speed along body X, m/s, where the log has no `speed_m_s` column (vehicle
-    /// logs: removes the longitudinal and centripetal accelerations; `default` filter only).
+    /// logs: removes the longitudinal and centripetal accelerations; `default` and `vehicle`).
     #[arg(long, value_name = "M_S", allow_negative_numbers = true)]
     pub speed_m_s: Option<f64>,
     /// Ignore a `speed_m_s` column in the log.
@@ -352,6 +367,20 @@ impl FilterSpec {
                 accel_saturation_m_s2: p("accel_saturation_m_s2"),
                 gyro_delay_s: p("gyro_delay_s"),
                 ..InertialTiltParams::default()
+            })),
+            "vehicle" => Box::new(VehicleTilt::new(VehicleTiltParams {
+                lateral_noise_m_s2: p("lateral_noise_m_s2"),
+                longitudinal_noise_m_s2_rt_hz: p("longitudinal_noise_m_s2_rt_hz"),
+                gyro_noise_deg_s_rt_hz: p("gyro_noise_deg_s_rt_hz"),
+                bias_walk_deg_s_rt_s: p("bias_walk_deg_s_rt_s"),
+                rest_accel_noise_m_s2: p("rest_accel_noise_m_s2"),
+                speed_noise_m_s: p("speed_noise_m_s"),
+                rest_gyro_deg_s: p("rest_gyro_deg_s"),
+                rest_accel_m_s2: p("rest_accel_m_s2"),
+                rest_min_s: p("rest_min_s"),
+                alignment_s: p("alignment_s"),
+                accel_saturation_m_s2: p("accel_saturation_m_s2"),
+                ..VehicleTiltParams::default()
             })),
             "madgwick" => Box::new(Madgwick::new(MadgwickParams { beta: p("beta") })),
             "mahony" => Box::new(Mahony::new(MahonyParams {

@@ -678,7 +678,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         .args(files.iter().map(|f| data(f)))
         .args([
             "--filters",
-            "default,default:offline,madgwick,mahony,kalman",
+            "default,default:offline,madgwick,mahony,kalman,vehicle",
             "--json",
         ])
         .assert()
@@ -687,12 +687,14 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         .stdout
         .clone();
     let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
-    let pins: [(&str, [f64; 3]); 5] = [
+    let pins: [(&str, [f64; 3]); 6] = [
         ("default", [0.6093, 0.47, 0.46]),
         ("default:offline", [0.4481, 0.3921, 0.3071]),
         ("madgwick", [0.7223, 3.2661, 1.306]),
         ("mahony", [0.5948, 18.281, 0.8806]),
         ("kalman", [0.784, 0.5748, 0.6409]),
+        // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
+        ("vehicle", [1.1445, 68.24, 1.1686]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {
@@ -815,7 +817,7 @@ fn nan_and_long_gaps_never_leave_any_filter_nan() {
 }
 
 #[test]
-fn the_speed_input_makes_the_simulated_drive_accurate() {
+fn the_speed_input_or_the_vehicle_constraint_makes_the_simulated_drive_accurate() {
     let a = inclino()
         .args(["experiment", "vehicle", "--json"])
         .assert()
@@ -839,6 +841,16 @@ fn the_speed_input_makes_the_simulated_drive_accurate() {
     }
     for k in ["pitch_max_deg", "roll_max_deg"] {
         assert!(with[k].as_f64().unwrap() <= 1.0, "{k}");
+    }
+    // Without any speed input, the vehicle filter estimates the speed from the turns.
+    let vehicle = row("vehicle");
+    for k in ["pitch_rmse_deg", "roll_rmse_deg"] {
+        let (v, wo) = (vehicle[k].as_f64().unwrap(), without[k].as_f64().unwrap());
+        assert!(v <= 0.3, "{k} of the vehicle filter {v}");
+        assert!(v < 0.2 * wo, "{k}: vehicle {v}, default {wo}");
+    }
+    for k in ["pitch_max_deg", "roll_max_deg"] {
+        assert!(vehicle[k].as_f64().unwrap() <= 1.0, "{k}");
     }
 }
 

@@ -30,7 +30,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
 use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
-use crate::lowpass::{Butterworth2, FirstOrder};
+use crate::lowpass::Butterworth2;
+use crate::rest_detector::RestDetector;
 use crate::rotation::{quaternion_from_dcm, quaternion_from_rotation_vector};
 use crate::sample::ImuSample;
 use crate::STANDARD_GRAVITY_M_S2;
@@ -118,16 +119,13 @@ pub struct InertialTilt {
     alignment: Alignment,
     aligned: bool,
     acc_lp: Butterworth2<3>,
-    rest_gyro_lp: FirstOrder<3>,
-    rest_acc_lp: FirstOrder<3>,
+    rest: RestDetector,
     last_f_i: Vector3<f64>,
     speed_m_s: Option<(f64, f64)>,
     status: FilterStatus,
     prev_gyro_rad_s: Option<Vector3<f64>>,
     time_sign: f64,
     coefficients: StepCoefficients,
-    rest_gyro_sq: f64,
-    rest_accel_sq: f64,
 }
 
 const INIT_BIAS_SIGMA_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
@@ -150,16 +148,17 @@ impl InertialTilt {
             alignment: Alignment::new(params.alignment_s),
             aligned: false,
             acc_lp: Butterworth2::new(params.tau_acc_s),
-            rest_gyro_lp: FirstOrder::new(0.5),
-            rest_acc_lp: FirstOrder::new(0.5),
+            rest: RestDetector::new(
+                params.rest_gyro_deg_s,
+                params.rest_accel_m_s2,
+                params.rest_min_s,
+            ),
             last_f_i: Vector3::zeros(),
             speed_m_s: None,
             status: FilterStatus::default(),
             prev_gyro_rad_s: None,
             time_sign: 1.0,
             coefficients: StepCoefficients::empty(),
-            rest_gyro_sq: params.rest_gyro_deg_s.to_radians().powi(2),
-            rest_accel_sq: params.rest_accel_m_s2 * params.rest_accel_m_s2,
         }
     }
 
@@ -196,17 +195,9 @@ impl InertialTilt {
     }
 
     fn update_rest(&mut self, s: &ImuSample, dt: f64) -> bool {
-        let g = self.rest_gyro_lp.step(s.gyro_rad_s.into(), dt);
-        let a = self.rest_acc_lp.step(s.accel_m_s2.into(), dt);
-        let dg = (s.gyro_rad_s - Vector3::from(g)).norm_squared();
-        let da = (s.accel_m_s2 - Vector3::from(a)).norm_squared();
-        let steady = dg < self.rest_gyro_sq && da < self.rest_accel_sq;
-        self.state.rest_time_s = if steady {
-            self.state.rest_time_s + dt
-        } else {
-            0.0
-        };
-        self.state.rest_time_s >= self.params.rest_min_s
+        let at_rest = self.rest.update(&s.gyro_rad_s, &s.accel_m_s2, dt);
+        self.state.rest_time_s = self.rest.steady_s();
+        at_rest
     }
 }
 
@@ -384,7 +375,7 @@ impl Filter for InertialTilt {
         let clip = p.bias_clip_deg_s.to_radians();
         if at_rest {
             let k = co.k_rest;
-            let g = Vector3::from(self.rest_gyro_lp.value());
+            let g = self.rest.mean_gyro_rad_s();
             st.bias_rad_s += (g - st.bias_rad_s) * k;
             // Variance of a mean over rest_bias_tau_s of white noise, floor (0.01 °/s)².
             let noise = p.gyro_noise_deg_s_rt_hz.to_radians();

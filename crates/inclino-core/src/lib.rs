@@ -33,11 +33,13 @@ pub mod mahony;
 pub mod metrics;
 pub mod offline;
 pub mod poisson;
+pub mod rest_detector;
 pub mod rotation;
 pub mod sample;
 pub mod sample_clock;
 pub mod servo_dial;
 pub mod strapdown;
+pub mod vehicle_tilt;
 
 pub use nalgebra;
 

@@ -7,6 +7,7 @@ use inclino_core::madgwick::Madgwick;
 use inclino_core::mahony::Mahony;
 use inclino_core::nalgebra::Vector3;
 use inclino_core::rotation::up_in_body;
+use inclino_core::vehicle_tilt::VehicleTilt;
 use inclino_core::{Complementary, Filter, ImuSample};
 use proptest::prelude::*;
 
@@ -17,6 +18,7 @@ fn filters() -> Vec<Box<dyn Filter>> {
         Box::new(Madgwick::new(Default::default())),
         Box::new(Mahony::new(Default::default())),
         Box::new(Kalman::new(Default::default())),
+        Box::new(VehicleTilt::default()),
     ]
 }
 

@@ -423,6 +423,13 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             ..FilterOptions::project_default()
         },
     ));
+    settings.push((
+        "vehicle + speed input".into(),
+        FilterOptions {
+            speed_m_s: Some(f64::NAN),
+            ..FilterOptions::named("vehicle")
+        },
+    ));
     if let Some(t) = c.tau {
         settings.push((
             format!("complementary, tau = {t} s"),

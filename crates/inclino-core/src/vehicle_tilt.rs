@@ -1,0 +1,524 @@
+//! `VehicleTilt`: tilt of a sensor fixed in a wheeled vehicle, without a speed input — the
+//! forward speed is estimated from the vehicle's own kinematics.
+//!
+//! ## The physics
+//! A wheeled vehicle moves along its body X (no side slip, no lift), so its velocity in body axes
+//! is `[v, 0, 0]` and the specific force is
+//! `f = [v̇, v ω_z, −v ω_y] + g u`, `u` the up direction in body axes (`v̇` longitudinal, `v ω_z`
+//! centripetal in a turn). A free-platform filter reads a sustained turn (`v ω_z` of 0.3 g for
+//! seconds) or a braking (`v̇`) as tilt; no low-pass can tell them apart, because they last as long
+//! as the tilts do. Knowing `v` removes both — the speed input of [`InertialTilt`]. Without it,
+//! the constraint itself makes `v` observable:
+//! * longitudinally, `v̇ = f_x − g u_x`: the accelerometer's X integrates to the speed, given the
+//!   pitch (an error `δθ` in pitch makes the speed drift by `g δθ` per second);
+//! * laterally, `f_y − g u_y = v ω_z`: in every turn the lateral accelerometer measures the
+//!   speed, which exposes the pitch error that made the speed drift, and out of turns it measures
+//!   the roll directly;
+//! * at rest `v = 0`, `f = g u` and `ω = b` (zero-velocity update, gravity, gyro bias).
+//!
+//! The vertical channel `f_z = −v ω_y + g u_z` is not used: body pitching on the suspension does
+//! not turn the velocity, so the model would be wrong there, and `u_z` carries little tilt
+//! information near level.
+//!
+//! ## The estimator
+//! An error-state Kalman filter (nominal attitude `q` body → level, forward speed `v`, gyro bias
+//! `b`; error state `x = [δθ (3, level frame), δv, δb (3, body)]`, with `C_true = exp([δθ×]) Ĉ`):
+//! * propagation: `q ← q ⊗ exp((ω − b) h)`, `v ← v + (f_x − g u_x) h`;
+//!   `δθ̇ = −Ĉ δb`, `δv̇ = −g ∂u_x/∂δθ · δθ`, `δḃ` a random walk, where `∂u/∂δθ = Ĉᵀ[e_z×]`;
+//! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z`, with
+//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂]` and noise `lateral_noise_m_s2` (side slip, lever arm,
+//!   vibration);
+//! * at rest: `f − g û` (3 measurements), `v = 0`, `ω − b̂ = 0`;
+//! * with a speed input (see [`Filter::set_speed`]): `v` measured directly.
+//!
+//! Measurements are processed one scalar at a time (no matrix inverse). Health flags:
+//! `initialising` while aligning, `at_rest`, `accel_rejected` for a saturated sample (the speed
+//! then coasts and its variance grows). The 1σ roll and pitch come from the covariance.
+//!
+//! [`InertialTilt`]: crate::inertial_tilt::InertialTilt
+use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
+
+use crate::alignment::Alignment;
+use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::rest_detector::RestDetector;
+use crate::rotation::{dcm_from_quaternion, quaternion_from_dcm, quaternion_from_rotation_vector};
+use crate::sample::ImuSample;
+use crate::STANDARD_GRAVITY_M_S2 as G;
+
+/// Settings, in human units. The noise defaults describe an MPU6050 in a car or off-road
+/// vehicle; they were chosen once on the simulated drives (`inclino experiment vehicle`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleTiltParams {
+    /// Gyro white-noise density, °/s/√Hz (default 0.005, MPU6050).
+    pub gyro_noise_deg_s_rt_hz: f64,
+    /// Gyro bias random walk, °/s/√s (default 0.006).
+    pub bias_walk_deg_s_rt_s: f64,
+    /// Longitudinal acceleration noise (accelerometer noise and model error on `v̇`),
+    /// m/s²/√Hz (default 0.05).
+    pub longitudinal_noise_m_s2_rt_hz: f64,
+    /// Lateral model error (side slip, lever arm, body roll vibration), 1σ, m/s² (default 0.3).
+    pub lateral_noise_m_s2: f64,
+    /// Accelerometer noise at rest, 1σ per axis, m/s² (default 0.05).
+    pub rest_accel_noise_m_s2: f64,
+    /// 1σ of a speed input, m/s (default 0.05).
+    pub speed_noise_m_s: f64,
+    /// Rest detection: largest deviation of the gyro from its 0.5 s mean, °/s (default 2).
+    pub rest_gyro_deg_s: f64,
+    /// Rest detection: largest deviation of the accelerometer from its 0.5 s mean, m/s² (0.5).
+    pub rest_accel_m_s2: f64,
+    /// Rest detection: how long both must hold, s (default 1.5).
+    pub rest_min_s: f64,
+    /// Initial alignment window (mean accelerometer), s (default 0.5).
+    pub alignment_s: f64,
+    /// Initial 1σ of the gyro bias, °/s (default 0.5).
+    pub initial_bias_sigma_deg_s: f64,
+    /// Accelerometer saturation per axis, m/s² (samples at or above are not used; default
+    /// infinite = unknown).
+    pub accel_saturation_m_s2: f64,
+}
+
+impl Default for VehicleTiltParams {
+    fn default() -> Self {
+        Self {
+            gyro_noise_deg_s_rt_hz: 0.005,
+            bias_walk_deg_s_rt_s: 0.006,
+            longitudinal_noise_m_s2_rt_hz: 0.05,
+            lateral_noise_m_s2: 0.3,
+            rest_accel_noise_m_s2: 0.05,
+            speed_noise_m_s: 0.05,
+            rest_gyro_deg_s: 2.0,
+            rest_accel_m_s2: 0.5,
+            rest_min_s: 1.5,
+            alignment_s: 0.5,
+            initial_bias_sigma_deg_s: 0.5,
+            accel_saturation_m_s2: f64::INFINITY,
+        }
+    }
+}
+
+/// Index of the error-state blocks.
+const DV: usize = 3;
+const DB: usize = 4;
+type Cov = SMatrix<f64, 7, 7>;
+type Row = SVector<f64, 7>;
+
+/// Everything that evolves, inspectable.
+#[derive(Debug, Clone, Copy)]
+pub struct VehicleTiltState {
+    /// Attitude, body → level.
+    pub q: UnitQuaternion<f64>,
+    /// Forward speed along body X, m/s (negative when reversing, or in a backward pass).
+    pub speed_m_s: f64,
+    /// Gyro bias, rad/s.
+    pub bias_rad_s: Vector3<f64>,
+    /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s)]`.
+    pub covariance: Cov,
+}
+
+/// The filter.
+#[derive(Debug, Clone)]
+pub struct VehicleTilt {
+    params: VehicleTiltParams,
+    state: VehicleTiltState,
+    alignment: Alignment,
+    aligned: bool,
+    rest: RestDetector,
+    speed_input_m_s: Option<f64>,
+    time_sign: f64,
+    status: FilterStatus,
+}
+
+impl VehicleTilt {
+    /// A filter with the given settings.
+    pub fn new(params: VehicleTiltParams) -> Self {
+        Self {
+            params,
+            state: VehicleTiltState {
+                q: UnitQuaternion::identity(),
+                speed_m_s: 0.0,
+                bias_rad_s: Vector3::zeros(),
+                covariance: Self::initial_covariance(&params, None),
+            },
+            alignment: Alignment::new(params.alignment_s),
+            aligned: false,
+            rest: RestDetector::new(
+                params.rest_gyro_deg_s,
+                params.rest_accel_m_s2,
+                params.rest_min_s,
+            ),
+            speed_input_m_s: None,
+            time_sign: 1.0,
+            status: FilterStatus::default(),
+        }
+    }
+
+    fn initial_covariance(p: &VehicleTiltParams, bias_var: Option<f64>) -> Cov {
+        let mut c = Cov::zeros();
+        let tilt = 2f64.to_radians().powi(2);
+        c[(0, 0)] = tilt;
+        c[(1, 1)] = tilt;
+        c[(2, 2)] = 1f64.to_radians().powi(2);
+        c[(DV, DV)] = 0.1;
+        let b = bias_var.unwrap_or(p.initial_bias_sigma_deg_s.to_radians().powi(2));
+        for i in 0..3 {
+            c[(DB + i, DB + i)] = b;
+        }
+        c
+    }
+
+    /// The settings.
+    pub fn params(&self) -> &VehicleTiltParams {
+        &self.params
+    }
+
+    /// The state.
+    pub fn state(&self) -> &VehicleTiltState {
+        &self.state
+    }
+
+    /// One scalar measurement: residual `r`, sensitivity `h` to the error state, variance `var`.
+    /// `dx` accumulates the correction of this step (the residual is taken against it).
+    fn measure(&mut self, dx: &mut Row, h: &Row, r: f64, var: f64) {
+        let p = &mut self.state.covariance;
+        let ph = *p * h;
+        let s = h.dot(&ph) + var;
+        if s.is_nan() || s <= 0.0 {
+            return;
+        }
+        let k = ph / s;
+        *dx += k * (r - h.dot(dx));
+        *p -= k * ph.transpose();
+    }
+
+    fn propagate(
+        &mut self,
+        w: &Vector3<f64>,
+        f: &Vector3<f64>,
+        c: &Matrix3<f64>,
+        dt: f64,
+        use_f: bool,
+    ) {
+        let p = &self.params;
+        let st = &mut self.state;
+        // Φ = I + F h with F[δθ, δb] = −Ĉ, F[δv, δθ] = −g ∂u_x/∂δθ = −g [C₁₀, −C₀₀, 0].
+        let mut phi = Cov::identity();
+        for i in 0..3 {
+            for j in 0..3 {
+                phi[(i, DB + j)] = -c[(i, j)] * dt;
+            }
+        }
+        phi[(DV, 0)] = -G * c[(1, 0)] * dt;
+        phi[(DV, 1)] = G * c[(0, 0)] * dt;
+        let cov = phi * st.covariance * phi.transpose();
+        st.covariance = cov;
+        let arw = p.gyro_noise_deg_s_rt_hz.to_radians();
+        let walk = p.bias_walk_deg_s_rt_s.to_radians();
+        for i in 0..3 {
+            st.covariance[(i, i)] += arw * arw * dt;
+            st.covariance[(DB + i, DB + i)] += walk * walk * dt;
+        }
+        if use_f {
+            // v̇ = f_x − g u_x; u is the third row of C.
+            st.speed_m_s += (f.x - G * c[(2, 0)]) * dt;
+            let n = p.longitudinal_noise_m_s2_rt_hz;
+            st.covariance[(DV, DV)] += n * n * dt;
+        } else {
+            // A saturated sample: the speed coasts, with the full range as its uncertainty.
+            let n = p.accel_saturation_m_s2.min(16.0 * G) * dt;
+            st.covariance[(DV, DV)] += n * n;
+        }
+        st.q *= quaternion_from_rotation_vector(&(w * dt));
+    }
+
+    fn inject(&mut self, dx: &Row) {
+        let st = &mut self.state;
+        let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
+        st.q = quaternion_from_rotation_vector(&dtheta) * st.q;
+        st.q.renormalize_fast();
+        st.speed_m_s += dx[DV];
+        st.bias_rad_s += Vector3::new(dx[DB], dx[DB + 1], dx[DB + 2]);
+        let sym = (st.covariance + st.covariance.transpose()) * 0.5;
+        st.covariance = sym;
+    }
+}
+
+impl Default for VehicleTilt {
+    fn default() -> Self {
+        Self::new(VehicleTiltParams::default())
+    }
+}
+
+impl Filter for VehicleTilt {
+    fn name(&self) -> &'static str {
+        "vehicle"
+    }
+
+    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
+        if let Some(skip) = reject_sample(sample, dt_s) {
+            return skip;
+        }
+        let p = self.params;
+        let saturated = sample
+            .accel_m_s2
+            .iter()
+            .any(|a| a.abs() >= p.accel_saturation_m_s2);
+        let at_rest = self
+            .rest
+            .update(&sample.gyro_rad_s, &sample.accel_m_s2, dt_s);
+        self.status.at_rest = at_rest;
+        self.status.accel_rejected = saturated;
+        self.status.accel_weight = if saturated { 0.0 } else { 1.0 };
+        if !self.aligned {
+            let done = self.alignment.add(&sample.accel_m_s2, dt_s);
+            if let Some(c) = self.alignment.current() {
+                self.state.q = quaternion_from_dcm(&c);
+            }
+            self.aligned = done;
+            self.status.initialising = !done;
+            return UpdateOutcome::Applied;
+        }
+        self.status.initialising = false;
+        let f = sample.accel_m_s2;
+        let c = dcm_from_quaternion(&self.state.q);
+        let w = sample.gyro_rad_s - self.state.bias_rad_s;
+        self.propagate(&w, &f, &c, dt_s, !saturated);
+        let c = dcm_from_quaternion(&self.state.q);
+        // ∂u/∂δθ = Ĉᵀ[e_z×]: row j is [C₁ⱼ, −C₀ⱼ, 0]; û_j = C₂ⱼ.
+        let du = |j: usize| (c[(1, j)], -c[(0, j)]);
+        let mut dx = Row::zeros();
+        let v = self.state.speed_m_s;
+        if at_rest {
+            if !saturated {
+                let var = p.rest_accel_noise_m_s2 * p.rest_accel_noise_m_s2;
+                for j in 0..3 {
+                    let (a, b) = du(j);
+                    let mut h = Row::zeros();
+                    h[0] = G * a;
+                    h[1] = G * b;
+                    self.measure(&mut dx, &h, f[j] - G * c[(2, j)], var);
+                }
+            }
+            if self.speed_input_m_s.is_none() {
+                // Zero-velocity update (a speed input, where there is one, knows better).
+                let mut h = Row::zeros();
+                h[DV] = 1.0;
+                self.measure(&mut dx, &h, -v, 1e-4);
+            }
+            let var = p.gyro_noise_deg_s_rt_hz.to_radians().powi(2) / dt_s.max(1e-6);
+            for j in 0..3 {
+                let mut h = Row::zeros();
+                h[DB + j] = 1.0;
+                self.measure(
+                    &mut dx,
+                    &h,
+                    sample.gyro_rad_s[j] - self.state.bias_rad_s[j],
+                    var,
+                );
+            }
+        } else if !saturated {
+            let (a, b) = du(1);
+            let mut h = Row::zeros();
+            h[0] = G * a;
+            h[1] = G * b;
+            h[DV] = w.z;
+            h[DB + 2] = -v;
+            let r = f.y - G * c[(2, 1)] - v * w.z;
+            let var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
+            self.measure(&mut dx, &h, r, var);
+        }
+        if let Some(speed) = self.speed_input_m_s.take() {
+            let mut h = Row::zeros();
+            h[DV] = 1.0;
+            let var = p.speed_noise_m_s * p.speed_noise_m_s;
+            self.measure(&mut dx, &h, self.time_sign * speed - v, var);
+        }
+        self.inject(&dx);
+        UpdateOutcome::Applied
+    }
+
+    fn attitude(&self) -> UnitQuaternion<f64> {
+        self.state.q
+    }
+
+    fn status(&self) -> FilterStatus {
+        // Roll and pitch errors are the level-frame tilt errors seen in the heading frame.
+        let c = dcm_from_quaternion(&self.state.q);
+        let psi = libm::atan2(c[(1, 0)], c[(0, 0)]);
+        let (s, co) = (libm::sin(psi), libm::cos(psi));
+        let p = &self.state.covariance;
+        let (xx, xy, yy) = (p[(0, 0)], p[(0, 1)], p[(1, 1)]);
+        let roll = co * co * xx + 2.0 * co * s * xy + s * s * yy;
+        let pitch = s * s * xx - 2.0 * co * s * xy + co * co * yy;
+        FilterStatus {
+            roll_sigma_rad: libm::sqrt(roll.max(0.0)),
+            pitch_sigma_rad: libm::sqrt(pitch.max(0.0)),
+            ..self.status
+        }
+    }
+
+    fn gyro_bias(&self) -> Option<Vector3<f64>> {
+        Some(self.state.bias_rad_s)
+    }
+
+    fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
+        self.state.bias_rad_s = bias_rad_s;
+        for i in 0..3 {
+            for j in 0..7 {
+                self.state.covariance[(DB + i, j)] = 0.0;
+                self.state.covariance[(j, DB + i)] = 0.0;
+            }
+            self.state.covariance[(DB + i, DB + i)] = sigma_rad_s * sigma_rad_s;
+        }
+    }
+
+    fn set_speed(&mut self, speed_m_s: f64) {
+        if speed_m_s.is_finite() {
+            self.speed_input_m_s = Some(speed_m_s);
+        }
+    }
+
+    fn set_time_reversed(&mut self, reversed: bool) {
+        // Played backwards the body moves along −X: the same equations hold with −v.
+        self.time_sign = if reversed { -1.0 } else { 1.0 };
+    }
+
+    fn reset(&mut self) {
+        let (sign, bias) = (self.time_sign, self.state.bias_rad_s);
+        let bias_var = self.state.covariance[(DB, DB)]
+            .max(self.state.covariance[(DB + 1, DB + 1)])
+            .max(self.state.covariance[(DB + 2, DB + 2)]);
+        *self = Self::new(self.params);
+        // The gyro bias survives a re-alignment: it belongs to the sensor, not the motion.
+        self.state.bias_rad_s = bias;
+        self.state.covariance = Self::initial_covariance(&self.params, Some(bias_var));
+        self.time_sign = sign;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::angles::EulerZyx;
+    use crate::metrics::inclination_error_rad;
+    use crate::rotation::{dcm_from_rotation_vector, up_in_body};
+
+    const DT: f64 = 0.01;
+
+    /// A drive: accelerate, a long constant-rate turn, brake; the specific force is exactly
+    /// `[v̇, v ω_z, −v ω_y] + g u`, plus the road's vertical vibration (growing with speed; a
+    /// vibration-free drive at constant speed is indistinguishable from rest for any IMU).
+    fn drive(
+        bias: Vector3<f64>,
+        tilt: (f64, f64),
+    ) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
+        let c0 = EulerZyx::new(tilt.0, tilt.1, 0.0).to_dcm();
+        let mut c = c0;
+        let mut v = 0.0;
+        (0..12_000).map(move |i| {
+            let t = i as f64 * DT;
+            let v_dot = if (10.0..15.0).contains(&t) {
+                2.0
+            } else if (100.0..105.0).contains(&t) {
+                -2.0
+            } else {
+                0.0
+            };
+            // Turning about the level vertical: the body rate is Cᵀ e_z ω.
+            let yaw_rate = if (30.0..60.0).contains(&t) { 0.3 } else { 0.0 };
+            let w = c.transpose() * Vector3::z() * yaw_rate;
+            let road = 1.5 * v / (v + 2.0) * (2.0 * core::f64::consts::PI * 9.0 * t).sin();
+            let f = Vector3::new(v_dot, v * w.z, -v * w.y) + up_in_body(&c) * (G + road);
+            let s = ImuSample::new(w + bias, f);
+            let out = (t, s, c, v);
+            c *= dcm_from_rotation_vector(&(w * DT));
+            v += v_dot * DT;
+            out
+        })
+    }
+
+    #[test]
+    fn a_long_turn_on_a_flat_road_does_not_read_as_tilt() {
+        // 10 m/s in a 0.3 rad/s turn: 3 m/s² sideways for 30 s, which a free-platform filter
+        // reads as 17° of roll.
+        let bias = Vector3::new(0.002, -0.003, 0.004);
+        let mut f = VehicleTilt::default();
+        let mut worst = 0.0f64;
+        let mut speed_err = 0.0f64;
+        for (t, s, c, v) in drive(bias, (0.0, 0.0)) {
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if t > 9.0 {
+                worst = worst.max(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+            if (40.0..60.0).contains(&t) {
+                speed_err = speed_err.max((f.state().speed_m_s - v).abs());
+            }
+        }
+        assert!(
+            worst.to_degrees() < 0.3,
+            "worst tilt error {}°",
+            worst.to_degrees()
+        );
+        assert!(speed_err < 0.2, "speed error in the turn {speed_err} m/s");
+        assert!((f.state().bias_rad_s - bias).amax() < 2e-4);
+        assert!(f.status().at_rest);
+    }
+
+    #[test]
+    fn a_tilted_mount_is_measured_at_rest_and_kept_through_the_drive() {
+        let mut f = VehicleTilt::default();
+        let mut worst = 0.0f64;
+        for (t, s, c, _) in drive(Vector3::zeros(), (0.05, -0.08)) {
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if t > 9.0 {
+                worst = worst.max(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+        }
+        assert!(
+            worst.to_degrees() < 0.3,
+            "worst tilt error {}°",
+            worst.to_degrees()
+        );
+        let st = f.status();
+        assert!(st.roll_sigma_rad > 0.0 && st.roll_sigma_rad.to_degrees() < 0.5);
+    }
+
+    #[test]
+    fn a_speed_input_is_used_and_nan_or_saturation_never_breaks_the_state() {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            accel_saturation_m_s2: 15.0,
+            ..Default::default()
+        });
+        let up = Vector3::new(0.0, 0.0, G);
+        for i in 0..200 {
+            f.update(
+                &ImuSample::new(Vector3::zeros(), up),
+                if i == 0 { 0.0 } else { DT },
+            );
+        }
+        // A speed input of 3 m/s while the accelerometer says nothing happened.
+        for _ in 0..300 {
+            f.set_speed(3.0);
+            f.update(&ImuSample::new(Vector3::new(0.0, 0.0, 0.2), up), DT);
+        }
+        assert!(
+            (f.state().speed_m_s - 3.0).abs() < 0.1,
+            "{}",
+            f.state().speed_m_s
+        );
+        f.update(&ImuSample::new(Vector3::new(f64::NAN, 0.0, 0.0), up), DT);
+        f.update(
+            &ImuSample::new(Vector3::zeros(), Vector3::new(20.0, 0.0, G)),
+            DT,
+        );
+        assert!(f.status().accel_rejected);
+        f.update(&ImuSample::new(Vector3::zeros(), up), 10.0);
+        assert!(f.attitude().coords.iter().all(|x| x.is_finite()));
+        assert!(f.status().pitch_sigma_rad.is_finite());
+    }
+}
