@@ -688,8 +688,8 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         .clone();
     let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
     let pins: [(&str, [f64; 3]); 6] = [
-        ("default", [0.6093, 0.47, 0.46]),
-        ("default:offline", [0.4481, 0.3921, 0.3071]),
+        ("default", [0.6093, 0.4625, 0.4601]),
+        ("default:offline", [0.4482, 0.3883, 0.3071]),
         ("madgwick", [0.7223, 3.2661, 1.306]),
         ("mahony", [0.5948, 18.281, 0.8806]),
         ("kalman", [0.784, 0.5748, 0.6409]),

@@ -53,7 +53,11 @@ fn bench(c: &mut Criterion) {
             m.quat
         })
     });
-    fn run(f: &mut dyn Filter, data: &[ImuSample]) -> inclino_core::nalgebra::UnitQuaternion<f64> {
+    // Static dispatch, as the peer's call: the cost of the update, not of a virtual call.
+    fn run<F: Filter>(
+        f: &mut F,
+        data: &[ImuSample],
+    ) -> inclino_core::nalgebra::UnitQuaternion<f64> {
         for s in data {
             f.update(s, DT_S);
         }

@@ -26,7 +26,9 @@ use crate::accel_dcm::{dcm_from_accel, MIN_SPECIFIC_FORCE_M_S2};
 use crate::alignment::Alignment;
 use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::poisson::{Integrator, IntegratorKind, PoissonIntegrator};
-use crate::rotation::{dcm_from_rotation_vector, orthonormalise_step, quaternion_from_dcm};
+use crate::rotation::{
+    dcm_from_rotation_vector, orthonormalise_step, quaternion_from_dcm, rodrigues_coefficients,
+};
 use crate::sample::ImuSample;
 
 /// The blend gain of eq. (5).
@@ -85,6 +87,7 @@ pub struct Complementary {
     alignment: Alignment,
     status: FilterStatus,
     steps: u64,
+    gain_cache: (f64, f64),
 }
 
 impl Complementary {
@@ -97,6 +100,7 @@ impl Complementary {
             alignment: Alignment::new(params.alignment_s),
             status: FilterStatus::default(),
             steps: 0,
+            gain_cache: (f64::NAN, 0.0),
         }
     }
 
@@ -120,26 +124,51 @@ impl Complementary {
 }
 
 impl Complementary {
+    /// The per-step gain for `dt_s`, cached: a time constant costs a division only when the
+    /// sample time changes.
+    #[inline]
+    fn gain_for(&mut self, dt_s: f64) -> f64 {
+        if dt_s != self.gain_cache.0 {
+            self.gain_cache = (dt_s, self.params.gain.per_step(dt_s));
+        }
+        self.gain_cache.1
+    }
+
     /// The closed-form update for the exponential integrator (see the module docs).
+    ///
+    /// With `c = a × up_ω` (`|c| = |a| sin α`) and `d = a · up_ω` (`|a| cos α`), the blend angle
+    /// is `β = atan2(k |c|, (1 − k)|a| + k d)` and the correction's rotation vector is
+    /// `φ = c β / |c|`. Writing `g = k / ((1 − k)|a| + k d)`, `t = g |c|` is the tangent of `β`
+    /// and `φ = c g atan(t)/t`: one square root (of `|a|²`, which depends on the input only) and
+    /// one division, with `atan(t)/t` from its series when `t² < 0.01`.
+    ///
+    /// The correction is applied in the level frame, `C_ω R(φ) = R(C_ω φ) C_ω`, where everything
+    /// comes from the specific force in level axes `f_n = C_ω a = C (R(ωh) a)`: `C_ω φ = (f_n ×
+    /// e_z) g atan(t)/t` is horizontal, `d = f_n,z`, `|c|² = f_n,x² + f_n,y²`. `R(ωh) a` depends on
+    /// the input only, so the chain from one state to the next is short.
     #[inline]
     fn update_exponential(&mut self, sample: &ImuSample, dt_s: f64) {
-        let c_gyro = self.c_level_from_body * dcm_from_rotation_vector(&(sample.gyro_rad_s * dt_s));
+        let k = self.gain_for(dt_s);
+        let r = dcm_from_rotation_vector(&(sample.gyro_rad_s * dt_s));
         let a = &sample.accel_m_s2;
         let na2 = a.norm_squared();
-        let k = self.params.gain.per_step(dt_s);
+        let c = self.c_level_from_body;
+        let c_gyro = c * r;
         self.c_level_from_body = c_gyro;
-        if na2 > MIN_SPECIFIC_FORCE_M_S2 * MIN_SPECIFIC_FORCE_M_S2 && na2.is_finite() {
-            let u = a / libm::sqrt(na2);
-            let up_g = Vector3::new(c_gyro[(2, 0)], c_gyro[(2, 1)], c_gyro[(2, 2)]);
-            let axis = u.cross(&up_g); // |axis| = sin α
-            let (sn, cs) = (axis.norm(), u.dot(&up_g));
-            if sn > 1e-15 {
-                let beta = atan2_small(k * sn, 1.0 - k + k * cs);
-                self.c_level_from_body = c_gyro * dcm_from_rotation_vector(&(axis * (beta / sn)));
-            } else if cs < 0.0 && k > 0.5 {
-                // Upside down with a dominant accelerometer: the blend's polar factor is the half turn.
-                self.c_level_from_body = c_gyro
-                    * dcm_from_rotation_vector(&(orthogonal_unit(&u) * core::f64::consts::PI));
+        // (The sample is finite: `update` has checked.)
+        if na2 > MIN_SPECIFIC_FORCE_M_S2 * MIN_SPECIFIC_FORCE_M_S2 {
+            let f_n = c * (r * a);
+            let den = (1.0 - k) * libm::sqrt(na2) + k * f_n.z;
+            let g = k / den;
+            let t2 = g * g * (f_n.x * f_n.x + f_n.y * f_n.y);
+            if den > 0.0 && t2 < 0.01 {
+                let at = atan_over_t(t2);
+                let s = g * at;
+                // |ψ|² = s² |c|² = t² (atan(t)/t)²
+                let rot = dcm_from_horizontal_rotation_vector(f_n.y * s, -f_n.x * s, t2 * at * at);
+                self.c_level_from_body = rot * c_gyro;
+            } else {
+                self.large_correction(&c_gyro, a, na2, k);
             }
             self.status.accel_rejected = false;
             self.status.accel_weight = 1.0;
@@ -152,21 +181,67 @@ impl Complementary {
             orthonormalise_step(&mut self.c_level_from_body);
         }
     }
+
+    /// The blend when one step's correction is not small (a large gain, a large disagreement,
+    /// upside down): the same formula with `atan2` in full.
+    #[cold]
+    fn large_correction(&mut self, c_gyro: &Matrix3<f64>, a: &Vector3<f64>, na2: f64, k: f64) {
+        let u = a / libm::sqrt(na2);
+        let up_g = Vector3::new(c_gyro[(2, 0)], c_gyro[(2, 1)], c_gyro[(2, 2)]);
+        let axis = u.cross(&up_g); // |axis| = sin α
+        let (sn, cs) = (axis.norm(), u.dot(&up_g));
+        if sn > 1e-15 {
+            let beta = libm::atan2(k * sn, 1.0 - k + k * cs);
+            self.c_level_from_body = c_gyro * dcm_from_rotation_vector(&(axis * (beta / sn)));
+        } else if cs < 0.0 && k > 0.5 {
+            // Upside down with a dominant accelerometer: the blend's polar factor is the half turn.
+            self.c_level_from_body =
+                c_gyro * dcm_from_rotation_vector(&(orthogonal_unit(&u) * core::f64::consts::PI));
+        }
+    }
 }
 
-/// `atan2(y, x)` for `x > 0`, by its series when `|y/x| < 0.1` (the usual case: one step's
-/// correction is small), else by `libm::atan2`.
+/// `atan(t)/t` as a function of `t²` for `t² < 0.01`, by its series: through `t⁴` when
+/// `t² < 1e-6` (the usual one-step correction; the next term is below 2e-19), else through `t¹²`
+/// (next term below 1e-14 relative; Estrin's scheme).
 #[inline]
-fn atan2_small(y: f64, x: f64) -> f64 {
-    if x > 0.0 && y.abs() < 0.1 * x {
-        let t = y / x;
-        let t2 = t * t;
-        t * (1.0
-            - t2 * (1.0 / 3.0
-                - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0))))))
-    } else {
-        libm::atan2(y, x)
+fn atan_over_t(t2: f64) -> f64 {
+    let t4 = t2 * t2;
+    if t2 < 1e-6 {
+        return 1.0 - t2 * (1.0 / 3.0) + t4 * (1.0 / 5.0);
     }
+    let t8 = t4 * t4;
+    (1.0 - t2 * (1.0 / 3.0))
+        + t4 * (1.0 / 5.0 - t2 * (1.0 / 7.0))
+        + t8 * ((1.0 / 9.0 - t2 * (1.0 / 11.0)) + t4 * (1.0 / 13.0))
+}
+
+/// `exp([ψ×])` for a horizontal rotation vector `ψ = (x, y, 0)` with `t = x² + y²` given (Rodrigues, as
+/// [`dcm_from_rotation_vector`]); below `θ² = 1e-6` the coefficients come from their series
+/// through `θ⁴` (next terms below 1e-21).
+#[inline]
+fn dcm_from_horizontal_rotation_vector(x: f64, y: f64, t: f64) -> Matrix3<f64> {
+    let (a, b) = if t < 1e-6 {
+        (
+            1.0 - t * (1.0 / 6.0) + t * t * (1.0 / 120.0),
+            0.5 - t * (1.0 / 24.0) + t * t * (1.0 / 720.0),
+        )
+    } else {
+        rodrigues_coefficients(t)
+    };
+    let d = 1.0 - b * t;
+    let bxy = b * x * y;
+    Matrix3::new(
+        d + b * x * x,
+        bxy,
+        a * y,
+        bxy,
+        d + b * y * y,
+        -a * x,
+        -a * y,
+        a * x,
+        d,
+    )
 }
 
 /// Some unit vector orthogonal to `u`.

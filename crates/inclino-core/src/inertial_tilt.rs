@@ -126,6 +126,7 @@ pub struct InertialTilt {
     prev_gyro_rad_s: Option<Vector3<f64>>,
     time_sign: f64,
     coefficients: StepCoefficients,
+    pending_corr: (Vector3<f64>, u32),
 }
 
 const INIT_BIAS_SIGMA_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
@@ -159,6 +160,7 @@ impl InertialTilt {
             prev_gyro_rad_s: None,
             time_sign: 1.0,
             coefficients: StepCoefficients::empty(),
+            pending_corr: (Vector3::zeros(), 0),
         }
     }
 
@@ -194,6 +196,7 @@ impl InertialTilt {
             .any(|v| v.abs() >= self.params.accel_saturation_m_s2)
     }
 
+    #[inline(always)]
     fn update_rest(&mut self, s: &ImuSample, dt: f64) -> bool {
         let at_rest = self.rest.update(&s.gyro_rad_s, &s.accel_m_s2, dt);
         self.state.rest_time_s = self.rest.steady_s();
@@ -207,21 +210,25 @@ impl Default for InertialTilt {
     }
 }
 
-/// The rotation that turns the unit direction `u` onto +z about a horizontal axis, as a unit
-/// quaternion (`[1 + u_z, u × e_z]` normalised: the half-angle form, one square root, no
-/// trigonometry), and its rotation vector to first order (`2 v / w`, exact enough for the small
-/// corrections of one step; a half turn when `u` points straight down).
-fn tilt_correction(u: &Vector3<f64>) -> (UnitQuaternion<f64>, Vector3<f64>) {
-    let w = 1.0 + u.z;
-    if w < 1e-12 {
+/// The rotation that turns the direction of `f` (norm `n > 0`, given) onto +z about a horizontal
+/// axis, as a unit quaternion, and its rotation vector to first order (exact enough for the
+/// small corrections of one step; a half turn when `f` points straight down).
+///
+/// The half-angle form `[n + f_z, f_y, −f_x, 0]` has norm² `(n + f_z)² + f_x² + f_y² = 2 n w`
+/// with `w = n + f_z`, so with `r = 1/√(2 n w)` the quaternion is `r [w, f_y, −f_x, 0]` and the
+/// first-order rotation vector `2 (f_y, −f_x)/w = 4 n r² (f_y, −f_x)`: two square roots (`n`
+/// and this one) and a single division.
+#[inline(always)]
+fn tilt_correction(f: &Vector3<f64>, n: f64) -> (UnitQuaternion<f64>, Vector3<f64>) {
+    let w = n + f.z;
+    if w < 1e-12 * n {
         let v = Vector3::new(core::f64::consts::PI, 0.0, 0.0);
         return (quaternion_from_rotation_vector(&v), v);
     }
-    let (x, y) = (u.y, -u.x);
-    let inv = 1.0 / libm::sqrt(w * w + x * x + y * y);
-    let q =
-        UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * inv, x * inv, y * inv, 0.0));
-    (q, Vector3::new(x, y, 0.0) * (2.0 / w))
+    let r = 1.0 / libm::sqrt(2.0 * n * w);
+    let q = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * r, f.y * r, -f.x * r, 0.0));
+    let r4 = 4.0 * n * r * r;
+    (q, Vector3::new(f.y * r4, -f.x * r4, 0.0))
 }
 
 /// `R(q) v` for a unit quaternion, written out (`t = 2 q⃗ × v`, `v + w t + q⃗ × t`) so it inlines
@@ -238,8 +245,15 @@ fn rotate(q: &UnitQuaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
 /// there without a square root or a division.
 #[inline(always)]
 fn product_unit(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
-    let p = *a.quaternion() * *b.quaternion();
-    UnitQuaternion::new_unchecked(p * (1.5 - 0.5 * p.norm_squared()))
+    // The Hamilton product written out (nalgebra's does not always inline).
+    let (aw, ax, ay, az) = (a.w, a.i, a.j, a.k);
+    let (bw, bx, by, bz) = (b.w, b.i, b.j, b.k);
+    let w = aw * bw - ax * bx - ay * by - az * bz;
+    let x = aw * bx + ax * bw + ay * bz - az * by;
+    let y = aw * by - ax * bz + ay * bw + az * bx;
+    let z = aw * bz + ax * by - ay * bx + az * bw;
+    let s = 1.5 - 0.5 * (w * w + x * x + y * y + z * z);
+    UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * s, x * s, y * s, z * s))
 }
 
 /// `R(q)ᵀ v`.
@@ -295,6 +309,30 @@ impl StepCoefficients {
             };
         }
         self
+    }
+}
+
+/// Motion-bias updates are applied once per this many samples (see `update`).
+const BIAS_DECIMATION: u32 = 4;
+
+impl InertialTilt {
+    /// The confidence ingredients (square roots are taken when the status is asked for) and the
+    /// health flags, at the end of every update.
+    #[inline(always)]
+    fn finish_status(
+        &mut self,
+        at_rest: bool,
+        rejected: bool,
+        corr_rate: &Vector3<f64>,
+        co: &StepCoefficients,
+    ) {
+        let st = &mut self.state;
+        st.correction_ms += (corr_rate.norm_squared() - st.correction_ms) * co.k_confidence;
+        st.alignment_var *= co.alignment_keep;
+        self.status.initialising = st.time_s < self.params.tau_acc_s;
+        self.status.at_rest = at_rest;
+        self.status.accel_rejected = rejected;
+        self.status.accel_weight = if rejected { 0.0 } else { 1.0 };
     }
 }
 
@@ -365,7 +403,7 @@ impl Filter for InertialTilt {
         let n = f_e.norm();
         let mut corr_rate = Vector3::zeros();
         if n > 1e-6 {
-            let (dq_inc, delta) = tilt_correction(&(f_e * (1.0 / n)));
+            let (dq_inc, delta) = tilt_correction(&f_e, n);
             st.q_inc = product_unit(&dq_inc, &st.q_inc);
             corr_rate = delta * co.inv_dt;
         }
@@ -381,10 +419,21 @@ impl Filter for InertialTilt {
             let noise = p.gyro_noise_deg_s_rt_hz.to_radians();
             let target = noise * noise / (2.0 * p.rest_bias_tau_s) + 3e-8;
             st.bias_var += (Vector3::repeat(target) - st.bias_var) * k;
+            self.pending_corr = (Vector3::zeros(), 0);
         } else if p.motion_bias_tau_s > 0.0 && n > 1e-6 {
+            // The bias changes over minutes: the correction is summed and applied every
+            // BIAS_DECIMATION samples (one rotation to body axes instead of one per sample).
+            self.pending_corr.0 += corr_rate;
+            self.pending_corr.1 += 1;
+            if self.pending_corr.1 < BIAS_DECIMATION {
+                self.finish_status(at_rest, rejected, &corr_rate, &co);
+                return UpdateOutcome::Applied;
+            }
+            let (sum, count) = core::mem::replace(&mut self.pending_corr, (Vector3::zeros(), 0));
             let k = co.k_motion;
+            let dt_s = dt_s * f64::from(count);
             let q = product_unit(&st.q_inc, &st.q_gyr);
-            let body = rotate_back(&q, &corr_rate);
+            let body = rotate_back(&q, &sum);
             st.bias_rad_s -= body * k;
             // Body axes that lie horizontal get information; every axis forgets slowly
             // ((0.1 °/s)² per 100 s, the order of an MPU6050's bias wander).
@@ -392,17 +441,12 @@ impl Filter for InertialTilt {
             let forget = 3.05e-6 / 100.0;
             for i in 0..3 {
                 let observed = 1.0 - up[i] * up[i];
-                st.bias_var[i] = st.bias_var[i] * (1.0 - observed * k) + forget * dt_s;
+                st.bias_var[i] =
+                    st.bias_var[i] * (1.0 - observed * k * f64::from(count)) + forget * dt_s;
             }
         }
         st.bias_rad_s = st.bias_rad_s.map(|b| b.clamp(-clip, clip));
-        // Confidence ingredients (the square roots are taken when the status is asked for).
-        st.correction_ms += (corr_rate.norm_squared() - st.correction_ms) * co.k_confidence;
-        st.alignment_var *= co.alignment_keep;
-        self.status.initialising = st.time_s < p.tau_acc_s;
-        self.status.at_rest = at_rest;
-        self.status.accel_rejected = rejected;
-        self.status.accel_weight = if rejected { 0.0 } else { 1.0 };
+        self.finish_status(at_rest, rejected, &corr_rate, &co);
         UpdateOutcome::Applied
     }
 

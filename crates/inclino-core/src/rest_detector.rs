@@ -38,7 +38,7 @@ impl RestDetector {
     }
 
     /// Feed one sample taken `dt_s` after the previous one; `true` when at rest.
-    #[inline]
+    #[inline(always)]
     pub fn update(
         &mut self,
         gyro_rad_s: &Vector3<f64>,
