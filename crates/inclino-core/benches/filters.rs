@@ -9,6 +9,7 @@ use inclino_core::kalman::Kalman;
 use inclino_core::madgwick::Madgwick;
 use inclino_core::mahony::Mahony;
 use inclino_core::nalgebra::Vector3;
+use inclino_core::vehicle_tilt::VehicleTilt;
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain, ImuSample};
 
 const DT_S: f64 = 0.0035;
@@ -80,6 +81,9 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("mahony", |b| {
         b.iter(|| run(&mut Mahony::new(Default::default()), &data))
+    });
+    group.bench_function("vehicle", |b| {
+        b.iter(|| run(&mut VehicleTilt::default(), &data))
     });
     group.bench_function("kalman", |b| {
         b.iter(|| run(&mut Kalman::new(Default::default()), &data))

@@ -152,12 +152,11 @@ impl Complementary {
         let r = dcm_from_rotation_vector(&(sample.gyro_rad_s * dt_s));
         let a = &sample.accel_m_s2;
         let na2 = a.norm_squared();
-        let c = self.c_level_from_body;
-        let c_gyro = c * r;
+        let c_gyro = self.c_level_from_body * r;
         self.c_level_from_body = c_gyro;
         // (The sample is finite: `update` has checked.)
         if na2 > MIN_SPECIFIC_FORCE_M_S2 * MIN_SPECIFIC_FORCE_M_S2 {
-            let f_n = c * (r * a);
+            let f_n = c_gyro * a;
             let den = (1.0 - k) * libm::sqrt(na2) + k * f_n.z;
             let g = k / den;
             let t2 = g * g * (f_n.x * f_n.x + f_n.y * f_n.y);

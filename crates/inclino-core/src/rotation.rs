@@ -12,11 +12,17 @@ pub fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
 
 /// The two Rodrigues coefficients `(sin θ / θ, (1 − cos θ) / θ²)` for a rotation angle θ given
 /// as θ². Below θ = 0.1 rad (every step of a filter at ≥ 100 Hz below 570 °/s) they come from
-/// their Taylor series through θ⁸, exact to roundoff and free of trigonometry; above, from
-/// `sin` and `cos`.
-#[inline]
+/// their Taylor series (through θ⁶ below θ = 0.01 rad, the next terms below 3e-22; through θ¹⁰
+/// above), exact to roundoff and free of trigonometry; above, from `sin` and `cos`.
+#[inline(always)]
 pub fn rodrigues_coefficients(theta_sq: f64) -> (f64, f64) {
-    if theta_sq < 0.01 {
+    if theta_sq < 1e-4 {
+        let t = theta_sq;
+        let t2 = t * t;
+        let a = (1.0 - t * (1.0 / 6.0)) + t2 * (1.0 / 120.0 - t * (1.0 / 5040.0));
+        let b = (0.5 - t * (1.0 / 24.0)) + t2 * (1.0 / 720.0 - t * (1.0 / 40320.0));
+        (a, b)
+    } else if theta_sq < 0.01 {
         // Estrin's scheme: short dependency chains (this is on every filter's hot path).
         let (t, t2) = (theta_sq, theta_sq * theta_sq);
         let t4 = t2 * t2;
@@ -36,7 +42,7 @@ pub fn rodrigues_coefficients(theta_sq: f64) -> (f64, f64) {
 
 /// The rotation matrix `exp([φ×])` of a rotation vector φ (rad), by Rodrigues' formula written
 /// out: `R = (1 − bθ²) I + a [φ×] + b φφᵀ` (using `[φ×]² = φφᵀ − θ² I`).
-#[inline]
+#[inline(always)]
 pub fn dcm_from_rotation_vector(phi: &Vector3<f64>) -> Matrix3<f64> {
     let t = phi.norm_squared();
     let (a, b) = rodrigues_coefficients(t);
