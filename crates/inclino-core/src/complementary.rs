@@ -128,7 +128,7 @@ impl Complementary {
     /// sample time changes.
     #[inline]
     fn gain_for(&mut self, dt_s: f64) -> f64 {
-        if dt_s != self.gain_cache.0 {
+        if !crate::lowpass::same_step(dt_s, self.gain_cache.0) {
             self.gain_cache = (dt_s, self.params.gain.per_step(dt_s));
         }
         self.gain_cache.1

@@ -292,7 +292,7 @@ impl StepCoefficients {
 
     #[inline]
     fn for_dt(&mut self, dt_s: f64, p: &InertialTiltParams, time_sign: f64) -> &Self {
-        if dt_s != self.dt_s {
+        if !crate::lowpass::same_step(dt_s, self.dt_s) {
             let inv_dt = if dt_s > 0.0 { 1.0 / dt_s } else { 0.0 };
             *self = Self {
                 dt_s,

@@ -27,7 +27,7 @@ impl<const N: usize> Butterworth2<N> {
     }
 
     fn coefficients(&mut self, dt_s: f64) {
-        if dt_s == self.dt_s {
+        if same_step(dt_s, self.dt_s) {
             return;
         }
         self.dt_s = dt_s;
@@ -82,6 +82,16 @@ impl<const N: usize> Butterworth2<N> {
     }
 }
 
+/// True when a sample time equals the one coefficients were derived for, to 1e-9 relative:
+/// timestamps printed in decimal make consecutive differences disagree in their last bits (BROAD's
+/// 0.0035 s steps come out as 0.0034999999999998366, 0.0035000000000000586, …), which would otherwise
+/// recompute every coefficient (an `exp` or a `tan`) on every sample. A coefficient from a step
+/// 1e-9 away is the same to 1e-9 relative.
+#[inline]
+pub fn same_step(dt_s: f64, cached_s: f64) -> bool {
+    (dt_s - cached_s).abs() <= 1e-9 * cached_s.abs()
+}
+
 /// First-order low-pass `y ← y + (x − y)(1 − e^{−h/τ})`.
 #[derive(Debug, Clone, Copy)]
 pub struct FirstOrder<const N: usize> {
@@ -112,7 +122,7 @@ impl<const N: usize> FirstOrder<N> {
             self.initialised = true;
             return x;
         }
-        if dt_s != self.dt_s {
+        if !same_step(dt_s, self.dt_s) {
             self.dt_s = dt_s;
             self.k = if self.tau_s > 0.0 {
                 1.0 - libm::exp(-dt_s / self.tau_s)

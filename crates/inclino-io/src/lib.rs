@@ -9,6 +9,7 @@
 pub mod attitude_csv;
 pub mod dial_face;
 pub mod firmata;
+pub mod fixed_decimal;
 pub mod log_csv;
 pub mod log_writer;
 pub mod mpu6050;

@@ -9,7 +9,7 @@
 //!
 //! Gzip is recognised by its magic bytes, whatever the file name.
 use std::fs::File;
-use std::io::{BufRead, BufReader, Read};
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 use inclino_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -115,17 +115,18 @@ pub enum LogError {
         /// Its norm.
         norm: f64,
     },
-    /// The CSV layer could not split the row (bad quoting, invalid UTF-8 in a quoted field...).
-    #[error("{path}:{line}: {message}")]
-    Csv {
+    /// A line is longer than any log row could be (binary data, or no line breaks).
+    #[error("{path}:{line}: line longer than {MAX_LINE_BYTES} bytes: not a CSV log")]
+    LineTooLong {
         /// The file.
         path: PathBuf,
-        /// 1-based line (0 when unknown).
+        /// 1-based line.
         line: u64,
-        /// What the CSV parser said.
-        message: String,
     },
 }
+
+/// Longest line accepted, bytes.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
 
 struct Columns {
     t: usize,
@@ -136,10 +137,18 @@ struct Columns {
 }
 
 /// A streaming reader of the canonical log: constant memory whatever the file's length.
+///
+/// Rows are split on commas by hand (numbers never contain one): fields may carry surrounding
+/// spaces or double quotes, lines may end in CRLF, blank lines are skipped.
 pub struct LogReader {
     path: PathBuf,
-    reader: csv::Reader<Box<dyn Read + Send>>,
-    record: csv::ByteRecord,
+    input: Box<dyn BufRead + Send>,
+    /// The current line, without its line break.
+    line: Vec<u8>,
+    /// Field boundaries in `line`, `[start, end)`.
+    fields: Vec<(usize, usize)>,
+    /// 1-based number of the current line.
+    line_no: u64,
     columns: Columns,
     units: LogUnits,
     index: u64,
@@ -150,7 +159,7 @@ pub struct LogReader {
 /// Wrap a buffered stream in a gzip decoder when it starts with the gzip magic bytes.
 pub fn decompress_if_gz<R: BufRead + Send + 'static>(
     mut inner: R,
-) -> std::io::Result<Box<dyn Read + Send>> {
+) -> std::io::Result<Box<dyn BufRead + Send>> {
     let buf = inner.fill_buf()?;
     if buf.len() >= 2 && buf[0] == 0x1f && buf[1] == 0x8b {
         Ok(Box::new(BufReader::with_capacity(
@@ -185,19 +194,32 @@ impl LogReader {
             path: path.clone(),
             source,
         })?;
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .flexible(true)
-            .trim(csv::Trim::Headers)
-            .buffer_capacity(1 << 16)
-            .from_reader(inner);
-        let header = match reader.byte_headers() {
-            Ok(h) => h.clone(),
-            Err(e) => return Err(csv_error(&path, e)),
+        let mut r = Self {
+            path,
+            input: inner,
+            line: Vec::with_capacity(256),
+            fields: Vec::with_capacity(16),
+            line_no: 0,
+            columns: Columns {
+                t: 0,
+                sensors: [0; 6],
+                truth: None,
+                speed: None,
+                count: 0,
+            },
+            units: LogUnits::Si,
+            index: 0,
+            names: Vec::new(),
+            finished: false,
         };
-        let names: Vec<String> = header
+        let path = r.path.clone();
+        if !r.next_line()? {
+            return Err(LogError::Empty { path });
+        }
+        let names: Vec<String> = r
+            .fields
             .iter()
-            .map(|f| String::from_utf8_lossy(f).trim().to_string())
+            .map(|&(a, b)| String::from_utf8_lossy(unquote(&r.line[a..b])).to_string())
             .collect();
         if names.iter().all(|n| n.is_empty()) {
             return Err(LogError::Empty { path });
@@ -227,28 +249,83 @@ impl LogReader {
         } else {
             None
         };
-        let columns = Columns {
+        r.columns = Columns {
             t,
             sensors,
             truth,
             speed: find("speed_m_s"),
             count: names.len(),
         };
-        Ok(Self {
-            path,
-            reader,
-            record: csv::ByteRecord::new(),
-            columns,
-            units,
-            index: 0,
-            names,
-            finished: false,
-        })
+        r.units = units;
+        r.names = names;
+        Ok(r)
+    }
+
+    /// Read the next non-blank line into `line` and split it; `false` at the end of the input.
+    fn next_line(&mut self) -> Result<bool, LogError> {
+        loop {
+            self.line.clear();
+            self.line_no += 1;
+            let mut complete = false;
+            while !complete {
+                let buf = match self.input.fill_buf() {
+                    Ok(b) => b,
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                    Err(source) => {
+                        return Err(LogError::Io {
+                            path: self.path.clone(),
+                            source,
+                        })
+                    }
+                };
+                if buf.is_empty() {
+                    break;
+                }
+                let (take, found) = match memchr::memchr(b'\n', buf) {
+                    Some(i) => (i + 1, true),
+                    None => (buf.len(), false),
+                };
+                if self.line.len() + take > MAX_LINE_BYTES {
+                    return Err(LogError::LineTooLong {
+                        path: self.path.clone(),
+                        line: self.line_no,
+                    });
+                }
+                self.line.extend_from_slice(&buf[..take]);
+                self.input.consume(take);
+                complete = found;
+            }
+            if self.line.is_empty() {
+                return Ok(false);
+            }
+            while matches!(self.line.last(), Some(b'\n' | b'\r')) {
+                self.line.pop();
+            }
+            // Blank lines (a trailing newline, an empty last row) are not samples.
+            if self.line.iter().all(u8::is_ascii_whitespace) {
+                continue;
+            }
+            self.fields.clear();
+            let mut start = 0;
+            for i in memchr::memchr_iter(b',', &self.line) {
+                self.fields.push((start, i));
+                start = i + 1;
+            }
+            self.fields.push((start, self.line.len()));
+            return Ok(true);
+        }
     }
 
     /// Whether the sensor columns are SI or raw.
     pub fn units(&self) -> LogUnits {
         self.units
+    }
+
+    /// Do not read the truth columns (a consumer that has no use for them, such as `replay`,
+    /// saves their parsing; the records then carry no truth).
+    pub fn without_truth(mut self) -> Self {
+        self.columns.truth = None;
+        self
     }
 
     /// Whether the log has truth quaternion columns.
@@ -267,15 +344,20 @@ impl LogReader {
     }
 
     fn field(&self, idx: usize, line: u64) -> Result<f64, LogError> {
-        let bytes = self.record.get(idx).unwrap_or(b"");
-        // Fields are not trimmed by the CSV layer (that costs an allocation per row); surrounding
-        // spaces are stripped here, only when there are any.
-        let bytes = if bytes.first().is_some_and(u8::is_ascii_whitespace)
-            || bytes.last().is_some_and(u8::is_ascii_whitespace)
-        {
-            bytes.trim_ascii()
-        } else {
-            bytes
+        let bytes = self
+            .fields
+            .get(idx)
+            .map_or(&b""[..], |&(a, b)| &self.line[a..b]);
+        // Surrounding spaces and quotes are stripped, only when there are any.
+        let bytes = match (bytes.first(), bytes.last()) {
+            (Some(f), Some(l)) if f.is_ascii_digit() || *f == b'-' => {
+                if l.is_ascii_whitespace() || *l == b'"' {
+                    unquote(bytes)
+                } else {
+                    bytes
+                }
+            }
+            _ => unquote(bytes),
         };
         match fast_float2::parse::<f64, _>(bytes) {
             Ok(v) => Ok(v),
@@ -289,11 +371,11 @@ impl LogReader {
     }
 
     fn parse_record(&self, line: u64) -> Result<LogRecord, LogError> {
-        if self.record.len() < self.columns.count {
+        if self.fields.len() < self.columns.count {
             return Err(LogError::ShortRow {
                 path: self.path.clone(),
                 line,
-                found: self.record.len(),
+                found: self.fields.len(),
                 expected: self.columns.count,
             });
         }
@@ -341,18 +423,12 @@ impl LogReader {
     }
 }
 
-fn csv_error(path: &Path, e: csv::Error) -> LogError {
-    let line = e.position().map(|p| p.line()).unwrap_or(0);
-    match e.into_kind() {
-        csv::ErrorKind::Io(source) => LogError::Io {
-            path: path.to_path_buf(),
-            source,
-        },
-        kind => LogError::Csv {
-            path: path.to_path_buf(),
-            line,
-            message: format!("{kind:?}"),
-        },
+/// A field without surrounding spaces and double quotes.
+fn unquote(bytes: &[u8]) -> &[u8] {
+    let b = bytes.trim_ascii();
+    match b {
+        [b'"', inner @ .., b'"'] => inner.trim_ascii(),
+        _ => b,
     }
 }
 
@@ -387,29 +463,22 @@ impl Iterator for LogReader {
         if self.finished {
             return None;
         }
-        loop {
-            match self.reader.read_byte_record(&mut self.record) {
-                Ok(false) => {
+        match self.next_line() {
+            Ok(false) => {
+                self.finished = true;
+                None
+            }
+            Ok(true) => {
+                let out = self.parse_record(self.line_no);
+                self.index += 1;
+                if out.is_err() {
                     self.finished = true;
-                    return None;
                 }
-                Ok(true) => {
-                    let line = self.record.position().map(|p| p.line()).unwrap_or(0);
-                    // Blank lines (a trailing newline, an empty last row) are not samples.
-                    if self.record.len() == 1 && self.record.get(0).is_some_and(|f| f.is_empty()) {
-                        continue;
-                    }
-                    let out = self.parse_record(line);
-                    self.index += 1;
-                    if out.is_err() {
-                        self.finished = true;
-                    }
-                    return Some(out);
-                }
-                Err(e) => {
-                    self.finished = true;
-                    return Some(Err(csv_error(&self.path, e)));
-                }
+                Some(out)
+            }
+            Err(e) => {
+                self.finished = true;
+                Some(Err(e))
             }
         }
     }
@@ -476,6 +545,29 @@ mod tests {
             .collect();
         assert_eq!(direct.len(), 10_001);
         assert_eq!(direct, ahead);
+    }
+
+    #[test]
+    fn quoted_fields_crlf_and_blank_lines_are_accepted() {
+        let r = reader(
+            "\"t_s\",\"gx_rad_s\",gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2\r\n\r\n\"0.5\", \"1\" ,2,3,4,5,6\r\n\n0.6,1,2,3,4,5,-6.5e-1\r\n",
+        )
+        .unwrap();
+        let rows: Vec<_> = r.collect::<Result<_, _>>().unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!((rows[0].t_s, rows[0].gyro.x, rows[0].line), (0.5, 1.0, 3));
+        assert_eq!((rows[1].accel.z, rows[1].line), (-0.65, 5));
+    }
+
+    #[test]
+    fn a_line_without_breaks_is_refused_with_its_place() {
+        let mut text = format!("{CANONICAL_HEADER}\n0,0,0,0,0,0,9.8,1,0,0,0\n");
+        text.extend(std::iter::repeat_n('x', MAX_LINE_BYTES + 10));
+        let rows: Vec<_> = reader(&text).unwrap().collect();
+        assert_eq!(rows.len(), 2);
+        assert!(rows[0].is_ok());
+        let e = rows[1].as_ref().unwrap_err().to_string();
+        assert!(e.contains(":3: line longer than"), "{e}");
     }
 
     #[test]

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use inclino_core::angles::EulerZyx;
-use inclino_io::{AttitudeWriter, LogReader, LogUnits};
+use inclino_io::attitude_csv::{AttitudeRow, AttitudeThread};
+use inclino_io::{LogReader, LogUnits};
 
 use super::CalibrationOption;
 use crate::filter_choice::FilterOptions;
@@ -43,15 +43,16 @@ pub const STATUS_COLUMNS: [&str; 6] = [
 pub fn run(args: &ReplayArgs) -> Result<()> {
     let spec = args.filter.spec()?;
     let calibration = args.calibration.load()?;
-    let reader = LogReader::open(&args.input)?;
+    // The output has no use for the truth columns.
+    let reader = LogReader::open(&args.input)?.without_truth();
     if reader.units() == LogUnits::Raw && args.calibration.calibration.is_none() {
         eprintln!(
             "{}: raw sensor columns but no --calibration; treating them as rad/s and m/s²",
             args.input.display()
         );
     }
-    let sink: Box<dyn Write> = if args.output.as_os_str() == "-" {
-        Box::new(std::io::stdout().lock())
+    let sink: Box<dyn Write + Send> = if args.output.as_os_str() == "-" {
+        Box::new(std::io::stdout())
     } else {
         Box::new(
             File::create(&args.output)
@@ -63,7 +64,9 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
     } else {
         &[]
     };
-    let mut out = AttitudeWriter::new(sink, extra)?;
+    // Three stages on their own threads: parsing (read-ahead), the filter (here), formatting.
+    let mut out = AttitudeThread::spawn(sink, extra)
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
     let result = run_log(
         reader.read_ahead(4096),
         &spec,
@@ -71,29 +74,25 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         args.filter.mode(),
         |step| {
             let q = step.attitude;
-            let (roll_rad, pitch_rad) = EulerZyx::roll_pitch_from_quaternion(&q);
             let st = &step.status;
             let flag = |b: bool| if b { 1.0 } else { 0.0 };
-            let status = [
-                flag(st.initialising),
-                flag(st.at_rest),
-                flag(st.accel_rejected),
-                st.accel_weight,
-                st.roll_sigma_rad.to_degrees(),
-                st.pitch_sigma_rad.to_degrees(),
-            ];
-            out.row(
-                step.record.t_s,
-                [q.w, q.i, q.j, q.k],
-                roll_rad.to_degrees(),
-                pitch_rad.to_degrees(),
-                if args.with_status { &status } else { &[] },
-            )?;
+            out.push(AttitudeRow {
+                t_s: step.record.t_s,
+                q: [q.w, q.i, q.j, q.k],
+                extra: [
+                    flag(st.initialising),
+                    flag(st.at_rest),
+                    flag(st.accel_rejected),
+                    st.accel_weight,
+                    st.roll_sigma_rad.to_degrees(),
+                    st.pitch_sigma_rad.to_degrees(),
+                ],
+            })?;
             Ok(())
         },
     );
     // Whatever happened, what was computed is written out.
-    out.flush()
+    out.finish()
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let summary = result.with_context(|| format!("{}", args.input.display()))?;
     eprint!("{}", summary.report(&args.input.display().to_string()));
