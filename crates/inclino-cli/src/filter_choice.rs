@@ -44,7 +44,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "rest_min_s" = 1.5, "rest detection: minimum duration, s";
         "bias_clip_deg_s" = 2.0, "largest accepted bias per axis, °/s";
         "alignment_s" = 0.5, "initial alignment window, s";
-        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer saturation per axis, m/s² (inf: unknown)";
+        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
         "gyro_delay_s" = 0.002, "gyro group delay compensated by extrapolation, s";
     ]),
     ("vehicle", "for a sensor fixed in a wheeled vehicle, X forward: estimates the speed from the no-side-slip constraint and removes turn and braking accelerations", params![
@@ -58,20 +58,23 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
         "rest_min_s" = 1.5, "rest detection: minimum duration, s";
         "alignment_s" = 0.5, "initial alignment window, s";
-        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer saturation per axis, m/s² (inf: unknown)";
+        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
     ]),
     ("complementary", "the seed's complementary DCM filter, eq. (5)", params![
         "k" = 0.05, "gain per step, 0 ≤ k < 1 (the seed's)";
         "tau_s" = 0.0, "time constant, s (> 0 overrides k: k = dt/(tau + dt))";
         "alignment_s" = 0.5, "initial alignment window, s";
+        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
     ]),
     ("madgwick", "Madgwick's gradient-descent filter (6D)", params![
         "beta" = 0.033, "gradient-descent gain, rad/s";
+        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
     ]),
     ("mahony", "Mahony's explicit complementary filter with integral (bias) term and anti-windup", params![
         "kp" = 0.74, "proportional gain, rad/s";
         "ki" = 0.0012, "integral gain, rad/s²";
         "integral_limit_deg_s" = 2.0, "anti-windup: largest integral correction per axis, °/s";
+        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
     ]),
     ("kalman", "multiplicative EKF on attitude with gyro-bias states", params![
         "gyro_noise_deg_s_rt_hz" = 0.2, "gyro white-noise density (also covers scale errors), °/s/√Hz";
@@ -80,6 +83,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "disturbance_gain" = 1.0, "noise inflation per unit of ||f| − g|/g";
         "rejection" = 0.5, "||f| − g|/g above which a sample is not used";
         "accel_prefilter_tau_s" = 2.75, "inertial-frame low-pass of the accelerometer, s (0: raw)";
+        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
     ]),
     ("accel-only", "tilt of each accelerometer sample (complementary k = 1)", params![]),
     ("gyro-only", "gyro integration from the initial alignment (complementary k = 0)", params![
@@ -382,11 +386,15 @@ impl FilterSpec {
                 accel_saturation_m_s2: p("accel_saturation_m_s2"),
                 ..VehicleTiltParams::default()
             })),
-            "madgwick" => Box::new(Madgwick::new(MadgwickParams { beta: p("beta") })),
+            "madgwick" => Box::new(Madgwick::new(MadgwickParams {
+                beta: p("beta"),
+                accel_saturation_m_s2: p("accel_saturation_m_s2"),
+            })),
             "mahony" => Box::new(Mahony::new(MahonyParams {
                 kp: p("kp"),
                 ki: p("ki"),
                 integral_limit_deg_s: p("integral_limit_deg_s"),
+                accel_saturation_m_s2: p("accel_saturation_m_s2"),
                 ..MahonyParams::default()
             })),
             "kalman" => Box::new(Kalman::new(KalmanParams {
@@ -396,6 +404,7 @@ impl FilterSpec {
                 disturbance_gain: p("disturbance_gain"),
                 rejection: p("rejection"),
                 accel_prefilter_tau_s: p("accel_prefilter_tau_s"),
+                accel_saturation_m_s2: p("accel_saturation_m_s2"),
                 ..KalmanParams::default()
             })),
             name => {
@@ -406,10 +415,16 @@ impl FilterSpec {
                     _ => Gain::PerStep(p("k")),
                 };
                 let alignment_s = self.params.get("alignment_s").copied().unwrap_or(0.5);
+                let saturation = self
+                    .params
+                    .get("accel_saturation_m_s2")
+                    .copied()
+                    .unwrap_or(f64::INFINITY);
                 Box::new(Complementary::new(ComplementaryParams {
                     gain,
                     integrator: self.integrator,
                     alignment_s,
+                    accel_saturation_m_s2: saturation,
                     reorthonormalise: true,
                 }))
             }

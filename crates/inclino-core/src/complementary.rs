@@ -24,7 +24,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::accel_dcm::{dcm_from_accel, MIN_SPECIFIC_FORCE_M_S2};
 use crate::alignment::Alignment;
-use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::poisson::{Integrator, IntegratorKind, PoissonIntegrator};
 use crate::rotation::{
     dcm_from_rotation_vector, orthonormalise_step, quaternion_from_dcm, rodrigues_coefficients,
@@ -63,6 +63,9 @@ pub struct ComplementaryParams {
     pub integrator: IntegratorKind,
     /// Initial alignment window, s; default 0.5.
     pub alignment_s: f64,
+    /// Accelerometer full scale per axis, m/s²: a sample at or beyond it is not used (the step
+    /// is the gyro's alone; default infinite = unknown).
+    pub accel_saturation_m_s2: f64,
     /// Re-orthonormalise the blended DCM each step; default on. Off shows eq. (5) literally.
     pub reorthonormalise: bool,
 }
@@ -73,6 +76,7 @@ impl Default for ComplementaryParams {
             gain: Gain::PerStep(0.05),
             integrator: IntegratorKind::Exponential,
             alignment_s: 0.5,
+            accel_saturation_m_s2: f64::INFINITY,
             reorthonormalise: true,
         }
     }
@@ -155,7 +159,9 @@ impl Complementary {
         let c_gyro = self.c_level_from_body * r;
         self.c_level_from_body = c_gyro;
         // (The sample is finite: `update` has checked.)
-        if na2 > MIN_SPECIFIC_FORCE_M_S2 * MIN_SPECIFIC_FORCE_M_S2 {
+        if na2 > MIN_SPECIFIC_FORCE_M_S2 * MIN_SPECIFIC_FORCE_M_S2
+            && !accel_saturated(a, self.params.accel_saturation_m_s2)
+        {
             let f_n = c_gyro * a;
             let den = (1.0 - k) * libm::sqrt(na2) + k * f_n.z;
             let g = k / den;
@@ -285,7 +291,12 @@ impl Filter for Complementary {
         let c_gyro = self
             .integrator
             .step(&self.c_level_from_body, &sample.gyro_rad_s, dt_s);
-        let mut c = match dcm_from_accel(&sample.accel_m_s2, &c_gyro) {
+        let accel = if accel_saturated(&sample.accel_m_s2, self.params.accel_saturation_m_s2) {
+            None
+        } else {
+            dcm_from_accel(&sample.accel_m_s2, &c_gyro)
+        };
+        let mut c = match accel {
             Some(c_accel) => {
                 let k = self.params.gain.per_step(dt_s);
                 self.status.accel_rejected = false;

@@ -75,6 +75,14 @@ pub trait Filter {
     fn set_time_reversed(&mut self, _reversed: bool) {}
 }
 
+/// True when an accelerometer axis is at or beyond the sensor's full scale `full_scale_m_s2`
+/// (infinite: unknown, never): the sample was clipped, so its direction is wrong, and every
+/// filter then skips its accelerometer correction for that sample (flagged `accel_rejected`).
+#[inline]
+pub fn accel_saturated(accel_m_s2: &nalgebra::Vector3<f64>, full_scale_m_s2: f64) -> bool {
+    accel_m_s2.amax() >= full_scale_m_s2
+}
+
 /// The common guard at the top of every `update`: `Some(outcome)` when the sample must be skipped.
 #[inline]
 pub fn reject_sample(sample: &ImuSample, dt_s: f64) -> Option<UpdateOutcome> {

@@ -22,7 +22,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::lowpass::Butterworth2;
 use crate::metrics::up_in_body_from_quaternion;
 use crate::rotation::{quaternion_from_rotation_vector, skew};
@@ -53,6 +53,9 @@ pub struct KalmanParams {
     /// Time constant of the inertial-frame prefilter of the accelerometer, s (default 2.75;
     /// 0 = raw samples).
     pub accel_prefilter_tau_s: f64,
+    /// Accelerometer full scale per axis, m/s²: a sample at or beyond it is not used, and the
+    /// prefilter repeats its last input (default infinite = unknown).
+    pub accel_saturation_m_s2: f64,
 }
 
 impl Default for KalmanParams {
@@ -66,6 +69,7 @@ impl Default for KalmanParams {
             initial_bias_sigma_deg_s: 0.5,
             alignment_s: 0.5,
             accel_prefilter_tau_s: 2.75,
+            accel_saturation_m_s2: f64::INFINITY,
         }
     }
 }
@@ -82,6 +86,8 @@ pub struct Kalman {
     status: FilterStatus,
     q_gyr: UnitQuaternion<f64>,
     prefilter: Butterworth2<3>,
+    /// The last unsaturated specific force in the prefilter's frame.
+    last_f_i: Option<Vector3<f64>>,
 }
 
 impl Kalman {
@@ -104,6 +110,7 @@ impl Kalman {
             status: FilterStatus::default(),
             q_gyr: UnitQuaternion::identity(),
             prefilter: Butterworth2::new(params.accel_prefilter_tau_s),
+            last_f_i: None,
         }
     }
 
@@ -136,8 +143,13 @@ impl Filter for Kalman {
         let dq = *quaternion_from_rotation_vector(&(w * dt_s)).quaternion();
         self.q = UnitQuaternion::new_normalize(*self.q.quaternion() * dq);
         self.q_gyr = UnitQuaternion::new_normalize(*self.q_gyr.quaternion() * dq);
+        let saturated = accel_saturated(&sample.accel_m_s2, pr.accel_saturation_m_s2);
         let f_body = if pr.accel_prefilter_tau_s > 0.0 {
-            let f_i = self.q_gyr * sample.accel_m_s2;
+            let f_i = match (saturated, self.last_f_i) {
+                (true, Some(last)) => last,
+                _ => self.q_gyr * sample.accel_m_s2,
+            };
+            self.last_f_i = Some(f_i);
             let lp = Vector3::from(self.prefilter.step(f_i.into(), dt_s));
             self.q_gyr.inverse() * lp
         } else {
@@ -165,7 +177,7 @@ impl Filter for Kalman {
         } else {
             f64::INFINITY
         };
-        let use_acc = dev <= pr.rejection;
+        let use_acc = dev <= pr.rejection && !saturated;
         self.status.accel_rejected = !use_acc;
         if use_acc {
             let z = f_body / n;

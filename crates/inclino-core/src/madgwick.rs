@@ -10,7 +10,7 @@
 use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
 
 use crate::alignment::attitude_from_one_sample;
-use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::sample::ImuSample;
 
 /// Settings of the Madgwick filter.
@@ -18,11 +18,17 @@ use crate::sample::ImuSample;
 pub struct MadgwickParams {
     /// Gradient-descent gain β, rad/s (default 0.033, the `ahrs` package's).
     pub beta: f64,
+    /// Accelerometer full scale per axis, m/s²: a sample at or beyond it is not used (default
+    /// infinite = unknown).
+    pub accel_saturation_m_s2: f64,
 }
 
 impl Default for MadgwickParams {
     fn default() -> Self {
-        Self { beta: 0.033 }
+        Self {
+            beta: 0.033,
+            accel_saturation_m_s2: f64::INFINITY,
+        }
     }
 }
 
@@ -70,8 +76,14 @@ impl Filter for Madgwick {
         }
         let q = self.q;
         let mut q_dot = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
-        let a_norm = sample.accel_m_s2.norm();
+        let saturated = accel_saturated(&sample.accel_m_s2, self.params.accel_saturation_m_s2);
+        let a_norm = if saturated {
+            0.0
+        } else {
+            sample.accel_m_s2.norm()
+        };
         self.status.accel_rejected = a_norm <= 0.0;
+        self.status.accel_weight = if a_norm > 0.0 { 1.0 } else { 0.0 };
         if a_norm > 0.0 {
             let a = sample.accel_m_s2 / a_norm;
             let n = q.norm();

@@ -7,7 +7,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::attitude_from_one_sample;
-use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::metrics::up_in_body_from_quaternion;
 use crate::rotation::quaternion_from_rotation_vector;
 use crate::sample::ImuSample;
@@ -24,6 +24,9 @@ pub struct MahonyParams {
     /// The accelerometer is ignored when |f| differs from g by more than this fraction
     /// (default 1 = never for ordinary motion).
     pub accel_rejection: f64,
+    /// Accelerometer full scale per axis, m/s²: a sample at or beyond it is not used (default
+    /// infinite = unknown).
+    pub accel_saturation_m_s2: f64,
 }
 
 impl Default for MahonyParams {
@@ -33,6 +36,7 @@ impl Default for MahonyParams {
             ki: 0.0012,
             integral_limit_deg_s: 2.0,
             accel_rejection: 1.0,
+            accel_saturation_m_s2: f64::INFINITY,
         }
     }
 }
@@ -79,7 +83,9 @@ impl Filter for Mahony {
         }
         let n = sample.accel_m_s2.norm();
         let g = crate::STANDARD_GRAVITY_M_S2;
-        let use_acc = n > 0.0 && ((n - g) / g).abs() <= self.params.accel_rejection;
+        let use_acc = n > 0.0
+            && ((n - g) / g).abs() <= self.params.accel_rejection
+            && !accel_saturated(&sample.accel_m_s2, self.params.accel_saturation_m_s2);
         let mut e = Vector3::zeros();
         if use_acc {
             let a = sample.accel_m_s2 / n;

@@ -5,6 +5,7 @@ use inclino_core::inertial_tilt::InertialTilt;
 use inclino_core::kalman::Kalman;
 use inclino_core::madgwick::Madgwick;
 use inclino_core::mahony::Mahony;
+use inclino_core::metrics::inclination_error_rad;
 use inclino_core::nalgebra::Vector3;
 use inclino_core::rotation::up_in_body;
 use inclino_core::vehicle_tilt::VehicleTilt;
@@ -51,5 +52,68 @@ proptest! {
                 prop_assert!(st.roll_sigma_rad.is_nan() || st.roll_sigma_rad >= 0.0);
             }
         }
+    }
+}
+
+/// Every filter with the sensor's full scale set (±2 g, 19.6 m/s²): a burst of clipped samples
+/// (a shock that saturates two axes, pointing 45° away from the vertical) is flagged and not used.
+#[test]
+fn saturated_samples_are_flagged_and_not_used() {
+    use inclino_core::inertial_tilt::InertialTiltParams;
+    use inclino_core::kalman::KalmanParams;
+    use inclino_core::madgwick::MadgwickParams;
+    use inclino_core::mahony::MahonyParams;
+    use inclino_core::vehicle_tilt::VehicleTiltParams;
+    use inclino_core::ComplementaryParams;
+    let fs = 19.6;
+    let filters: Vec<Box<dyn Filter>> = vec![
+        Box::new(InertialTilt::new(InertialTiltParams {
+            accel_saturation_m_s2: fs,
+            ..Default::default()
+        })),
+        Box::new(VehicleTilt::new(VehicleTiltParams {
+            accel_saturation_m_s2: fs,
+            ..Default::default()
+        })),
+        Box::new(Complementary::new(ComplementaryParams {
+            accel_saturation_m_s2: fs,
+            ..Default::default()
+        })),
+        Box::new(Madgwick::new(MadgwickParams {
+            accel_saturation_m_s2: fs,
+            ..Default::default()
+        })),
+        Box::new(Mahony::new(MahonyParams {
+            accel_saturation_m_s2: fs,
+            ..Default::default()
+        })),
+        Box::new(Kalman::new(KalmanParams {
+            accel_saturation_m_s2: fs,
+            ..Default::default()
+        })),
+    ];
+    let level = ImuSample::new(Vector3::new(1e-4, 0.0, 0.0), Vector3::new(0.0, 0.0, 9.81));
+    let clipped = ImuSample::new(Vector3::new(1e-4, 0.0, 0.0), Vector3::new(fs, 0.0, fs));
+    for mut f in filters {
+        for i in 0..300 {
+            f.update(&level, if i == 0 { 0.0 } else { 0.01 });
+        }
+        let before = f.attitude();
+        let mut worst = 0.0f64;
+        for _ in 0..50 {
+            f.update(&clipped, 0.01);
+            assert!(f.status().accel_rejected, "{}: not flagged", f.name());
+            assert_eq!(f.status().accel_weight, 0.0, "{}", f.name());
+            worst = worst.max(inclination_error_rad(&before, &f.attitude()));
+        }
+        // The gyro alone turns the body by 0.5 s × 1e-4 rad/s = 0.003°.
+        assert!(
+            worst.to_degrees() < 0.005,
+            "{}: tilt moved {}°",
+            f.name(),
+            worst.to_degrees()
+        );
+        f.update(&level, 0.01);
+        assert!(!f.status().accel_rejected, "{}: still flagged", f.name());
     }
 }

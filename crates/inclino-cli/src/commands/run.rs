@@ -86,6 +86,17 @@ trait Source {
     fn servos(&mut self) -> Option<&mut dyn ServoOut> {
         None
     }
+    /// The accelerometer's full scale per axis, m/s², where the source knows it (an MPU6050 at
+    /// its configured range, or the simulated one); a sample there is clipped.
+    fn accel_full_scale_m_s2(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// Full scale of an MPU6050 accelerometer range in m/s², less 0.5 % so that a clipped sample
+/// still counts after a calibration's small scale and offset corrections.
+fn mpu6050_full_scale_m_s2(range: mpu6050::AccelRange) -> f64 {
+    0.995 * range.full_scale_g() * inclino_core::STANDARD_GRAVITY_M_S2
 }
 
 trait ServoOut {
@@ -111,6 +122,10 @@ struct SimSource {
 }
 
 impl Source for SimSource {
+    fn accel_full_scale_m_s2(&self) -> Option<f64> {
+        // The simulated sensor is an MPU6050 at its default range.
+        Some(mpu6050_full_scale_m_s2(mpu6050::AccelRange::default()))
+    }
     fn next(&mut self, _stop: &AtomicBool) -> Result<Option<Reading>> {
         let Some(s) = self.samples.next() else {
             return Ok(None);
@@ -253,6 +268,11 @@ impl FirmataSource {
 }
 
 impl Source for FirmataSource {
+    fn accel_full_scale_m_s2(&self) -> Option<f64> {
+        Some(mpu6050_full_scale_m_s2(
+            mpu6050::Config::default().accel_range,
+        ))
+    }
     fn next(&mut self, stop: &AtomicBool) -> Result<Option<Reading>> {
         let dt = f64::from(self.interval_ms) / 1000.0;
         loop {
@@ -335,6 +355,11 @@ mod linux_i2c {
 
 #[cfg(target_os = "linux")]
 impl Source for LinuxI2cSource {
+    fn accel_full_scale_m_s2(&self) -> Option<f64> {
+        Some(mpu6050_full_scale_m_s2(
+            mpu6050::Config::default().accel_range,
+        ))
+    }
     fn next(&mut self, stop: &AtomicBool) -> Result<Option<Reading>> {
         if stop.load(Ordering::Relaxed) {
             return Ok(None);
@@ -427,7 +452,7 @@ fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
 
 /// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let spec = args.filter.spec()?;
+    let mut spec = args.filter.spec()?;
     let calibration = args.calibration.load()?;
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -435,6 +460,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
         let _ = ctrlc::set_handler(move || s.store(true, Ordering::Relaxed));
     }
     let mut src = source(args)?;
+    // A sensor that knows its range flags clipped samples, unless a full scale was given.
+    if let (Some(fs), Some(v)) = (
+        src.accel_full_scale_m_s2(),
+        spec.params.get_mut("accel_saturation_m_s2"),
+    ) {
+        if v.is_infinite() {
+            *v = fs;
+        }
+    }
     let mut filter = spec.build();
     let dial_params = args.dial.params()?;
     let (mut pitch_dial, mut roll_dial) = (Dial::new(dial_params), Dial::new(dial_params));
