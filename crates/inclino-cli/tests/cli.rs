@@ -1,4 +1,6 @@
 //! The `inclino` command as a user sees it: outputs, exit codes, and messages on bad input.
+mod common;
+use common::csv_rows;
 use std::path::PathBuf;
 
 use assert_cmd::Command;
@@ -108,13 +110,7 @@ fn replay_writes_the_attitude_csv() {
         .assert()
         .success();
     let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
-    let last: Vec<f64> = stdout
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let last = csv_rows(&stdout).pop().unwrap();
     assert_eq!(last[0], 2.99);
     assert!((last[1] - 1.0).abs() < 1e-12 && last[5].abs() < 1e-9 && last[6].abs() < 1e-9);
 }
@@ -282,13 +278,7 @@ fn a_calibration_profile_is_applied_and_a_bad_one_refused() {
         .assert()
         .success();
     let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
-    let last: Vec<f64> = stdout
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let last = csv_rows(&stdout).pop().unwrap();
     assert!(
         last[5].abs() < 1e-9 && last[6].abs() < 1e-9,
         "level after calibration: {last:?}"
@@ -573,13 +563,7 @@ fn positions_sidecar_lists_the_poses_and_calibration_truth_gives_raw_columns() {
         .assert()
         .success();
     let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
-    let row: Vec<f64> = stdout
-        .lines()
-        .nth(300)
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let row = csv_rows(&stdout).swap_remove(299);
     assert!(
         (row[6] + 90.0).abs() < 1.0,
         "pitch with X up is −90° in our convention: {row:?}"
@@ -719,14 +703,11 @@ fn replay_with_status_appends_the_health_columns() {
         .assert()
         .success();
     let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
-    let mut lines = text.lines();
     assert_eq!(
-        lines.next(),
+        text.lines().next(),
         Some("t_s,qw,qx,qy,qz,roll_deg,pitch_deg,initialising,at_rest,accel_rejected,accel_weight,roll_sigma_deg,pitch_sigma_deg")
     );
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = csv_rows(&text);
     // The trial starts at rest: the filter says so after its rest window, and its 1σ is finite.
     assert_eq!(rows[2000][8], 1.0, "at rest at t = 7 s");
     assert!(rows
@@ -760,11 +741,7 @@ fn saturated_accelerometer_samples_are_flagged() {
         .assert()
         .success();
     let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = csv_rows(&text);
     assert!(
         rows[305][9] == 1.0 && rows[305][10] == 0.0,
         "flagged and not used: {:?}",
@@ -1117,11 +1094,7 @@ mod instrument {
             .success();
         let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
         let text = std::fs::read_to_string(&log_path).unwrap();
-        let rows: Vec<Vec<f64>> = text
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-            .collect();
+        let rows = csv_rows(&text);
         assert!(rows.len() >= 495, "{} rows; {err}", rows.len());
         // Device time: 100 samples per second at the 10 ms interval.
         let span = rows.last().unwrap()[0] - rows[0][0];

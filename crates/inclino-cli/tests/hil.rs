@@ -5,6 +5,8 @@
 //! every burst it served and every servo pulse on D9/D10.
 //!
 //! Needs `gcc`, Debian's `simavr` + `libsimavr-dev`, `npm` and `tar` (`.ci/run` installs them).
+mod common;
+use common::csv_rows;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command as Proc, Stdio};
@@ -111,8 +113,7 @@ fn trajectory(dir: &Path) -> Traj {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut raw = Vec::new();
     let mut truth = Vec::new();
-    for line in text.lines().skip(1) {
-        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+    for v in csv_rows(&text) {
         let lsb_g = |a: f64| (a / 9.80665 * 16384.0).round() as i16;
         let lsb_w = |w: f64| (w.to_degrees() * 131.0).round() as i16;
         raw.push(RawSample {
@@ -231,11 +232,7 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
     eprintln!("{stderr}");
 
     let text = std::fs::read_to_string(&log).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = csv_rows(&text);
     // 2. Every logged sample is exactly the burst the emulated MPU6050 served for it.
     let all = lines.lock().unwrap().clone();
     let latches: Vec<(f64, usize)> = all
@@ -377,11 +374,7 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         "{err}"
     );
     let text = std::fs::read_to_string(&log2).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = csv_rows(&text);
     assert!(
         rows.len() + 1 > before,
         "rows lost: {before} before, {} after",

@@ -163,6 +163,16 @@ impl SensorModel {
     }
 }
 
+/// A matrix as row-major nested arrays, the layout of the calibration profile files and the
+/// reports (`[[m₁₁, m₁₂, m₁₃], …]`).
+pub fn matrix_rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+    ]
+}
+
 impl Default for SensorModel {
     fn default() -> Self {
         Self::identity()

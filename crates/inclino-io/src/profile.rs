@@ -80,11 +80,7 @@ impl SensorSection {
         let k = m.scale();
         let o = m.offset();
         Self {
-            scale: [
-                [k[(0, 0)], k[(0, 1)], k[(0, 2)]],
-                [k[(1, 0)], k[(1, 1)], k[(1, 2)]],
-                [k[(2, 0)], k[(2, 1)], k[(2, 2)]],
-            ],
+            scale: inclino_core::calibration::matrix_rows(k),
             offset: [o.x, o.y, o.z],
         }
     }

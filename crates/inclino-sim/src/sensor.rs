@@ -18,6 +18,7 @@
 //! the LSB mapped into raw units.
 use std::path::Path;
 
+use inclino_core::calibration::matrix_rows;
 use inclino_core::nalgebra::{Matrix3, Vector3};
 use inclino_core::{Calibration, STANDARD_GRAVITY_M_S2 as G};
 use rand::{Rng, SeedableRng};
@@ -353,14 +354,6 @@ pub struct DrawnErrors {
     pub accel_scale: [[f64; 3]; 3],
 }
 
-fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
-    [
-        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
-    ]
-}
-
 /// One output sample of the sensor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorOutput {
@@ -449,8 +442,8 @@ impl Sensor {
         DrawnErrors {
             gyro_bias_rad_s: self.gyro_bias.into(),
             accel_bias_m_s2: self.accel_bias.into(),
-            gyro_scale: rows(&self.gyro_scale),
-            accel_scale: rows(&self.accel_scale),
+            gyro_scale: matrix_rows(&self.gyro_scale),
+            accel_scale: matrix_rows(&self.accel_scale),
         }
     }
 

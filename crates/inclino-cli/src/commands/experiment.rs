@@ -194,6 +194,31 @@ fn downsample(points: Vec<(f64, f64)>, max: usize) -> Vec<(f64, f64)> {
     points.into_iter().step_by(step).collect()
 }
 
+/// A filter's label and its `(t_s, pitch_deg, roll_deg)` samples.
+type AngleTrace = (String, Vec<(f64, f64, f64)>);
+
+/// One chart series per filter from its trace, pitch or roll, thinned to `max` points; gyro-only
+/// is left out (it drifts off the chart).
+fn filter_angle_series(
+    traces: &[AngleTrace],
+    pitch: bool,
+    max: usize,
+) -> Vec<Series> {
+    traces
+        .iter()
+        .filter(|(label, _)| !label.starts_with("gyro"))
+        .map(|(label, tr)| Series {
+            name: label.clone(),
+            points: downsample(
+                tr.iter()
+                    .map(|&(t, p, r)| (t, if pitch { p } else { r }))
+                    .collect(),
+                max,
+            ),
+        })
+        .collect()
+}
+
 fn chart(path: &Path, title: &str, y_label: &str, series: Vec<Series>) -> Result<()> {
     LineChart {
         title: title.into(),
@@ -286,7 +311,14 @@ fn run_static(a: &StaticArgs) -> Result<()> {
             "pitch_mean_error_deg": mean(&pitch) - true_pitch, "roll_mean_error_deg": mean(&roll) - true_roll,
             "pitch_rmse_deg": ep.rms(), "roll_rmse_deg": er.rms(),
         }));
-        angle_series.push((label.clone(), t, pitch, roll));
+        angle_series.push((
+            label.clone(),
+            t.iter()
+                .zip(&pitch)
+                .zip(&roll)
+                .map(|((&t, &p), &r)| (t, p, r))
+                .collect::<Vec<_>>(),
+        ));
     }
     if let Some(dir) = &c.plot {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -330,24 +362,7 @@ fn run_static(a: &StaticArgs) -> Result<()> {
             accs,
         )?;
         for (which, pick) in [("pitch", 2usize), ("roll", 3usize)] {
-            let mut series: Vec<Series> = angle_series
-                .iter()
-                .filter(|s| !s.0.starts_with("gyro"))
-                .map(|(label, t, p, r)| Series {
-                    name: label.clone(),
-                    points: downsample(
-                        t.iter()
-                            .copied()
-                            .zip(if pick == 2 {
-                                p.iter().copied()
-                            } else {
-                                r.iter().copied()
-                            })
-                            .collect(),
-                        4000,
-                    ),
-                })
-                .collect();
+            let mut series = filter_angle_series(&angle_series, pick == 2, 4000);
             let truth = if pick == 2 { true_pitch } else { true_roll };
             series.push(Series {
                 name: "table (truth)".into(),
@@ -485,17 +500,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
                     5000,
                 ),
             }];
-            for (label, tr) in traces.iter().filter(|(l, _)| !l.starts_with("gyro")) {
-                series.push(Series {
-                    name: label.clone(),
-                    points: downsample(
-                        tr.iter()
-                            .map(|p| (p.0, if k == 1 { p.1 } else { p.2 }))
-                            .collect(),
-                        5000,
-                    ),
-                });
-            }
+            series.extend(filter_angle_series(&traces, k == 1, 5000));
             chart(
                 &dir.join(format!("vehicle_{which}.svg")),
                 &format!(
