@@ -1,5 +1,7 @@
-//! Charts a person can read: SVG line charts (linear or log axes) and bar charts, with title,
-//! axis labels with units, and a legend. SVG needs no fonts on the machine that draws it.
+//! Charts a person can read: line charts (linear or log axes) and bar charts, with title, axis
+//! labels with units, and a legend. Written as SVG, or as PNG when the file name ends in `.png`
+//! (the SVG rendered with resvg, text in the embedded DejaVu Sans, so no fonts are needed on the
+//! machine that draws it).
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -117,15 +119,16 @@ impl LineChart {
             .collect()
     }
 
-    /// Draw the chart to an SVG file (`width` × `height` pixels).
-    pub fn write_svg(&self, path: &Path, width: u32, height: u32) -> Result<(), PlotError> {
+    /// Draw the chart to an SVG or PNG file (`width` × `height` pixels; PNG for a `.png` name).
+    pub fn write(&self, path: &Path, width: u32, height: u32) -> Result<(), PlotError> {
         let data = self.transformed();
         let xs = data.iter().flat_map(|(_, p)| p.iter().map(|q| q.0));
         let ys = data.iter().flat_map(|(_, p)| p.iter().map(|q| q.1));
         let (Some(xr), Some(yr)) = (range(xs, self.log_x), range(ys, self.log_y)) else {
             return Err(err(path, "no finite data to plot"));
         };
-        let root = SVGBackend::new(path, (width, height)).into_drawing_area();
+        let mut svg = String::new();
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(path, e))?;
         let mut builder = ChartBuilder::on(&root);
         builder
@@ -181,7 +184,8 @@ impl LineChart {
             }
         }
         root.present().map_err(|e| err(path, e))?;
-        Ok(())
+        drop(root);
+        save(path, &svg, width, height)
     }
 }
 
@@ -199,8 +203,8 @@ pub struct BarChart {
 }
 
 impl BarChart {
-    /// Draw the chart to an SVG file.
-    pub fn write_svg(&self, path: &Path, width: u32, height: u32) -> Result<(), PlotError> {
+    /// Draw the chart to an SVG or PNG file (`width` × `height` pixels; PNG for a `.png` name).
+    pub fn write(&self, path: &Path, width: u32, height: u32) -> Result<(), PlotError> {
         let n_cat = self.categories.len();
         let n_ser = self.series.len().max(1);
         let ymax = self
@@ -212,27 +216,39 @@ impl BarChart {
         if n_cat == 0 || ymax <= 0.0 {
             return Err(err(path, "no positive data to plot"));
         }
-        let root = SVGBackend::new(path, (width, height)).into_drawing_area();
+        let longest = self
+            .categories
+            .iter()
+            .map(|c| c.chars().count())
+            .max()
+            .unwrap_or(0);
+        let label_area = (16 + 6 * longest as u32).min(height / 2);
+        let mut svg = String::new();
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(path, e))?;
         let mut chart = ChartBuilder::on(&root)
             .caption(&self.title, ("sans-serif", 20))
             .margin(12)
-            .x_label_area_size(60)
+            .x_label_area_size(label_area)
             .y_label_area_size(70)
             .build_cartesian_2d(0.0..n_cat as f64, 0.0..ymax * 1.1)
             .map_err(|e| err(path, e))?;
-        let cats = self.categories.clone();
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(n_cat.min(30))
-            .x_label_formatter(&|x| {
-                let i = x.floor() as usize;
-                cats.get(i).cloned().unwrap_or_default()
-            })
+            .x_labels(0)
             .y_desc(self.y_label.as_str())
             .draw()
             .map_err(|e| err(path, e))?;
+        // Category names under their groups, written downwards so that long file names fit.
+        let font = ("sans-serif", 12)
+            .into_font()
+            .transform(FontTransform::Rotate90);
+        for (i, name) in self.categories.iter().enumerate() {
+            let (x, y) = chart.backend_coord(&(i as f64 + 0.5, 0.0));
+            root.draw(&Text::new(name.as_str(), (x - 6, y + 6), font.clone()))
+                .map_err(|e| err(path, e))?;
+        }
         let width_each = 0.8 / n_ser as f64;
         for (si, (name, values)) in self.series.iter().enumerate() {
             let color = PALETTE[si % PALETTE.len()];
@@ -263,9 +279,42 @@ impl BarChart {
             .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(|e| err(path, e))?;
+        drop(chart);
         root.present().map_err(|e| err(path, e))?;
-        Ok(())
+        drop(root);
+        save(path, &svg, width, height)
     }
+}
+
+/// DejaVu Sans (Bitstream Vera licence, see `assets/DejaVuSans-LICENSE`), for PNG text.
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// Write the chart's SVG text to `path`, or render it to PNG when the name ends in `.png`.
+fn save(path: &Path, svg: &str, width: u32, height: u32) -> Result<(), PlotError> {
+    let png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return std::fs::write(path, svg).map_err(|e| err(path, e));
+    }
+    let mut opt = resvg::usvg::Options::default();
+    {
+        let db = opt.fontdb_mut();
+        db.load_font_data(FONT.to_vec());
+        db.set_sans_serif_family("DejaVu Sans");
+    }
+    opt.font_family = "DejaVu Sans".into();
+    let tree = resvg::usvg::Tree::from_str(svg, &opt).map_err(|e| err(path, e))?;
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(width, height)
+        .ok_or_else(|| err(path, "empty image size"))?;
+    pixmap.fill(resvg::tiny_skia::Color::WHITE);
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::default(),
+        &mut pixmap.as_mut(),
+    );
+    let bytes = pixmap.encode_png().map_err(|e| err(path, e))?;
+    std::fs::write(path, bytes).map_err(|e| err(path, e))
 }
 
 #[cfg(test)]
@@ -279,6 +328,32 @@ mod tests {
         assert_eq!(tick(2.5e-7), "2.5e-7");
         assert_eq!(tick(120.0), "120");
         assert_eq!(tick(0.0), "0");
+    }
+
+    #[test]
+    fn a_png_name_gives_a_png_with_its_text_drawn() {
+        let dir = tempfile::tempdir().unwrap();
+        let chart = BarChart {
+            title: "RMSE".into(),
+            y_label: "inclination RMSE (°)".into(),
+            categories: vec!["01_undisturbed_slow_rotation_A".into(), "mean".into()],
+            series: vec![
+                ("default".into(), vec![0.6, 0.63]),
+                ("kalman".into(), vec![0.8, 0.79]),
+            ],
+        };
+        let (png, svg) = (dir.path().join("c.png"), dir.path().join("c.svg"));
+        chart.write(&png, 800, 400).unwrap();
+        chart.write(&svg, 800, 400).unwrap();
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+        // Text was rendered: the title's glyphs make dark pixels in the top band.
+        let img = resvg::tiny_skia::Pixmap::load_png(&png).unwrap();
+        let dark = (0..800 * 30)
+            .filter(|&i| img.pixels()[i].red() < 128)
+            .count();
+        assert!(dark > 20, "{dark} dark pixels in the title band");
     }
 
     #[test]
@@ -297,13 +372,13 @@ mod tests {
                 points: vec![(0.1, -1e-8), (0.2, -1.6e-7), (0.4, -2.6e-6)],
             }],
         };
-        chart.write_svg(&p, 640, 480).unwrap();
+        chart.write(&p, 640, 480).unwrap();
         let svg = std::fs::read_to_string(&p).unwrap();
         assert!(svg.contains("<svg") && svg.contains("rv2") && svg.contains("drift"));
         let empty = LineChart {
             series: vec![],
             ..chart
         };
-        assert!(empty.write_svg(&p, 640, 480).is_err());
+        assert!(empty.write(&p, 640, 480).is_err());
     }
 }

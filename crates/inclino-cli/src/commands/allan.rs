@@ -96,7 +96,7 @@ pub fn run(args: &AllanArgs) -> Result<()> {
                 })
                 .collect(),
         }
-        .write_svg(p, 900, 600)?;
+        .write(p, 900, 600)?;
     }
     if args.json {
         let out = json!({"file": args.input.display().to_string(), "rate_hz": 1.0 / dt, "duration_s": t_last - t_first, "axes": axes});

@@ -94,7 +94,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
                 .map(|(((n, _), v), m)| (n.clone(), v.iter().copied().chain([*m]).collect()))
                 .collect(),
         }
-        .write_svg(p, 1400, 600)?;
+        .write(p, 1400, 600)?;
     }
     if args.json {
         let out = json!({

@@ -211,7 +211,7 @@ fn plots(dir: &Path, rs: &[AlgorithmResult]) -> Result<Vec<PathBuf>> {
             markers: true,
             series,
         }
-        .write_svg(&p, 900, 600)?;
+        .write(&p, 900, 600)?;
         written.push(p);
     }
     // c_eff vs amplitude for the rv2 family at M = 24.
@@ -243,7 +243,7 @@ fn plots(dir: &Path, rs: &[AlgorithmResult]) -> Result<Vec<PathBuf>> {
         markers: true,
         series,
     }
-    .write_svg(&p, 900, 600)?;
+    .write(&p, 900, 600)?;
     written.push(p);
     Ok(written)
 }

@@ -199,11 +199,7 @@ type AngleTrace = (String, Vec<(f64, f64, f64)>);
 
 /// One chart series per filter from its trace, pitch or roll, thinned to `max` points; gyro-only
 /// is left out (it drifts off the chart).
-fn filter_angle_series(
-    traces: &[AngleTrace],
-    pitch: bool,
-    max: usize,
-) -> Vec<Series> {
+fn filter_angle_series(traces: &[AngleTrace], pitch: bool, max: usize) -> Vec<Series> {
     traces
         .iter()
         .filter(|(label, _)| !label.starts_with("gyro"))
@@ -229,7 +225,7 @@ fn chart(path: &Path, title: &str, y_label: &str, series: Vec<Series>) -> Result
         markers: false,
         series,
     }
-    .write_svg(path, 1000, 600)?;
+    .write(path, 1000, 600)?;
     Ok(())
 }
 
