@@ -604,6 +604,22 @@ fn experiments_print_json_with_units_in_the_keys() {
         "{names:?}"
     );
     assert!(v["filters"][0]["pitch_rmse_deg"].as_f64().unwrap() > 0.0);
+    // Any filter setting can be added as a row.
+    let v = json_of(
+        &inclino()
+            .args(["experiment", "vehicle", "--duration", "60", "--json"])
+            .args(["--filter", "kalman", "--param", "rejection=0.3"])
+            .assert()
+            .success(),
+    );
+    assert!(
+        v["filters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f["filter"] == "kalman rejection=0.3"),
+        "{v}"
+    );
 }
 
 #[test]

@@ -55,12 +55,49 @@ pub struct Common {
     /// Also run this filter setting (a `--filter-config`-style extra row): complementary τ, s.
     #[arg(long, value_name = "SECONDS")]
     pub tau: Option<f64>,
+    /// Also run this filter (an extra row, with `--param` / `--filter-config`; every filter is
+    /// already in the table at its defaults).
+    #[arg(long, value_name = "NAME")]
+    pub filter: Option<String>,
+    /// A parameter of `--filter`, `NAME=VALUE` (repeatable; `inclino filters` lists them).
+    #[arg(long = "param", value_name = "NAME=VALUE", requires = "filter")]
+    pub params: Vec<String>,
+    /// `--filter` and its parameters from a TOML file (`filter = "NAME"`, `[params]`).
+    #[arg(long, value_name = "FILE.toml")]
+    pub filter_config: Option<PathBuf>,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
     /// Write SVG plots into this folder.
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+}
+
+impl Common {
+    /// The rows `--tau` and `--filter` (with its parameters) add, checked.
+    fn extra_settings(&self) -> Result<Vec<(String, FilterOptions)>> {
+        let mut v = Vec::new();
+        if let Some(t) = self.tau {
+            v.push((
+                format!("complementary, tau = {t} s"),
+                FilterOptions {
+                    tau: Some(t),
+                    ..FilterOptions::seed()
+                },
+            ));
+        }
+        if self.filter.is_some() || self.filter_config.is_some() {
+            let opts = FilterOptions {
+                filter: self.filter.clone().unwrap_or_else(|| "default".into()),
+                params: self.params.clone(),
+                filter_config: self.filter_config.clone(),
+                ..FilterOptions::default()
+            };
+            opts.spec()?;
+            v.push((opts.label(), opts));
+        }
+        Ok(v)
+    }
 }
 
 /// Arguments of `inclino experiment static`.
@@ -260,15 +297,7 @@ fn run_static(a: &StaticArgs) -> Result<()> {
         ),
         ("gyro-only".into(), FilterOptions::named("gyro-only")),
     ];
-    if let Some(t) = c.tau {
-        settings.push((
-            format!("complementary, tau = {t} s"),
-            FilterOptions {
-                tau: Some(t),
-                ..FilterOptions::seed()
-            },
-        ));
-    }
+    settings.extend(c.extra_settings()?);
     let (true_roll, true_pitch) = (a.roll_deg, a.pitch_deg);
     let times: Vec<f64> = run.samples.iter().map(|s| s.t_s).collect();
     let settle = 10.0;
@@ -441,15 +470,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             ..FilterOptions::named("vehicle")
         },
     ));
-    if let Some(t) = c.tau {
-        settings.push((
-            format!("complementary, tau = {t} s"),
-            FilterOptions {
-                tau: Some(t),
-                ..FilterOptions::seed()
-            },
-        ));
-    }
+    settings.extend(c.extra_settings()?);
     let settle = 10.0;
     let mut rows = Vec::new();
     let mut traces = Vec::new();
