@@ -43,12 +43,13 @@ pub struct ViewState<'a> {
 pub struct LiveView {
     terminal: DefaultTerminal,
     last_draw: Instant,
-    params: DialParams,
+    /// The pitch and the roll dial.
+    params: [DialParams; 2],
 }
 
 impl LiveView {
     /// Take over the terminal.
-    pub fn start(params: DialParams) -> Self {
+    pub fn start(params: [DialParams; 2]) -> Self {
         Self {
             terminal: ratatui::init(),
             last_draw: Instant::now() - Duration::from_secs(1),
@@ -73,7 +74,7 @@ impl LiveView {
             return Ok(false);
         }
         self.last_draw = Instant::now();
-        let p = self.params;
+        let params = self.params;
         self.terminal.draw(|f| {
             let rows = Layout::default()
                 .direction(Direction::Vertical)
@@ -90,6 +91,7 @@ impl LiveView {
             .into_iter()
             .enumerate()
             {
+                let p = params[i];
                 let canvas = Canvas::default()
                     .block(
                         Block::default()

@@ -127,6 +127,17 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_negative_scale_turns_the_pointer_the_other_way() {
+        let p = DialParams {
+            scale: -1.5,
+            ..Default::default()
+        };
+        assert_eq!(p.pointer_deg(10.0), 75.0);
+        assert_eq!(p.pointer_deg(-10.0), 105.0);
+        assert_eq!(p.tilt_range_deg(), (-60.0, 60.0));
+    }
+
+    #[test]
     fn mapping_clamp_dead_band_and_slew() {
         let p = DialParams::default();
         assert_eq!(p.pointer_deg(0.0), 90.0);

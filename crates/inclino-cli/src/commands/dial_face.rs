@@ -37,9 +37,29 @@ pub struct DialOptions {
     /// Servo pulse at 180° of travel, µs.
     #[arg(long, default_value_t = 2400.0, value_name = "US")]
     pub max_us: f64,
+    /// Turn the pitch pointer the other way (positive pitch, nose down, towards 0° of travel).
+    #[arg(long)]
+    pub reverse_pitch: bool,
+    /// Turn the roll pointer the other way.
+    #[arg(long)]
+    pub reverse_roll: bool,
 }
 
 impl DialOptions {
+    /// The checked mapping of one dial (its direction as `--reverse-pitch` / `--reverse-roll`
+    /// say).
+    pub fn params_for(&self, axis: Axis) -> Result<DialParams> {
+        let mut p = self.params()?;
+        let reversed = match axis {
+            Axis::Pitch => self.reverse_pitch,
+            Axis::Roll => self.reverse_roll,
+        };
+        if reversed {
+            p.scale = -p.scale;
+        }
+        Ok(p)
+    }
+
     /// The checked mapping.
     pub fn params(&self) -> Result<DialParams> {
         if !(self.range_deg.is_finite() && (5.0..=180.0).contains(&self.range_deg)) {
@@ -93,7 +113,7 @@ pub fn run(a: &DialFaceArgs) -> Result<()> {
     if !(a.diameter_mm.is_finite() && a.diameter_mm >= 20.0) {
         bail!("--diameter-mm must be at least 20, got {}", a.diameter_mm);
     }
-    let params = a.dial.params()?;
+    let params = a.dial.params_for(a.axis)?;
     let label = match a.axis {
         Axis::Pitch => "PITCH",
         Axis::Roll => "ROLL",

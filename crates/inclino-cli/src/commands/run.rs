@@ -471,7 +471,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     let mut filter = spec.build();
     let dial_params = args.dial.params()?;
-    let (mut pitch_dial, mut roll_dial) = (Dial::new(dial_params), Dial::new(dial_params));
+    let pitch_params = args.dial.params_for(super::dial_face::Axis::Pitch)?;
+    let roll_params = args.dial.params_for(super::dial_face::Axis::Roll)?;
+    let (mut pitch_dial, mut roll_dial) = (Dial::new(pitch_params), Dial::new(roll_params));
     if let Some(servos) = src.servos() {
         // Attach both servos with the dial's pulse limits, pointers at zero tilt.
         for pin in [args.pitch_pin, args.roll_pin] {
@@ -486,7 +488,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let mut view = if lines {
         None
     } else {
-        Some(crate::live_view::LiveView::start(dial_params))
+        Some(crate::live_view::LiveView::start([
+            pitch_params,
+            roll_params,
+        ]))
     };
     let mut rate_window: std::collections::VecDeque<f64> = std::collections::VecDeque::new();
     let mut log = match &args.log {
