@@ -74,6 +74,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "kp" = 0.74, "proportional gain, rad/s";
         "ki" = 0.0012, "integral gain, rad/s²";
         "integral_limit_deg_s" = 2.0, "anti-windup: largest integral correction per axis, °/s";
+        "accel_rejection" = f64::INFINITY, "the accelerometer is not used when ||f| − g|/g exceeds this (inf: always used)";
         "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
     ]),
     ("kalman", "multiplicative EKF on attitude with gyro-bias states", params![
@@ -394,6 +395,7 @@ impl FilterSpec {
                 kp: p("kp"),
                 ki: p("ki"),
                 integral_limit_deg_s: p("integral_limit_deg_s"),
+                accel_rejection: p("accel_rejection"),
                 accel_saturation_m_s2: p("accel_saturation_m_s2"),
                 ..MahonyParams::default()
             })),

@@ -691,7 +691,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("default", [0.6093, 0.4625, 0.4601]),
         ("default:offline", [0.4482, 0.3883, 0.3071]),
         ("madgwick", [0.7223, 3.2661, 1.306]),
-        ("mahony", [0.5948, 18.281, 0.8806]),
+        ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
         ("vehicle", [1.1445, 68.24, 1.1686]),

@@ -22,7 +22,8 @@ pub struct MahonyParams {
     /// Anti-windup: largest integral (bias) correction per axis, °/s (default 2).
     pub integral_limit_deg_s: f64,
     /// The accelerometer is ignored when |f| differs from g by more than this fraction
-    /// (default 1 = never for ordinary motion).
+    /// (default infinite = never, as the `ahrs` package: on the BROAD trials rejecting samples
+    /// beyond 1 g of deviation costs 3.1° on average, 3.85° → 6.92°).
     pub accel_rejection: f64,
     /// Accelerometer full scale per axis, m/s²: a sample at or beyond it is not used (default
     /// infinite = unknown).
@@ -35,7 +36,7 @@ impl Default for MahonyParams {
             kp: 0.74,
             ki: 0.0012,
             integral_limit_deg_s: 2.0,
-            accel_rejection: 1.0,
+            accel_rejection: f64::INFINITY,
             accel_saturation_m_s2: f64::INFINITY,
         }
     }
