@@ -397,7 +397,6 @@ impl FilterSpec {
                 integral_limit_deg_s: p("integral_limit_deg_s"),
                 accel_rejection: p("accel_rejection"),
                 accel_saturation_m_s2: p("accel_saturation_m_s2"),
-                ..MahonyParams::default()
             })),
             "kalman" => Box::new(Kalman::new(KalmanParams {
                 gyro_noise_deg_s_rt_hz: p("gyro_noise_deg_s_rt_hz"),
