@@ -1235,3 +1235,51 @@ fn ctrl_c_flushes_and_closes_the_log() {
         .unwrap();
     assert!(rows.len() > 100, "{} rows", rows.len());
 }
+
+/// `--pwm-chip`: the dials' pulses go to Linux PWM sysfs channels (a fake chip folder here:
+/// the files the kernel provides for an exported channel).
+#[test]
+fn run_drives_the_servos_through_pwm_sysfs() {
+    let chip = tempfile::tempdir().unwrap();
+    std::fs::write(chip.path().join("npwm"), "2\n").unwrap();
+    std::fs::write(chip.path().join("export"), "").unwrap();
+    for c in ["pwm0", "pwm1"] {
+        let p = chip.path().join(c);
+        std::fs::create_dir(&p).unwrap();
+        for f in ["period", "duty_cycle", "enable"] {
+            std::fs::write(p.join(f), "0").unwrap();
+        }
+    }
+    // 20 s of the simulated drive, as fast as possible: it ends on the +60° climb.
+    inclino()
+        .args([
+            "run",
+            "--sim",
+            "vehicle",
+            "--duration",
+            "20",
+            "--speed",
+            "0",
+            "--no-tui",
+        ])
+        .arg("--pwm-chip")
+        .arg(chip.path())
+        .assert()
+        .success();
+    let read = |c: &str, f: &str| std::fs::read_to_string(chip.path().join(c).join(f)).unwrap();
+    assert_eq!(read("pwm0", "period"), "20000000");
+    let pitch_ns: u64 = read("pwm0", "duty_cycle").parse().unwrap();
+    let roll_ns: u64 = read("pwm1", "duty_cycle").parse().unwrap();
+    // Pitch +60° is the end of the dial (2400 µs); roll +26.7° is 130° of travel (1885 µs).
+    assert!(
+        (2_380_000..=2_400_000).contains(&pitch_ns),
+        "pitch pulse {pitch_ns} ns"
+    );
+    assert!(
+        (1_850_000..1_920_000).contains(&roll_ns),
+        "roll pulse {roll_ns} ns"
+    );
+    // On exit the pulses stop.
+    assert_eq!(read("pwm0", "enable"), "0");
+    assert_eq!(read("pwm1", "enable"), "0");
+}

@@ -314,7 +314,10 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         let best = rows
             .iter()
             .enumerate()
-            .filter(|(k, _)| latches[*k].0 <= t && latches[*k].0 >= t - 0.08)
+            // A sample latched up to 0.5 s of board time before the pulse: the host's reply
+            // reaches the board after its processing, which a loaded machine stretches (80 ms
+            // was once too short with a build running beside the test).
+            .filter(|(k, _)| latches[*k].0 <= t && latches[*k].0 >= t - 0.5)
             .map(|(_, r)| (dial.pointer_deg(r[col]) - pointer).abs())
             .fold(f64::INFINITY, f64::min);
         assert!(

@@ -15,6 +15,7 @@ pub mod log_writer;
 pub mod mpu6050;
 pub mod plot;
 pub mod profile;
+pub mod pwm_sysfs;
 pub mod sidecar;
 
 pub use attitude_csv::AttitudeWriter;

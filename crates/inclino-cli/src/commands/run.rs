@@ -2,7 +2,7 @@
 //! Linux i2c-dev), or a simulated or logged motion, runs the filter, drives the two servo dials
 //! and logs everything.
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -15,6 +15,7 @@ use inclino_core::sample_clock::{SampleClock, TimeStep};
 use inclino_core::servo_dial::Dial;
 use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
 use inclino_io::mpu6050::{self, Mpu6050, RawSample};
+use inclino_io::pwm_sysfs::PwmChannel;
 use inclino_io::{LogReader, LogUnits, LogWriter};
 use inclino_sim::scenario::{build, simulate, ScenarioOptions, SimSample};
 use inclino_sim::sensor::{Sensor, SensorProfile};
@@ -58,6 +59,16 @@ pub struct RunArgs {
     /// Servo pin of the roll dial.
     #[arg(long, default_value_t = 10)]
     pub roll_pin: u8,
+    /// Drive the servos from this Linux PWM chip instead (a Raspberry Pi: /sys/class/pwm/pwmchip0
+    /// with `dtoverlay=pwm-2chan`: channel 0 = GPIO 18, channel 1 = GPIO 19).
+    #[arg(long, value_name = "DIR", conflicts_with = "port")]
+    pub pwm_chip: Option<PathBuf>,
+    /// PWM channel of the pitch servo (with --pwm-chip).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub pitch_pwm: u32,
+    /// PWM channel of the roll servo (with --pwm-chip).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub roll_pwm: u32,
     #[command(flatten)]
     pub dial: super::dial_face::DialOptions,
     #[command(flatten)]
@@ -267,6 +278,39 @@ impl FirmataSource {
     }
 }
 
+/// The two servos on PWM sysfs channels, addressed by the dial pins `run` uses.
+struct PwmServos {
+    channels: Vec<(u8, PwmChannel)>,
+}
+
+impl PwmServos {
+    fn open(args: &RunArgs, chip: &Path, zero_us: u16) -> Result<Self> {
+        let mut channels = Vec::new();
+        for (pin, ch) in [
+            (args.pitch_pin, args.pitch_pwm),
+            (args.roll_pin, args.roll_pwm),
+        ] {
+            channels.push((pin, PwmChannel::open(chip, ch, zero_us)?));
+        }
+        Ok(Self { channels })
+    }
+}
+
+impl ServoOut for PwmServos {
+    fn attach(&mut self, _pin: u8, _min_us: u16, _max_us: u16) -> Result<()> {
+        // The pulse limits live in the dial mapping; the channel only carries the pulses.
+        Ok(())
+    }
+    fn write_us(&mut self, pin: u8, us: u16) -> Result<()> {
+        for (p, ch) in &mut self.channels {
+            if *p == pin {
+                ch.set_pulse_us(us)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Source for FirmataSource {
     fn accel_full_scale_m_s2(&self) -> Option<f64> {
         Some(mpu6050_full_scale_m_s2(
@@ -450,6 +494,18 @@ fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
     }))
 }
 
+/// Where the servo pulses go: the PWM chip when one was given, else the source's own servos
+/// (the Firmata board's), if any.
+fn servo_out<'a>(
+    pwm: &'a mut Option<PwmServos>,
+    src: &'a mut dyn Source,
+) -> Option<&'a mut dyn ServoOut> {
+    match pwm {
+        Some(p) => Some(p),
+        None => src.servos(),
+    }
+}
+
 /// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
     let mut spec = args.filter.spec()?;
@@ -474,7 +530,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let pitch_params = args.dial.params_for(super::dial_face::Axis::Pitch)?;
     let roll_params = args.dial.params_for(super::dial_face::Axis::Roll)?;
     let (mut pitch_dial, mut roll_dial) = (Dial::new(pitch_params), Dial::new(roll_params));
-    if let Some(servos) = src.servos() {
+    let mut pwm = match &args.pwm_chip {
+        Some(chip) => Some(PwmServos::open(
+            args,
+            chip,
+            dial_params.pulse_us(dial_params.zero_deg).round() as u16,
+        )?),
+        None => None,
+    };
+    if let Some(servos) = servo_out(&mut pwm, src.as_mut()) {
         // Attach both servos with the dial's pulse limits, pointers at zero tilt.
         for pin in [args.pitch_pin, args.roll_pin] {
             servos.attach(pin, dial_params.min_us as u16, dial_params.max_us as u16)?;
@@ -551,7 +615,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             let st = filter.status();
             let (pp, pm) = pitch_dial.update(e.pitch_rad, dt);
             let (rp, rm) = roll_dial.update(e.roll_rad, dt);
-            if let Some(servos) = src.servos() {
+            if let Some(servos) = servo_out(&mut pwm, src.as_mut()) {
                 if pm {
                     servos.write_us(args.pitch_pin, dial_params.pulse_us(pp).round() as u16)?;
                 }
