@@ -54,6 +54,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "bias_walk_deg_s_rt_s" = 0.006, "gyro bias random walk, °/s/√s";
         "rest_accel_noise_m_s2" = 0.05, "accelerometer noise at rest, 1σ per axis, m/s²";
         "speed_noise_m_s" = 0.05, "1σ of a speed input, m/s";
+        "mount_yaw_sigma_deg" = 5.0, "initial 1σ of the mount's yaw misalignment, ° (0: aligned)";
         "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
         "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
         "rest_min_s" = 1.5, "rest detection: minimum duration, s";
@@ -385,6 +386,7 @@ impl FilterSpec {
                 rest_min_s: p("rest_min_s"),
                 alignment_s: p("alignment_s"),
                 accel_saturation_m_s2: p("accel_saturation_m_s2"),
+                mount_yaw_sigma_deg: p("mount_yaw_sigma_deg"),
                 ..VehicleTiltParams::default()
             })),
             "madgwick" => Box::new(Madgwick::new(MadgwickParams {

@@ -694,7 +694,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [1.1445, 68.24, 1.1686]),
+        ("vehicle", [1.0633, 103.45, 1.1534]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

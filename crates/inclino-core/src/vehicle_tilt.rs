@@ -22,12 +22,16 @@
 //!
 //! ## The estimator
 //! An error-state Kalman filter (nominal attitude `q` body → level, forward speed `v`, gyro bias
-//! `b`; error state `x = [δθ (3, level frame), δv, δb (3, body)]`, with `C_true = exp([δθ×]) Ĉ`):
-//! * propagation: `q ← q ⊗ exp((ω − b) h)`, `v ← v + (f_x − g u_x) h`;
-//!   `δθ̇ = −Ĉ δb`, `δv̇ = −g ∂u_x/∂δθ · δθ`, `δḃ` a random walk, where `∂u/∂δθ = Ĉᵀ[e_z×]`;
-//! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z`, with
-//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂]` and noise `lateral_noise_m_s2` (side slip, lever arm,
-//!   vibration);
+//! `b`, and the mount's yaw misalignment `ψ`: the velocity in sensor axes is `v [1, ψ, 0]` to
+//! first order; error state `x = [δθ (3, level frame), δv, δb (3, body), δψ]`, with
+//! `C_true = exp([δθ×]) Ĉ`):
+//! * propagation: `q ← q ⊗ exp((ω − b) h)`, `v ← v + (f_x + v ω_z ψ − g u_x) h`;
+//!   `δθ̇ = −Ĉ δb`, `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ`, `δḃ` a random walk, where
+//!   `∂u/∂δθ = Ĉᵀ[e_z×]`;
+//! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂` (`a_x` the
+//!   longitudinal acceleration: a misaligned mount sees part of it sideways), with
+//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x]` and noise `lateral_noise_m_s2` (side slip, lever
+//!   arm, vibration); braking and accelerating make `ψ` observable;
 //! * at rest: `f − g û` (3 measurements), `v = 0`, `ω − b̂ = 0`;
 //! * with a speed input (see [`Filter::set_speed`]): `v` measured directly.
 //!
@@ -75,6 +79,9 @@ pub struct VehicleTiltParams {
     /// Accelerometer saturation per axis, m/s² (samples at or above are not used; default
     /// infinite = unknown).
     pub accel_saturation_m_s2: f64,
+    /// Initial 1σ of the mount's yaw misalignment (sensor X against the direction of travel),
+    /// degrees (default 5; 0 assumes a perfectly aligned mount).
+    pub mount_yaw_sigma_deg: f64,
 }
 
 impl Default for VehicleTiltParams {
@@ -92,6 +99,7 @@ impl Default for VehicleTiltParams {
             alignment_s: 0.5,
             initial_bias_sigma_deg_s: 0.5,
             accel_saturation_m_s2: f64::INFINITY,
+            mount_yaw_sigma_deg: 5.0,
         }
     }
 }
@@ -99,8 +107,10 @@ impl Default for VehicleTiltParams {
 /// Index of the error-state blocks.
 const DV: usize = 3;
 const DB: usize = 4;
-type Cov = SMatrix<f64, 7, 7>;
-type Row = SVector<f64, 7>;
+const DM: usize = 7;
+const N: usize = 8;
+type Cov = SMatrix<f64, N, N>;
+type Row = SVector<f64, N>;
 
 /// Everything that evolves, inspectable.
 #[derive(Debug, Clone, Copy)]
@@ -111,7 +121,10 @@ pub struct VehicleTiltState {
     pub speed_m_s: f64,
     /// Gyro bias, rad/s.
     pub bias_rad_s: Vector3<f64>,
-    /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s)]`.
+    /// Direction of travel in sensor axes, rad: the velocity is `v [cos ψ, sin ψ, 0]` (a sensor
+    /// turned by +α about its Z against the vehicle has ψ = −α).
+    pub mount_yaw_rad: f64,
+    /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad)]`.
     pub covariance: Cov,
 }
 
@@ -137,6 +150,7 @@ impl VehicleTilt {
                 q: UnitQuaternion::identity(),
                 speed_m_s: 0.0,
                 bias_rad_s: Vector3::zeros(),
+                mount_yaw_rad: 0.0,
                 covariance: Self::initial_covariance(&params, None),
             },
             alignment: Alignment::new(params.alignment_s),
@@ -163,6 +177,7 @@ impl VehicleTilt {
         for i in 0..3 {
             c[(DB + i, DB + i)] = b;
         }
+        c[(DM, DM)] = p.mount_yaw_sigma_deg.to_radians().powi(2);
         c
     }
 
@@ -209,6 +224,10 @@ impl VehicleTilt {
         }
         phi[(DV, 0)] = -G * c[(1, 0)] * dt;
         phi[(DV, 1)] = G * c[(0, 0)] * dt;
+        // v̇ = f_x + v ω_z ψ − g u_x (the velocity v [1, ψ, 0] turning with the body).
+        let psi = st.mount_yaw_rad;
+        phi[(DV, DV)] += w.z * psi * dt;
+        phi[(DV, DM)] = st.speed_m_s * w.z * dt;
         let cov = phi * st.covariance * phi.transpose();
         st.covariance = cov;
         let arw = p.gyro_noise_deg_s_rt_hz.to_radians();
@@ -218,8 +237,8 @@ impl VehicleTilt {
             st.covariance[(DB + i, DB + i)] += walk * walk * dt;
         }
         if use_f {
-            // v̇ = f_x − g u_x; u is the third row of C.
-            st.speed_m_s += (f.x - G * c[(2, 0)]) * dt;
+            // v̇ = f_x + v ω_z ψ − g u_x; u is the third row of C.
+            st.speed_m_s += (f.x + st.speed_m_s * w.z * psi - G * c[(2, 0)]) * dt;
             let n = p.longitudinal_noise_m_s2_rt_hz;
             st.covariance[(DV, DV)] += n * n * dt;
         } else {
@@ -237,6 +256,7 @@ impl VehicleTilt {
         st.q.renormalize_fast();
         st.speed_m_s += dx[DV];
         st.bias_rad_s += Vector3::new(dx[DB], dx[DB + 1], dx[DB + 2]);
+        st.mount_yaw_rad += dx[DM];
         let sym = (st.covariance + st.covariance.transpose()) * 0.5;
         st.covariance = sym;
     }
@@ -320,9 +340,13 @@ impl Filter for VehicleTilt {
             let mut h = Row::zeros();
             h[0] = G * a;
             h[1] = G * b;
+            // f_y = v̇ ψ + v ω_z + g u_y, with v̇ = f_x + v ω_z ψ − g u_x.
+            let psi = self.state.mount_yaw_rad;
+            let a_x = f.x + v * w.z * psi - G * c[(2, 0)];
             h[DV] = w.z;
             h[DB + 2] = -v;
-            let r = f.y - G * c[(2, 1)] - v * w.z;
+            h[DM] = a_x;
+            let r = f.y - G * c[(2, 1)] - v * w.z - a_x * psi;
             let var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
             self.measure(&mut dx, &h, r, var);
         }
@@ -363,7 +387,7 @@ impl Filter for VehicleTilt {
     fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
         self.state.bias_rad_s = bias_rad_s;
         for i in 0..3 {
-            for j in 0..7 {
+            for j in 0..N {
                 self.state.covariance[(DB + i, j)] = 0.0;
                 self.state.covariance[(j, DB + i)] = 0.0;
             }
@@ -383,7 +407,12 @@ impl Filter for VehicleTilt {
     }
 
     fn reset(&mut self) {
-        let (sign, bias) = (self.time_sign, self.state.bias_rad_s);
+        let (sign, bias, yaw) = (
+            self.time_sign,
+            self.state.bias_rad_s,
+            self.state.mount_yaw_rad,
+        );
+        let yaw_var = self.state.covariance[(DM, DM)];
         let bias_var = self.state.covariance[(DB, DB)]
             .max(self.state.covariance[(DB + 1, DB + 1)])
             .max(self.state.covariance[(DB + 2, DB + 2)]);
@@ -391,6 +420,9 @@ impl Filter for VehicleTilt {
         // The gyro bias survives a re-alignment: it belongs to the sensor, not the motion.
         self.state.bias_rad_s = bias;
         self.state.covariance = Self::initial_covariance(&self.params, Some(bias_var));
+        // So does the mount's misalignment: it belongs to the installation.
+        self.state.mount_yaw_rad = yaw;
+        self.state.covariance[(DM, DM)] = yaw_var;
         self.time_sign = sign;
     }
 }
@@ -464,6 +496,31 @@ mod tests {
         assert!(speed_err < 0.2, "speed error in the turn {speed_err} m/s");
         assert!((f.state().bias_rad_s - bias).amax() < 2e-4);
         assert!(f.status().at_rest);
+    }
+
+    #[test]
+    fn a_mount_turned_in_yaw_is_estimated_from_the_braking_and_the_turns() {
+        // The sensor sits turned by 8° about its Z against the direction of travel.
+        let yaw = 8f64.to_radians();
+        let r = EulerZyx::new(0.0, 0.0, yaw).to_dcm();
+        let mut f = VehicleTilt::default();
+        let mut worst = 0.0f64;
+        for (t, s, c, _) in drive(Vector3::zeros(), (0.0, 0.0)) {
+            let sensor = ImuSample::new(r.transpose() * s.gyro_rad_s, r.transpose() * s.accel_m_s2);
+            f.update(&sensor, if t == 0.0 { 0.0 } else { DT });
+            if t > 9.0 {
+                let truth = quaternion_from_dcm(&(c * r));
+                worst = worst.max(inclination_error_rad(&truth, &f.attitude()));
+            }
+        }
+        // The travel direction, in sensor axes, is at −8°.
+        let est = f.state().mount_yaw_rad.to_degrees();
+        assert!((est + 8.0).abs() < 0.5, "mount yaw {est}°");
+        assert!(
+            worst.to_degrees() < 0.3,
+            "worst tilt error {}°",
+            worst.to_degrees()
+        );
     }
 
     #[test]
