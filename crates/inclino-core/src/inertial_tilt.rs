@@ -32,8 +32,11 @@ use crate::alignment::Alignment;
 use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::lowpass::Butterworth2;
 use crate::rest_detector::RestDetector;
-use crate::rotation::{quaternion_from_dcm, quaternion_from_rotation_vector};
+use crate::rotation::{
+    product_unit, quaternion_from_dcm, quaternion_from_rotation_vector, rotate, rotate_back,
+};
 use crate::sample::ImuSample;
+use crate::sq;
 use crate::STANDARD_GRAVITY_M_S2;
 
 /// Settings, in human units, with the defaults tuned once on the BROAD development trials.
@@ -231,39 +234,6 @@ fn tilt_correction(f: &Vector3<f64>, n: f64) -> (UnitQuaternion<f64>, Vector3<f6
     (q, Vector3::new(f.y * r4, -f.x * r4, 0.0))
 }
 
-/// `R(q) v` for a unit quaternion, written out (`t = 2 q⃗ × v`, `v + w t + q⃗ × t`) so it inlines
-/// on the hot path.
-#[inline(always)]
-fn rotate(q: &UnitQuaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
-    let u = Vector3::new(q.i, q.j, q.k);
-    let t = u.cross(v) * 2.0;
-    v + t * q.w + u.cross(&t)
-}
-
-/// The product of two unit quaternions, renormalised by one Newton step for `1/|q|`
-/// (`q (3 − |q|²)/2`): the product of unit quaternions is unit to roundoff, so this keeps it
-/// there without a square root or a division.
-#[inline(always)]
-fn product_unit(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
-    // The Hamilton product written out (nalgebra's does not always inline).
-    let (aw, ax, ay, az) = (a.w, a.i, a.j, a.k);
-    let (bw, bx, by, bz) = (b.w, b.i, b.j, b.k);
-    let w = aw * bw - ax * bx - ay * by - az * bz;
-    let x = aw * bx + ax * bw + ay * bz - az * by;
-    let y = aw * by - ax * bz + ay * bw + az * bx;
-    let z = aw * bz + ax * by - ay * bx + az * bw;
-    let s = 1.5 - 0.5 * (w * w + x * x + y * y + z * z);
-    UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w * s, x * s, y * s, z * s))
-}
-
-/// `R(q)ᵀ v`.
-#[inline(always)]
-fn rotate_back(q: &UnitQuaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
-    let u = Vector3::new(-q.i, -q.j, -q.k);
-    let t = u.cross(v) * 2.0;
-    v + t * q.w + u.cross(&t)
-}
-
 /// The per-step coefficients, derived from the settings and the sample time, recomputed only
 /// when the sample time changes (VQF's "coefficients").
 #[derive(Debug, Clone, Copy)]
@@ -361,7 +331,7 @@ impl Filter for InertialTilt {
                 let mean = self.alignment.mean_m_s2().unwrap_or(sample.accel_m_s2);
                 let dev = (mean.norm() - STANDARD_GRAVITY_M_S2) / STANDARD_GRAVITY_M_S2;
                 st.alignment_var = dev * dev
-                    + 0.5f64.to_radians().powi(2)
+                    + sq(0.5f64.to_radians())
                     + if st.rest_time_s > 0.0 { 0.0 } else { 0.05 };
                 let f_i = st.q_gyr * sample.accel_m_s2;
                 self.acc_lp.reset_to(f_i.into(), 1e-3);

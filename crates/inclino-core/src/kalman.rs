@@ -198,7 +198,10 @@ impl Filter for Kalman {
                 let ikh = M6::identity() - k * h;
                 self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
             }
-            self.status.accel_weight = (pr.accel_noise_rad / sigma).powi(2);
+            self.status.accel_weight = {
+                let r = pr.accel_noise_rad / sigma;
+                r * r
+            };
         } else {
             self.status.accel_weight = 0.0;
         }

@@ -48,5 +48,11 @@ pub use complementary::{Complementary, ComplementaryParams, Gain};
 pub use filter::{Filter, FilterStatus, UpdateOutcome};
 pub use sample::ImuSample;
 
+/// `x²` (`f64::powi` needs `std`; this crate builds without it).
+#[inline(always)]
+pub fn sq(x: f64) -> f64 {
+    x * x
+}
+
 /// Standard gravity in m/s² (the value the MPU6050 datasheet sensitivities are quoted against).
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;

@@ -97,6 +97,7 @@ mod tests {
     use crate::inertial_tilt::InertialTilt;
     use crate::metrics::inclination_error_rad;
     use crate::rotation::{dcm_from_rotation_vector, quaternion_from_dcm, up_in_body};
+    use crate::sq;
     use std::{vec, vec::Vec};
 
     #[test]
@@ -140,8 +141,8 @@ mod tests {
         for i in 0..n {
             causal.update(&samples[i], if i == 0 { 0.0 } else { dt });
             if i as f64 * dt > 30.0 {
-                e_causal += inclination_error_rad(&truth[i], &causal.attitude()).powi(2);
-                e_smooth += inclination_error_rad(&truth[i], &out[i]).powi(2);
+                e_causal += sq(inclination_error_rad(&truth[i], &causal.attitude()));
+                e_smooth += sq(inclination_error_rad(&truth[i], &out[i]));
             }
         }
         assert!(

@@ -8,6 +8,7 @@
 use nalgebra::Vector3;
 
 use crate::lowpass::FirstOrder;
+use crate::sq;
 
 /// Time constant of the running means, s.
 pub const REST_MEAN_TAU_S: f64 = 0.5;
@@ -30,7 +31,7 @@ impl RestDetector {
         Self {
             gyro_lp: FirstOrder::new(REST_MEAN_TAU_S),
             accel_lp: FirstOrder::new(REST_MEAN_TAU_S),
-            gyro_sq: gyro_deg_s.to_radians().powi(2),
+            gyro_sq: sq(gyro_deg_s.to_radians()),
             accel_sq: accel_m_s2 * accel_m_s2,
             min_s,
             steady_s: 0.0,

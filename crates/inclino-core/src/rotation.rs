@@ -103,6 +103,39 @@ pub fn quaternion_from_rotation_vector(phi: &Vector3<f64>) -> UnitQuaternion<f64
     UnitQuaternion::new_unchecked(Quaternion::new(c, s * phi.x, s * phi.y, s * phi.z))
 }
 
+/// `R(q) v` for a unit quaternion, written out (`t = 2 q⃗ × v`, `v + w t + q⃗ × t`) so it inlines
+/// on the hot path.
+#[inline(always)]
+pub fn rotate(q: &UnitQuaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = Vector3::new(q.i, q.j, q.k);
+    let t = u.cross(v) * 2.0;
+    v + t * q.w + u.cross(&t)
+}
+
+/// The product of two unit quaternions, renormalised by one Newton step for `1/|q|`
+/// (`q (3 − |q|²)/2`): the product of unit quaternions is unit to roundoff, so this keeps it
+/// there without a square root or a division.
+#[inline(always)]
+pub fn product_unit(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    // The Hamilton product written out (nalgebra's does not always inline).
+    let (aw, ax, ay, az) = (a.w, a.i, a.j, a.k);
+    let (bw, bx, by, bz) = (b.w, b.i, b.j, b.k);
+    let w = aw * bw - ax * bx - ay * by - az * bz;
+    let x = aw * bx + ax * bw + ay * bz - az * by;
+    let y = aw * by - ax * bz + ay * bw + az * bx;
+    let z = aw * bz + ax * by - ay * bx + az * bw;
+    let s = 1.5 - 0.5 * (w * w + x * x + y * y + z * z);
+    UnitQuaternion::new_unchecked(Quaternion::new(w * s, x * s, y * s, z * s))
+}
+
+/// `R(q)ᵀ v`.
+#[inline(always)]
+pub fn rotate_back(q: &UnitQuaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = Vector3::new(-q.i, -q.j, -q.k);
+    let t = u.cross(v) * 2.0;
+    v + t * q.w + u.cross(&t)
+}
+
 /// The rotation vector `log(q)` of a unit quaternion (rad), the shorter way round.
 pub fn rotation_vector_from_quaternion(q: &UnitQuaternion<f64>) -> Vector3<f64> {
     let (w, v) = if q.w < 0.0 {

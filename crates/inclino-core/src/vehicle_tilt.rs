@@ -47,6 +47,7 @@ use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::rest_detector::RestDetector;
 use crate::rotation::{dcm_from_quaternion, quaternion_from_dcm, quaternion_from_rotation_vector};
 use crate::sample::ImuSample;
+use crate::sq;
 use crate::STANDARD_GRAVITY_M_S2 as G;
 
 /// Settings, in human units. The noise defaults describe an MPU6050 in a car or off-road
@@ -168,16 +169,16 @@ impl VehicleTilt {
 
     fn initial_covariance(p: &VehicleTiltParams, bias_var: Option<f64>) -> Cov {
         let mut c = Cov::zeros();
-        let tilt = 2f64.to_radians().powi(2);
+        let tilt = sq(2f64.to_radians());
         c[(0, 0)] = tilt;
         c[(1, 1)] = tilt;
-        c[(2, 2)] = 1f64.to_radians().powi(2);
+        c[(2, 2)] = sq(1f64.to_radians());
         c[(DV, DV)] = 0.1;
-        let b = bias_var.unwrap_or(p.initial_bias_sigma_deg_s.to_radians().powi(2));
+        let b = bias_var.unwrap_or(sq(p.initial_bias_sigma_deg_s.to_radians()));
         for i in 0..3 {
             c[(DB + i, DB + i)] = b;
         }
-        c[(DM, DM)] = p.mount_yaw_sigma_deg.to_radians().powi(2);
+        c[(DM, DM)] = sq(p.mount_yaw_sigma_deg.to_radians());
         c
     }
 
@@ -324,7 +325,7 @@ impl Filter for VehicleTilt {
                 h[DV] = 1.0;
                 self.measure(&mut dx, &h, -v, 1e-4);
             }
-            let var = p.gyro_noise_deg_s_rt_hz.to_radians().powi(2) / dt_s.max(1e-6);
+            let var = sq(p.gyro_noise_deg_s_rt_hz.to_radians()) / dt_s.max(1e-6);
             for j in 0..3 {
                 let mut h = Row::zeros();
                 h[DB + j] = 1.0;
