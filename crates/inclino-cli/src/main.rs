@@ -48,7 +48,43 @@ enum Command {
     DialFace(commands::dial_face::DialFaceArgs),
 }
 
+/// A reader that goes away (`inclino coning | head`) is not an error of ours: `print!` panics on
+/// the broken pipe, so end quietly the way a Unix tool killed by SIGPIPE does (status 141).
+fn quiet_on_broken_pipe() {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default_hook(info);
+    }));
+}
+
+/// The error and its causes on one line, `outer: inner`, leaving out a cause that the message
+/// before it already ends with (the io errors carry their OS message in their own text too).
+fn error_text(e: &anyhow::Error) -> String {
+    let mut msg = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if msg.ends_with(&text) {
+            continue;
+        }
+        if !msg.is_empty() {
+            msg.push_str(": ");
+        }
+        msg.push_str(&text);
+    }
+    msg
+}
+
 fn main() {
+    quiet_on_broken_pipe();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Demo(a) => commands::demo::run(a),
@@ -69,7 +105,14 @@ fn main() {
         }
     };
     if let Err(e) = result {
-        eprintln!("inclino: error: {e:#}");
+        let broken_pipe = e.chain().any(|c| {
+            c.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+        });
+        if broken_pipe {
+            std::process::exit(141);
+        }
+        eprintln!("inclino: error: {}", error_text(&e));
         std::process::exit(1);
     }
 }

@@ -1283,3 +1283,28 @@ fn run_drives_the_servos_through_pwm_sysfs() {
     assert_eq!(read("pwm0", "enable"), "0");
     assert_eq!(read("pwm1", "enable"), "0");
 }
+
+/// A reader that stops early (`inclino replay … -o - | head`) ends the run quietly, the way a
+/// Unix tool killed by SIGPIPE does: status 141, no panic, no error message.
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::{BufRead, BufReader};
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_inclino"))
+        .arg("replay")
+        .arg(data("15_undisturbed_fast_translation_A.csv.gz"))
+        .args(["-o", "-"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("t_s,"), "{first}");
+    // The reader is dropped here: the pipe closes.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(141), "{err}");
+    assert!(!err.contains("panicked") && !err.contains("error"), "{err}");
+}

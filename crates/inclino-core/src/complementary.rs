@@ -14,20 +14,23 @@
 //! `(1 − k) I + k R(m, α)` acts on the plane normal to `m` as the complex number
 //! `1 − k + k e^{iα}`. Here `C_a` is the accelerometer DCM whose heading is the gyro DCM's in the
 //! sense of the smallest tilt: `R(m, α)` is the shortest rotation from the measured up
-//! direction to the estimated one. No matrix is blended and none needs re-orthonormalising (a
-//! Björck step every 256 samples removes the roundoff), which makes the update cheap.
+//! direction to the estimated one. No matrix is blended: both steps are rotations, so the state
+//! is held as the unit quaternion of `C` (the same rotation; `dcm()` gives the matrix), a Newton
+//! step every 16 samples keeps it unit, and the update is cheap.
 //!
 //! The seed's gain is `k = 0.05` **per step**, so its meaning depends on the sample rate; a time
 //! constant `τ` gives `k = h / (τ + h)`, the same filter at 50 Hz and at 1 kHz.
 //! The filter starts by aligning to the mean specific force of the first `alignment_s` seconds.
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use crate::accel_dcm::{dcm_from_accel, MIN_SPECIFIC_FORCE_M_S2};
 use crate::alignment::Alignment;
 use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::metrics::up_in_body_from_quaternion;
 use crate::poisson::{Integrator, IntegratorKind, PoissonIntegrator};
 use crate::rotation::{
-    dcm_from_rotation_vector, orthonormalise_step, quaternion_from_dcm, rodrigues_coefficients,
+    dcm_from_quaternion, orthonormalise_step, product_unit, quaternion_from_dcm,
+    quaternion_from_rotation_vector, rotate,
 };
 use crate::sample::ImuSample;
 
@@ -82,15 +85,20 @@ impl Default for ComplementaryParams {
     }
 }
 
-/// The complementary DCM filter; its state is the DCM `C_level_from_body`.
+/// The complementary DCM filter; its state is the DCM `C_level_from_body` (held as the unit
+/// quaternion of the same rotation with the exponential integrator, whose steps are rotations:
+/// the same filter, with cheaper products and no re-orthonormalisation).
 #[derive(Debug, Clone)]
 pub struct Complementary {
     params: ComplementaryParams,
     c_level_from_body: Matrix3<f64>,
+    /// The state with the exponential integrator.
+    q_level_from_body: UnitQuaternion<f64>,
+    exponential: bool,
+    steps: u32,
     integrator: Integrator,
     alignment: Alignment,
     status: FilterStatus,
-    steps: u64,
     gain_cache: (f64, f64),
 }
 
@@ -100,10 +108,12 @@ impl Complementary {
         Self {
             params,
             c_level_from_body: Matrix3::identity(),
+            q_level_from_body: UnitQuaternion::identity(),
+            exponential: params.integrator == IntegratorKind::Exponential,
+            steps: 0,
             integrator: params.integrator.build(),
             alignment: Alignment::new(params.alignment_s),
             status: FilterStatus::default(),
-            steps: 0,
             gain_cache: (f64::NAN, 0.0),
         }
     }
@@ -114,13 +124,18 @@ impl Complementary {
     }
 
     /// The state, `C_level_from_body`.
-    pub fn dcm(&self) -> &Matrix3<f64> {
-        &self.c_level_from_body
+    pub fn dcm(&self) -> Matrix3<f64> {
+        if self.exponential {
+            dcm_from_quaternion(&self.q_level_from_body)
+        } else {
+            self.c_level_from_body
+        }
     }
 
     /// Start from a known attitude instead of aligning (for the accuracy study and tests).
     pub fn set_dcm(&mut self, c_level_from_body: Matrix3<f64>) {
         self.c_level_from_body = c_level_from_body;
+        self.q_level_from_body = quaternion_from_dcm(&c_level_from_body);
         self.status.initialising = false;
         self.alignment = Alignment::new(0.0);
         let _ = self.alignment.add(&nalgebra::Vector3::z(), 0.0);
@@ -147,33 +162,51 @@ impl Complementary {
     /// one division, with `atan(t)/t` from its series when `t² < 0.01`.
     ///
     /// The correction is applied in the level frame, `C_ω R(φ) = R(C_ω φ) C_ω`, where everything
-    /// comes from the specific force in level axes `f_n = C_ω a = C (R(ωh) a)`: `C_ω φ = (f_n ×
-    /// e_z) g atan(t)/t` is horizontal, `d = f_n,z`, `|c|² = f_n,x² + f_n,y²`. `R(ωh) a` depends on
-    /// the input only, so the chain from one state to the next is short.
+    /// comes from the specific force in level axes `f_n = C_ω a`: `C_ω φ = (f_n × e_z) g atan(t)/t`
+    /// is horizontal, `d = f_n,z`, `|c|² = f_n,x² + f_n,y²`.
     #[inline]
     fn update_exponential(&mut self, sample: &ImuSample, dt_s: f64) {
         let k = self.gain_for(dt_s);
-        let r = dcm_from_rotation_vector(&(sample.gyro_rad_s * dt_s));
+        let q = self.q_level_from_body;
+        let dq = quaternion_from_rotation_vector(&(sample.gyro_rad_s * dt_s));
+        // Products of unit quaternions stay unit to roundoff: renormalised every 16 steps.
+        let q_gyro = UnitQuaternion::new_unchecked(*q.quaternion() * *dq.quaternion());
+        self.q_level_from_body = q_gyro;
         let a = &sample.accel_m_s2;
         let na2 = a.norm_squared();
-        let c_gyro = self.c_level_from_body * r;
-        self.c_level_from_body = c_gyro;
         // (The sample is finite: `update` has checked.)
         if na2 > MIN_SPECIFIC_FORCE_M_S2 * MIN_SPECIFIC_FORCE_M_S2
             && !accel_saturated(a, self.params.accel_saturation_m_s2)
         {
-            let f_n = c_gyro * a;
+            // C_ω a = C (R(ωh) a): the inner rotation needs the input only.
+            let f_n = rotate(&q, &rotate(&dq, a));
             let den = (1.0 - k) * libm::sqrt(na2) + k * f_n.z;
             let g = k / den;
             let t2 = g * g * (f_n.x * f_n.x + f_n.y * f_n.y);
-            if den > 0.0 && t2 < 0.01 {
+            if den > 0.0 && t2 < 1e-6 {
+                // The correction ψ = s (f_n,y, −f_n,x, 0), |ψ|² = β² = t² (atan(t)/t)², as the
+                // quaternion [cos(β/2), sin(β/2) ψ/β] by its series (next terms below 1e-22).
                 let at = atan_over_t(t2);
-                let s = g * at;
-                // |ψ|² = s² |c|² = t² (atan(t)/t)²
-                let rot = dcm_from_horizontal_rotation_vector(f_n.y * s, -f_n.x * s, t2 * at * at);
-                self.c_level_from_body = rot * c_gyro;
+                let sc = g * at;
+                let b2 = t2 * at * at;
+                let cw = 1.0 - b2 * (1.0 / 8.0) + b2 * b2 * (1.0 / 384.0);
+                let cs = sc * (0.5 - b2 * (1.0 / 48.0) + b2 * b2 * (1.0 / 3840.0));
+                let (cx, cy) = (f_n.y * cs, -f_n.x * cs);
+                // [cw, cx, cy, 0] ⊗ q_gyro, written out.
+                let (w, x, y, z) = (q_gyro.w, q_gyro.i, q_gyro.j, q_gyro.k);
+                self.q_level_from_body = UnitQuaternion::new_unchecked(Quaternion::new(
+                    cw * w - cx * x - cy * y,
+                    cw * x + cx * w + cy * z,
+                    cw * y - cx * z + cy * w,
+                    cw * z + cx * y - cy * x,
+                ));
+            } else if den > 0.0 && t2 < 0.01 {
+                let s = g * atan_over_t(t2);
+                let corr =
+                    quaternion_from_rotation_vector(&Vector3::new(f_n.y * s, -f_n.x * s, 0.0));
+                self.q_level_from_body = product_unit(&corr, &q_gyro);
             } else {
-                self.large_correction(&c_gyro, a, na2, k);
+                self.large_correction(&q_gyro, a, na2, k);
             }
             self.status.accel_rejected = false;
             self.status.accel_weight = 1.0;
@@ -181,27 +214,35 @@ impl Complementary {
             self.status.accel_rejected = true;
             self.status.accel_weight = 0.0;
         }
-        self.steps += 1;
-        if self.steps.is_multiple_of(256) && self.params.reorthonormalise {
-            orthonormalise_step(&mut self.c_level_from_body);
+        self.steps = self.steps.wrapping_add(1);
+        if self.steps.is_multiple_of(16) {
+            self.q_level_from_body =
+                product_unit(&self.q_level_from_body, &UnitQuaternion::identity());
         }
     }
 
     /// The blend when one step's correction is not small (a large gain, a large disagreement,
     /// upside down): the same formula with `atan2` in full.
     #[cold]
-    fn large_correction(&mut self, c_gyro: &Matrix3<f64>, a: &Vector3<f64>, na2: f64, k: f64) {
+    fn large_correction(
+        &mut self,
+        q_gyro: &UnitQuaternion<f64>,
+        a: &Vector3<f64>,
+        na2: f64,
+        k: f64,
+    ) {
         let u = a / libm::sqrt(na2);
-        let up_g = Vector3::new(c_gyro[(2, 0)], c_gyro[(2, 1)], c_gyro[(2, 2)]);
+        let up_g = up_in_body_from_quaternion(q_gyro);
         let axis = u.cross(&up_g); // |axis| = sin α
         let (sn, cs) = (axis.norm(), u.dot(&up_g));
         if sn > 1e-15 {
             let beta = libm::atan2(k * sn, 1.0 - k + k * cs);
-            self.c_level_from_body = c_gyro * dcm_from_rotation_vector(&(axis * (beta / sn)));
+            let r = quaternion_from_rotation_vector(&(axis * (beta / sn)));
+            self.q_level_from_body = product_unit(q_gyro, &r);
         } else if cs < 0.0 && k > 0.5 {
             // Upside down with a dominant accelerometer: the blend's polar factor is the half turn.
-            self.c_level_from_body =
-                c_gyro * dcm_from_rotation_vector(&(orthogonal_unit(&u) * core::f64::consts::PI));
+            let r = quaternion_from_rotation_vector(&(orthogonal_unit(&u) * core::f64::consts::PI));
+            self.q_level_from_body = product_unit(q_gyro, &r);
         }
     }
 }
@@ -219,34 +260,6 @@ fn atan_over_t(t2: f64) -> f64 {
     (1.0 - t2 * (1.0 / 3.0))
         + t4 * (1.0 / 5.0 - t2 * (1.0 / 7.0))
         + t8 * ((1.0 / 9.0 - t2 * (1.0 / 11.0)) + t4 * (1.0 / 13.0))
-}
-
-/// `exp([ψ×])` for a horizontal rotation vector `ψ = (x, y, 0)` with `t = x² + y²` given (Rodrigues, as
-/// [`dcm_from_rotation_vector`]); below `θ² = 1e-6` the coefficients come from their series
-/// through `θ⁴` (next terms below 1e-21).
-#[inline]
-fn dcm_from_horizontal_rotation_vector(x: f64, y: f64, t: f64) -> Matrix3<f64> {
-    let (a, b) = if t < 1e-6 {
-        (
-            1.0 - t * (1.0 / 6.0) + t * t * (1.0 / 120.0),
-            0.5 - t * (1.0 / 24.0) + t * t * (1.0 / 720.0),
-        )
-    } else {
-        rodrigues_coefficients(t)
-    };
-    let d = 1.0 - b * t;
-    let bxy = b * x * y;
-    Matrix3::new(
-        d + b * x * x,
-        bxy,
-        a * y,
-        bxy,
-        d + b * y * y,
-        -a * x,
-        -a * y,
-        a * x,
-        d,
-    )
 }
 
 /// Some unit vector orthogonal to `u`.
@@ -278,13 +291,16 @@ impl Filter for Complementary {
             let done = self.alignment.add(&sample.accel_m_s2, dt_s);
             if let Some(c) = self.alignment.current() {
                 self.c_level_from_body = c;
+                if self.exponential {
+                    self.q_level_from_body = quaternion_from_dcm(&c);
+                }
             }
             self.status.initialising = !done;
             self.integrator
                 .step(&self.c_level_from_body, &sample.gyro_rad_s, 0.0);
             return UpdateOutcome::Applied;
         }
-        if let Integrator::Exponential(_) = self.integrator {
+        if self.exponential {
             self.update_exponential(sample, dt_s);
             return UpdateOutcome::Applied;
         }
@@ -318,7 +334,11 @@ impl Filter for Complementary {
     }
 
     fn attitude(&self) -> UnitQuaternion<f64> {
-        quaternion_from_dcm(&self.c_level_from_body)
+        if self.exponential {
+            self.q_level_from_body
+        } else {
+            quaternion_from_dcm(&self.c_level_from_body)
+        }
     }
 
     fn status(&self) -> FilterStatus {
@@ -381,7 +401,17 @@ mod tests {
     #[test]
     fn closed_form_blend_equals_the_matrix_blend_and_polar_factor() {
         use crate::rotation::{dcm_from_rotation_vector, orthonormalise};
-        for (tilt, k) in [(0.3, 0.05), (2.0, 0.5), (0.001, 0.9), (1.2, 0.3)] {
+        // Large corrections, then small ones (the series branches: t² below 1e-6 and below 0.01).
+        for (tilt, k) in [
+            (0.3, 0.05),
+            (2.0, 0.5),
+            (0.001, 0.9),
+            (1.2, 0.3),
+            (0.01, 0.001),
+            (0.02, 0.04),
+            (0.05, 0.0117),
+            (0.2, 0.3),
+        ] {
             let c0 = EulerZyx::new(0.4, -0.7, 1.1).to_dcm();
             let w = Vector3::new(0.3, -0.2, 0.5);
             let h = 0.01;
@@ -443,6 +473,7 @@ mod tests {
         let fall = ImuSample::new(good.gyro_rad_s, Vector3::zeros());
         assert_eq!(f.update(&fall, 0.01), UpdateOutcome::Applied);
         assert!(f.status().accel_rejected);
-        assert!(orthogonality_error(f.dcm()) < 1e-14);
+        let e = orthogonality_error(&f.dcm());
+        assert!(e < 1e-14, "{e:e}");
     }
 }
