@@ -306,6 +306,7 @@ impl FilterOptions {
     /// How logs are run with these options.
     pub fn mode(&self) -> crate::pipeline::RunMode {
         crate::pipeline::RunMode {
+            status: true,
             offline: self.offline,
             speed_m_s: self.speed_m_s,
             ignore_speed_column: self.no_speed,

@@ -21,6 +21,8 @@ pub struct RunMode {
     pub speed_m_s: Option<f64>,
     /// Ignore the log's `speed_m_s` column.
     pub ignore_speed_column: bool,
+    /// Ask the filter for its status after every row (`Step::status`; otherwise the default).
+    pub status: bool,
 }
 
 /// What the pipeline skipped or re-aligned on, with the first line of each kind.
@@ -138,7 +140,11 @@ fn run_causal(
         consume(&Step {
             record: &record,
             attitude: filter.attitude(),
-            status: filter.status(),
+            status: if mode.status {
+                filter.status()
+            } else {
+                FilterStatus::default()
+            },
         })?;
     }
     if summary.rows == 0 {

@@ -71,7 +71,11 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         reader.read_ahead(4096),
         &spec,
         &calibration,
-        args.filter.mode(),
+        crate::pipeline::RunMode {
+            // Only `--with-status` writes it.
+            status: args.with_status,
+            ..args.filter.mode()
+        },
         |step| {
             let q = step.attitude;
             let st = &step.status;
