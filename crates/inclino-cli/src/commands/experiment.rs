@@ -16,6 +16,7 @@ use inclino_sim::sensor::{Sensor, SensorProfile};
 use inclino_sim::trajectory::VEHICLE_VARIANTS;
 use serde_json::json;
 
+use crate::drift_fit::slope_with_ci;
 use crate::filter_choice::{experiment_filters, FilterOptions};
 use crate::progress;
 
@@ -203,29 +204,7 @@ fn run_filter(f: &mut dyn Filter, run: &Run, use_speed: bool) -> Vec<UnitQuatern
         .collect()
 }
 
-/// Least-squares slope of `y(t)` and its 95 % half-interval, with the sample count reduced for
-/// the residuals' lag-1 autocorrelation (a filtered angle is far from white).
-fn slope_with_ci(t: &[f64], y: &[f64]) -> (f64, f64) {
-    let n = t.len() as f64;
-    let (tm, ym) = (t.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let sxx: f64 = t.iter().map(|v| (v - tm).powi(2)).sum();
-    let sxy: f64 = t.iter().zip(y).map(|(a, b)| (a - tm) * (b - ym)).sum();
-    let b = sxy / sxx;
-    let a = ym - b * tm;
-    let r: Vec<f64> = t.iter().zip(y).map(|(ti, yi)| yi - a - b * ti).collect();
-    let var: f64 = r.iter().map(|e| e * e).sum::<f64>() / n;
-    let rho = if var > 0.0 {
-        r.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (n - 1.0) / var
-    } else {
-        0.0
-    };
-    let rho = rho.clamp(0.0, 0.999_999);
-    let n_eff = (n * (1.0 - rho) / (1.0 + rho)).max(3.0);
-    // Residual variance with n − 2 degrees of freedom, inflated by n / n_eff.
-    let se = (var * n / (n - 2.0) / sxx * (n / n_eff)).sqrt();
-    (b, 1.96 * se)
-}
-
+/// Every `k`-th point, so that a chart holds at most `max`.
 fn downsample(points: Vec<(f64, f64)>, max: usize) -> Vec<(f64, f64)> {
     let step = points.len().div_ceil(max).max(1);
     points.into_iter().step_by(step).collect()
