@@ -98,7 +98,7 @@ pub fn print_filters() {
     for (name, what, params) in FILTERS {
         println!("{name}: {what}");
         for p in params.iter() {
-            println!("    {:<24} {:<8} {}", p.name, p.default, p.doc);
+            println!("    {:<30} {:<8} {}", p.name, p.default, p.doc);
         }
     }
 }
