@@ -35,6 +35,8 @@ pub struct ViewState<'a> {
     pub accel_rejected: bool,
     /// 1σ of pitch and roll, degrees.
     pub sigma_deg: (f64, f64),
+    /// The filter's speed estimate, m/s (the `vehicle` filter).
+    pub speed_estimate_m_s: Option<f64>,
     /// Device time, s.
     pub t_s: f64,
 }
@@ -161,12 +163,15 @@ impl LiveView {
                     s.source, s.t_s, s.rate_hz, s.sigma_deg.0, s.sigma_deg.1
                 )),
                 Line::from(format!(
-                    "flags: {}    q: quit",
+                    "flags: {}{}    q: quit",
                     if flags.is_empty() {
                         "-".into()
                     } else {
                         flags.join(", ")
-                    }
+                    },
+                    s.speed_estimate_m_s
+                        .map(|v| format!("   speed (estimated) {v:.1} m/s"))
+                        .unwrap_or_default()
                 )),
             ];
             f.render_widget(

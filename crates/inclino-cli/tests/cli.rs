@@ -1308,3 +1308,57 @@ fn a_closed_pipe_ends_quietly() {
     assert_eq!(out.status.code(), Some(141), "{err}");
     assert!(!err.contains("panicked") && !err.contains("error"), "{err}");
 }
+
+/// `run` honours the speed options and refuses `--offline`; the `vehicle` filter reports its
+/// speed estimate, which follows the simulated drive's.
+#[test]
+fn run_honours_the_speed_options_and_shows_the_vehicle_speed() {
+    let a = inclino()
+        .args(["run", "--duration", "40", "--speed", "0", "--no-tui"])
+        .args(["--filter", "vehicle", "--no-speed"])
+        .assert()
+        .success();
+    let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    let line = out.lines().find(|l| l.starts_with("t=39.890")).unwrap();
+    let v: f64 = line
+        .split("speed≈")
+        .nth(1)
+        .and_then(|s| s.trim_end_matches("m/s").parse().ok())
+        .unwrap();
+    // The drive's speed at 39.88 s is 8.01 m/s; the estimate (from the turns only) is 7.5.
+    assert!((v - 8.01).abs() < 1.0, "{line}");
+    let roll = |extra: &[&str]| -> f64 {
+        let a = inclino()
+            .args(["run", "--duration", "40", "--speed", "0", "--no-tui"])
+            .args(extra)
+            .assert()
+            .success();
+        let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+        let line = out
+            .lines()
+            .find(|l| l.starts_with("t=39.890"))
+            .unwrap()
+            .to_string();
+        line.split("roll=")
+            .nth(1)
+            .unwrap()
+            .split('°')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    // 43.5° of side slope in a turn: with the drive's speed `default` reads it, without it not.
+    let (with, without) = (roll(&[]), roll(&["--no-speed"]));
+    assert!(
+        (with - 43.5).abs() < 0.5 && (without - 43.5).abs() > 1.0,
+        "{with} {without}"
+    );
+    let e = inclino()
+        .args(["run", "--duration", "1", "--offline"])
+        .assert()
+        .failure();
+    assert!(
+        String::from_utf8_lossy(&e.get_output().stderr).contains("--offline needs the whole log")
+    );
+}

@@ -69,6 +69,11 @@ pub trait Filter {
     /// The vehicle's speed along body X for the next sample, m/s; filters that can use it remove
     /// the longitudinal and centripetal accelerations it implies. Ignored by the others.
     fn set_speed(&mut self, _speed_m_s: f64) {}
+    /// The filter's own estimate of the speed along body X, m/s, for filters that estimate one
+    /// (`vehicle`).
+    fn speed_estimate_m_s(&self) -> Option<f64> {
+        None
+    }
     /// Tell the filter it is fed the samples in reverse time order (the backward pass of the
     /// offline smoother), so that anything it does with the time order (delay compensation)
     /// runs the other way. Ignored by filters that do nothing of the kind.

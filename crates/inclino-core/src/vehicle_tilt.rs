@@ -402,6 +402,10 @@ impl Filter for VehicleTilt {
         }
     }
 
+    fn speed_estimate_m_s(&self) -> Option<f64> {
+        Some(self.time_sign * self.state.speed_m_s)
+    }
+
     fn set_time_reversed(&mut self, reversed: bool) {
         // Played backwards the body moves along −X: the same equations hold with −v.
         self.time_sign = if reversed { -1.0 } else { 1.0 };

@@ -508,6 +508,11 @@ fn servo_out<'a>(
 
 /// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
+    if args.filter.offline {
+        bail!(
+            "--offline needs the whole log: use it with `inclino replay` or `evaluate`, not `run`"
+        );
+    }
     let mut spec = args.filter.spec()?;
     let calibration = args.calibration.load()?;
     let stop = Arc::new(AtomicBool::new(false));
@@ -526,6 +531,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     }
     let mut filter = spec.build();
+    let mode = args.filter.mode();
     let dial_params = args.dial.params()?;
     let pitch_params = args.dial.params_for(super::dial_face::Axis::Pitch)?;
     let roll_params = args.dial.params_for(super::dial_face::Axis::Roll)?;
@@ -606,7 +612,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 gap_samples += r.gap;
             }
             let sample = calibration.apply(&r.gyro, &r.accel);
-            if let Some(v) = r.speed_m_s {
+            // The source's speed unless --no-speed, else a constant --speed-m-s.
+            let speed = if mode.ignore_speed_column {
+                None
+            } else {
+                r.speed_m_s
+            };
+            if let Some(v) = speed.or(mode.speed_m_s) {
                 filter.set_speed(v);
             }
             filter.update(&sample, dt);
@@ -680,6 +692,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                         st.roll_sigma_rad.to_degrees(),
                     ),
                     t_s: r.t_s,
+                    speed_estimate_m_s: filter.speed_estimate_m_s(),
                 };
                 if v.frame(&state)? {
                     break;
@@ -687,7 +700,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             }
             if lines {
                 println!(
-                    "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}",
+                    "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}{}",
                     r.t_s,
                     e.roll_rad.to_degrees(),
                     e.pitch_rad.to_degrees(),
@@ -698,7 +711,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
                         " acc-rejected"
                     } else {
                         ""
-                    }
+                    },
+                    filter
+                        .speed_estimate_m_s()
+                        .map(|v| format!(" speed≈{v:.1}m/s"))
+                        .unwrap_or_default()
                 );
             }
             if let Some(d) = args.duration {
