@@ -29,7 +29,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::lowpass::Butterworth2;
 use crate::rest_detector::RestDetector;
 use crate::rotation::{
@@ -194,11 +194,6 @@ impl InertialTilt {
         }
     }
 
-    fn saturated(&self, a: &Vector3<f64>) -> bool {
-        a.iter()
-            .any(|v| v.abs() >= self.params.accel_saturation_m_s2)
-    }
-
     #[inline(always)]
     fn update_rest(&mut self, s: &ImuSample, dt: f64) -> bool {
         let at_rest = self.rest.update(&s.gyro_rad_s, &s.accel_m_s2, dt);
@@ -316,7 +311,7 @@ impl Filter for InertialTilt {
             return skip;
         }
         let p = self.params;
-        let rejected = self.saturated(&sample.accel_m_s2);
+        let rejected = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         let st = &mut self.state;
         if !self.aligned {
             let done = self.alignment.add(&sample.accel_m_s2, dt_s);

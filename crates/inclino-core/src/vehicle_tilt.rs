@@ -43,7 +43,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::rest_detector::RestDetector;
 use crate::rotation::{dcm_from_quaternion, quaternion_from_dcm, quaternion_from_rotation_vector};
 use crate::sample::ImuSample;
@@ -279,10 +279,7 @@ impl Filter for VehicleTilt {
             return skip;
         }
         let p = self.params;
-        let saturated = sample
-            .accel_m_s2
-            .iter()
-            .any(|a| a.abs() >= p.accel_saturation_m_s2);
+        let saturated = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         let at_rest = self
             .rest
             .update(&sample.gyro_rad_s, &sample.accel_m_s2, dt_s);

@@ -74,16 +74,7 @@ impl<P: Read + Write> FirmataClient<P> {
                 }
                 Ok(n)
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::TimedOut
-                        | io::ErrorKind::WouldBlock
-                        | io::ErrorKind::Interrupted
-                ) =>
-            {
-                Ok(0)
-            }
+            Err(e) if super::no_data_yet(&e) => Ok(0),
             Err(e) => Err(e),
         }
     }

@@ -59,16 +59,7 @@ pub fn run_fake_board<P: Read + Write>(
         let got = match port.read(&mut buf) {
             Ok(0) => return Ok(()),
             Ok(k) => k,
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::TimedOut
-                        | io::ErrorKind::WouldBlock
-                        | io::ErrorKind::Interrupted
-                ) =>
-            {
-                0
-            }
+            Err(e) if super::no_data_yet(&e) => 0,
             Err(e) => return Err(e),
         };
         if board.not_firmata && got > 0 {

@@ -8,4 +8,15 @@ pub mod codec;
 pub mod fake;
 
 pub use client::{FirmataClient, FirmataError, FirmataI2c};
+
+/// A serial read that ended without data but without a fault either (the port's timeout, a
+/// non-blocking port with nothing yet, a signal): try again.
+pub(crate) fn no_data_yet(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        std::io::ErrorKind::TimedOut
+            | std::io::ErrorKind::WouldBlock
+            | std::io::ErrorKind::Interrupted
+    )
+}
 pub use codec::{I2cMode, Message, Parser, PinMode, Role};
