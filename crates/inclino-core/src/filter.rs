@@ -83,9 +83,9 @@ pub trait Filter {
 /// True when an accelerometer axis is at or beyond the sensor's full scale `full_scale_m_s2`
 /// (infinite: unknown, never): the sample was clipped, so its direction is wrong, and every
 /// filter then skips its accelerometer correction for that sample (flagged `accel_rejected`).
-#[inline]
+#[inline(always)]
 pub fn accel_saturated(accel_m_s2: &nalgebra::Vector3<f64>, full_scale_m_s2: f64) -> bool {
-    accel_m_s2.amax() >= full_scale_m_s2
+    accel_m_s2.iter().any(|v| v.abs() >= full_scale_m_s2)
 }
 
 /// The common guard at the top of every `update`: `Some(outcome)` when the sample must be skipped.
