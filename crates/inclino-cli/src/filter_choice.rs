@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use inclino_core::inertial_tilt::{InertialTilt, InertialTiltParams};
 use inclino_core::kalman::{Kalman, KalmanParams};
 use inclino_core::madgwick::{Madgwick, MadgwickParams};
@@ -35,7 +35,7 @@ macro_rules! params {
 
 /// Every filter: name, what it is, its parameters.
 pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
-    ("default", "the project's filter: accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion", params![
+    ("default", "the project's filter (general motion profile): accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion", params![
         "tau_acc_s" = 2.5, "time constant of the inertial-frame accelerometer low-pass, s";
         "rest_bias_tau_s" = 3.0, "time constant of the bias estimate at rest, s";
         "motion_bias_tau_s" = 100.0, "time constant of the bias estimate in motion, s (0: off)";
@@ -47,7 +47,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
         "gyro_delay_s" = 0.002, "gyro group delay compensated by extrapolation, s";
     ]),
-    ("vehicle", "for a sensor fixed in a wheeled vehicle, X forward: estimates the speed from the no-side-slip constraint and removes turn and braking accelerations", params![
+    ("vehicle", "the project's filter for a sensor fixed in a wheeled vehicle, X forward (= default with --motion-profile vehicle): estimates the speed from the no-side-slip constraint and removes turn and braking accelerations", params![
         "lateral_noise_m_s2" = 0.3, "lateral model error (side slip, lever arm, vibration), 1σ, m/s²";
         "longitudinal_noise_m_s2_rt_hz" = 0.05, "longitudinal acceleration noise, m/s²/√Hz";
         "gyro_noise_deg_s_rt_hz" = 0.005, "gyro white-noise density, °/s/√Hz";
@@ -121,6 +121,38 @@ fn info(name: &str) -> Result<&'static [ParamInfo]> {
         })
 }
 
+/// What the sensor is fixed to: the `default` filter picks its estimator for it (like the
+/// motion profiles of commercial AHRS). A platform is a fact about the installation, not a tuned
+/// setting: without a speed input, only the vehicle's own kinematics (it moves along its X and
+/// does not slip sideways) tell a sustained turn or braking from a tilt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MotionProfile {
+    /// Any motion (hand-held, robot arm, drone, a table): the inertial-frame filter.
+    General,
+    /// A sensor fixed in a wheeled vehicle, X forward: the vehicle estimator (`--filter
+    /// vehicle`), which estimates the speed from the no-side-slip constraint.
+    Vehicle,
+}
+
+impl MotionProfile {
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::General => "general",
+            Self::Vehicle => "vehicle",
+        }
+    }
+
+    /// The filter `default` stands for with this profile.
+    pub fn default_filter(self) -> &'static str {
+        match self {
+            Self::General => "default",
+            Self::Vehicle => "vehicle",
+        }
+    }
+}
+
 /// Filter selection and settings shared by `replay`, `evaluate`, `compare`, `experiment`.
 #[derive(Debug, Clone, Args)]
 pub struct FilterOptions {
@@ -129,6 +161,10 @@ pub struct FilterOptions {
     /// gyro-only.
     #[arg(long, default_value = "default", value_name = "NAME")]
     pub filter: String,
+    /// What the sensor is fixed to, for `default`: general (any motion) or vehicle (fixed in a
+    /// wheeled vehicle, X forward; = `--filter vehicle`). Default: general.
+    #[arg(long, value_enum, value_name = "PROFILE")]
+    pub motion_profile: Option<MotionProfile>,
     /// A filter parameter, `NAME=VALUE` (repeatable; `inclino filters` lists them).
     #[arg(long = "param", value_name = "NAME=VALUE")]
     pub params: Vec<String>,
@@ -163,6 +199,7 @@ pub struct FilterOptions {
 #[serde(deny_unknown_fields)]
 struct ConfigFile {
     filter: Option<String>,
+    motion_profile: Option<MotionProfile>,
     #[serde(default)]
     params: BTreeMap<String, f64>,
 }
@@ -176,6 +213,8 @@ pub struct FilterSpec {
     pub params: BTreeMap<String, f64>,
     /// Integrator (complementary filters).
     pub integrator: IntegratorKind,
+    /// The motion profile `default` was resolved with, where one was given.
+    pub profile: Option<MotionProfile>,
 }
 
 impl Default for FilterOptions {
@@ -183,6 +222,7 @@ impl Default for FilterOptions {
     fn default() -> Self {
         Self {
             filter: "default".into(),
+            motion_profile: None,
             params: Vec::new(),
             filter_config: None,
             k: None,
@@ -210,14 +250,23 @@ impl FilterOptions {
         Self::named("complementary")
     }
 
-    /// The project's default filter.
+    /// The project's default filter (general motion profile).
     pub fn project_default() -> Self {
         Self::named("default")
+    }
+
+    /// The project's default filter with a motion profile.
+    pub fn project_default_for(profile: MotionProfile) -> Self {
+        Self {
+            motion_profile: Some(profile),
+            ..Self::project_default()
+        }
     }
 
     /// Resolve names, the config file, the flags and the defaults into a checked spec.
     pub fn spec(&self) -> Result<FilterSpec> {
         let mut name = self.filter.clone();
+        let mut profile = self.motion_profile;
         let mut given: BTreeMap<String, f64> = BTreeMap::new();
         if let Some(p) = &self.filter_config {
             let text = std::fs::read_to_string(p)
@@ -227,6 +276,7 @@ impl FilterOptions {
             if let Some(n) = cfg.filter {
                 name = n;
             }
+            profile = profile.or(cfg.motion_profile);
             given.extend(cfg.params);
         }
         for kv in &self.params {
@@ -252,6 +302,15 @@ impl FilterOptions {
             if t.is_nan() || t <= 0.0 {
                 bail!("--tau must be a positive number of seconds, got {t}");
             }
+        }
+        if let Some(pr) = profile {
+            if name != "default" {
+                bail!(
+                    "--motion-profile chooses what `default` runs; `{name}` has no profile \
+                     (drop --motion-profile, or use --filter default)"
+                );
+            }
+            name = pr.default_filter().to_string();
         }
         let infos = info(&name)?;
         for key in given.keys() {
@@ -295,6 +354,7 @@ impl FilterOptions {
             name,
             params,
             integrator,
+            profile,
         })
     }
 
@@ -316,9 +376,12 @@ impl FilterOptions {
     /// A JSON description of the setting (for reports).
     pub fn describe(&self) -> serde_json::Value {
         match self.spec() {
-            Ok(s) => {
-                json!({"filter": s.name, "params": s.params, "integrator": s.integrator.name()})
-            }
+            Ok(s) => json!({
+                "filter": s.name,
+                "motion_profile": s.profile.map(MotionProfile::name),
+                "params": s.params,
+                "integrator": s.integrator.name()
+            }),
             Err(_) => json!({"filter": self.filter}),
         }
     }
@@ -344,10 +407,14 @@ impl FilterOptions {
         if s.name == "complementary" && changed.is_empty() {
             return "complementary k=0.05".into();
         }
+        let name = match s.profile {
+            Some(p) => format!("default ({} profile)", p.name()),
+            None => s.name,
+        };
         let base = if changed.is_empty() {
-            s.name
+            name
         } else {
-            format!("{} {}", s.name, changed.join(" "))
+            format!("{name} {}", changed.join(" "))
         };
         if self.offline {
             format!("{base} (offline)")
@@ -436,18 +503,42 @@ impl FilterSpec {
     }
 }
 
-/// Every filter the experiments compare, with a label: the baselines, the seed's setting and
-/// every other filter at its defaults.
-pub fn experiment_filters() -> Vec<(String, FilterOptions)> {
+/// What the moving-vehicle experiment compares, with labels: the baselines, the seed's setting,
+/// the project's `default` with each motion profile (the drive is a vehicle: `vehicle` is the
+/// profile a user would choose; `general` shows what the platform knowledge is worth) and every
+/// other filter at its defaults; then both profiles again with the drive's speed as input
+/// (`speed_m_s` NaN asks for the log's speed).
+pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions)> {
+    let with_speed = |o: FilterOptions| FilterOptions {
+        speed_m_s: Some(f64::NAN),
+        ..o
+    };
     let mut v: Vec<(String, FilterOptions)> = vec![
         ("accel-only".into(), FilterOptions::named("accel-only")),
         ("gyro-only".into(), FilterOptions::named("gyro-only")),
         ("seed complementary, k = 0.05".into(), FilterOptions::seed()),
     ];
+    let profiles = [MotionProfile::Vehicle, MotionProfile::General];
+    for p in profiles {
+        let o = FilterOptions::project_default_for(p);
+        v.push((o.label(), o));
+    }
     for (name, _, _) in FILTERS {
-        if !["accel-only", "gyro-only", "complementary"].contains(name) {
+        if ![
+            "accel-only",
+            "gyro-only",
+            "complementary",
+            "default",
+            "vehicle",
+        ]
+        .contains(name)
+        {
             v.push((name.to_string(), FilterOptions::named(name)));
         }
+    }
+    for p in profiles {
+        let o = FilterOptions::project_default_for(p);
+        v.push((format!("{} + speed input", o.label()), with_speed(o)));
     }
     v
 }

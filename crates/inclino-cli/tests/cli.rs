@@ -810,7 +810,7 @@ fn nan_and_long_gaps_never_leave_any_filter_nan() {
 }
 
 #[test]
-fn the_speed_input_or_the_vehicle_constraint_makes_the_simulated_drive_accurate() {
+fn on_the_simulated_drive_the_vehicle_profile_meets_the_target_and_the_speed_input_improves_it() {
     let a = inclino()
         .args(["experiment", "vehicle", "--json"])
         .assert()
@@ -823,28 +823,78 @@ fn the_speed_input_or_the_vehicle_constraint_makes_the_simulated_drive_accurate(
             .iter()
             .find(|f| f["filter"] == name)
             .cloned()
-            .unwrap()
+            .unwrap_or_else(|| panic!("no row `{name}`"))
     };
-    let with = row("default + speed input");
-    let without = row("default");
+    let get = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    let vehicle = row("default (vehicle profile)");
+    let general = row("default (general profile)");
+    // The target of the issue: pitch and roll RMSE ≤ 0.3°, max ≤ 1°, without any speed input;
+    // the general profile cannot tell a turn from a tilt (several degrees).
     for k in ["pitch_rmse_deg", "roll_rmse_deg"] {
-        let (w, wo) = (with[k].as_f64().unwrap(), without[k].as_f64().unwrap());
-        assert!(w <= 0.3, "{k} with speed {w}");
-        assert!(w < 0.2 * wo, "{k}: with speed {w}, without {wo}");
+        assert!(get(&vehicle, k) <= 0.3, "{k} {}", get(&vehicle, k));
+        assert!(get(&vehicle, k) < 0.2 * get(&general, k), "{k}");
     }
     for k in ["pitch_max_deg", "roll_max_deg"] {
-        assert!(with[k].as_f64().unwrap() <= 1.0, "{k}");
+        assert!(get(&vehicle, k) <= 1.0, "{k} {}", get(&vehicle, k));
     }
-    // Without any speed input, the vehicle filter estimates the speed from the turns.
-    let vehicle = row("vehicle");
-    for k in ["pitch_rmse_deg", "roll_rmse_deg"] {
-        let (v, wo) = (vehicle[k].as_f64().unwrap(), without[k].as_f64().unwrap());
-        assert!(v <= 0.3, "{k} of the vehicle filter {v}");
-        assert!(v < 0.2 * wo, "{k}: vehicle {v}, default {wo}");
+    // With the drive's speed as input, both profiles do better than without.
+    for (profile, without) in [("vehicle", &vehicle), ("general", &general)] {
+        let with = row(&format!("default ({profile} profile) + speed input"));
+        for k in ["inclination_rmse_deg", "pitch_max_deg", "roll_max_deg"] {
+            assert!(get(&with, k) < get(without, k), "{profile} {k}");
+        }
+        for k in ["pitch_rmse_deg", "roll_rmse_deg"] {
+            assert!(get(&with, k) <= 0.3, "{profile} {k} with speed");
+        }
     }
-    for k in ["pitch_max_deg", "roll_max_deg"] {
-        assert!(vehicle[k].as_f64().unwrap() <= 1.0, "{k}");
-    }
+}
+
+#[test]
+fn the_motion_profile_chooses_what_default_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("drive.csv");
+    inclino()
+        .args(["simulate", "vehicle", "--duration", "60", "-o"])
+        .arg(&log)
+        .assert()
+        .success();
+    let replay = |args: &[&str]| {
+        let a = inclino()
+            .arg("replay")
+            .arg(&log)
+            .args(["--no-speed", "-o", "-"])
+            .args(args)
+            .assert()
+            .success();
+        String::from_utf8(a.get_output().stdout.clone()).unwrap()
+    };
+    let vehicle = replay(&["--filter", "vehicle"]);
+    assert_eq!(replay(&["--motion-profile", "vehicle"]), vehicle);
+    let cfg = dir.path().join("car.toml");
+    std::fs::write(&cfg, "filter = \"default\"\nmotion_profile = \"vehicle\"\n").unwrap();
+    assert_eq!(replay(&["--filter-config", cfg.to_str().unwrap()]), vehicle);
+    assert_eq!(
+        replay(&["--motion-profile", "general"]),
+        replay(&["--filter", "default"])
+    );
+    assert_ne!(replay(&[]), vehicle);
+    let err = |args: &[&str]| {
+        let a = inclino()
+            .arg("replay")
+            .arg(&log)
+            .args(["-o", "-"])
+            .args(args)
+            .assert()
+            .failure();
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    let e = err(&["--filter", "madgwick", "--motion-profile", "vehicle"]);
+    assert!(
+        e.contains("--motion-profile") && e.contains("madgwick"),
+        "{e}"
+    );
+    let e = err(&["--motion-profile", "boat"]);
+    assert!(e.contains("general") && e.contains("vehicle"), "{e}");
 }
 
 #[test]

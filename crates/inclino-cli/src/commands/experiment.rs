@@ -17,7 +17,7 @@ use inclino_sim::trajectory::VEHICLE_VARIANTS;
 use serde_json::json;
 
 use crate::drift_fit::slope_with_ci;
-use crate::filter_choice::{experiment_filters, FilterOptions};
+use crate::filter_choice::{vehicle_experiment_filters, FilterOptions};
 use crate::progress;
 
 /// `inclino experiment` subcommands.
@@ -434,21 +434,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         None,
         inclino_core::Calibration::default(),
     )?;
-    let mut settings = experiment_filters();
-    settings.push((
-        "default + speed input".into(),
-        FilterOptions {
-            speed_m_s: Some(f64::NAN),
-            ..FilterOptions::project_default()
-        },
-    ));
-    settings.push((
-        "vehicle + speed input".into(),
-        FilterOptions {
-            speed_m_s: Some(f64::NAN),
-            ..FilterOptions::named("vehicle")
-        },
-    ));
+    let mut settings = vehicle_experiment_filters();
     settings.extend(c.extra_settings()?);
     let settle = 10.0;
     let mut rows = Vec::new();
