@@ -58,6 +58,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
         "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
         "rest_min_s" = 1.5, "rest detection: minimum duration, s";
+        "rest_exit_m_s2" = 0.2, "rest ends when the accelerometer leaves its mean over the rest by this much, m/s² (inf: off)";
         "alignment_s" = 0.5, "initial alignment window, s";
         "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
     ]),
@@ -452,6 +453,7 @@ impl FilterSpec {
                 rest_gyro_deg_s: p("rest_gyro_deg_s"),
                 rest_accel_m_s2: p("rest_accel_m_s2"),
                 rest_min_s: p("rest_min_s"),
+                rest_exit_m_s2: p("rest_exit_m_s2"),
                 alignment_s: p("alignment_s"),
                 accel_saturation_m_s2: p("accel_saturation_m_s2"),
                 mount_yaw_sigma_deg: p("mount_yaw_sigma_deg"),

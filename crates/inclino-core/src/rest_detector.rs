@@ -54,6 +54,16 @@ impl RestDetector {
         self.at_rest()
     }
 
+    /// Start counting the steady time again (a caller that saw motion the thresholds missed).
+    pub fn restart(&mut self) {
+        self.steady_s = 0.0;
+    }
+
+    /// The running mean of the accelerometer, m/s².
+    pub fn mean_accel_m_s2(&self) -> Vector3<f64> {
+        Vector3::from(self.accel_lp.value())
+    }
+
     /// At rest after the last sample.
     #[inline]
     pub fn at_rest(&self) -> bool {

@@ -73,6 +73,12 @@ pub struct VehicleTiltParams {
     pub rest_accel_m_s2: f64,
     /// Rest detection: how long both must hold, s (default 1.5).
     pub rest_min_s: f64,
+    /// Rest ends as soon as the accelerometer departs by this much from its mean over the rest,
+    /// m/s² (default 0.2; infinite: only the detector decides). A vehicle pulling away
+    /// accelerates smoothly, and the detector, which compares each sample with a 0.5 s mean,
+    /// notices it only after some 0.7 s: meanwhile the zero-velocity update holds the speed at 0
+    /// and the rest measurement takes the acceleration for tilt (0.3° on the simulated drive).
+    pub rest_exit_m_s2: f64,
     /// Initial alignment window (mean accelerometer), s (default 0.5).
     pub alignment_s: f64,
     /// Initial 1σ of the gyro bias, °/s (default 0.5).
@@ -97,6 +103,7 @@ impl Default for VehicleTiltParams {
             rest_gyro_deg_s: 2.0,
             rest_accel_m_s2: 0.5,
             rest_min_s: 1.5,
+            rest_exit_m_s2: 0.2,
             alignment_s: 0.5,
             initial_bias_sigma_deg_s: 0.5,
             accel_saturation_m_s2: f64::INFINITY,
@@ -137,6 +144,8 @@ pub struct VehicleTilt {
     alignment: Alignment,
     aligned: bool,
     rest: RestDetector,
+    /// Mean specific force over the current rest, m/s² (see `rest_exit_m_s2`).
+    rest_accel_m_s2: Option<Vector3<f64>>,
     speed_input_m_s: Option<f64>,
     time_sign: f64,
     status: FilterStatus,
@@ -161,6 +170,7 @@ impl VehicleTilt {
                 params.rest_accel_m_s2,
                 params.rest_min_s,
             ),
+            rest_accel_m_s2: None,
             speed_input_m_s: None,
             time_sign: 1.0,
             status: FilterStatus::default(),
@@ -250,6 +260,27 @@ impl VehicleTilt {
         st.q *= quaternion_from_rotation_vector(&(w * dt));
     }
 
+    /// The rest detector, and the early end of a rest when the specific force leaves its mean
+    /// over the rest (`rest_exit_m_s2`).
+    fn update_rest(&mut self, sample: &ImuSample, dt_s: f64) -> bool {
+        let f = sample.accel_m_s2;
+        if !self.rest.update(&sample.gyro_rad_s, &f, dt_s) {
+            self.rest_accel_m_s2 = None;
+            return false;
+        }
+        let mean = self
+            .rest_accel_m_s2
+            .get_or_insert_with(|| self.rest.mean_accel_m_s2());
+        if (f - *mean).norm_squared() >= sq(self.params.rest_exit_m_s2) {
+            self.rest.restart();
+            self.rest_accel_m_s2 = None;
+            return false;
+        }
+        // A slow mean (2 s): it follows the sensor's drift at rest, not an acceleration.
+        *mean += (f - *mean) * (dt_s / 2.0).min(1.0);
+        true
+    }
+
     fn inject(&mut self, dx: &Row) {
         let st = &mut self.state;
         let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
@@ -280,9 +311,7 @@ impl Filter for VehicleTilt {
         }
         let p = self.params;
         let saturated = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
-        let at_rest = self
-            .rest
-            .update(&sample.gyro_rad_s, &sample.accel_m_s2, dt_s);
+        let at_rest = self.update_rest(sample, dt_s);
         self.status.at_rest = at_rest;
         self.status.accel_rejected = saturated;
         self.status.accel_weight = if saturated { 0.0 } else { 1.0 };
@@ -498,6 +527,46 @@ mod tests {
         assert!(speed_err < 0.2, "speed error in the turn {speed_err} m/s");
         assert!((f.state().bias_rad_s - bias).amax() < 2e-4);
         assert!(f.status().at_rest);
+    }
+
+    #[test]
+    fn pulling_away_smoothly_ends_the_rest_at_once_and_is_not_read_as_tilt() {
+        // Level road, 5 s at rest, then the acceleration ramps up over 1.5 s to 1.2 m/s²; no
+        // rotation (and no vibration yet: a running vehicle's would end the rest later on). The
+        // rest detector alone does not notice this start at all; meanwhile the rest measurement
+        // takes the acceleration for a pitch.
+        let run = |exit: f64| {
+            let mut f = VehicleTilt::new(VehicleTiltParams {
+                rest_exit_m_s2: exit,
+                ..VehicleTiltParams::default()
+            });
+            let (mut worst, mut left_rest_s) = (0.0f64, None);
+            for i in 0..640 {
+                let t = i as f64 * DT;
+                let a = 1.2 * ((t - 5.0) / 1.5).clamp(0.0, 1.0);
+                let s = ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G));
+                f.update(&s, if i == 0 { 0.0 } else { DT });
+                if t > 5.0 && left_rest_s.is_none() && !f.status().at_rest {
+                    left_rest_s = Some(t - 5.0);
+                }
+                let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
+                worst = worst.max(libm::acos(up.z.min(1.0)));
+            }
+            (worst.to_degrees(), left_rest_s.unwrap_or(f64::NAN))
+        };
+        let (with_exit, after) = run(0.2);
+        let (detector_only, late) = run(f64::INFINITY);
+        assert!(after < 0.3, "rest left {after} s after pulling away");
+        // (The detector alone never notices this start: NaN.)
+        assert!(
+            late.is_nan() || late > 0.5,
+            "the detector alone left rest after {late} s"
+        );
+        assert!(with_exit < 0.1, "tilt error {with_exit}°");
+        assert!(
+            detector_only > 1.0,
+            "tilt error without the exit {detector_only}°"
+        );
     }
 
     #[test]
