@@ -43,6 +43,8 @@ enum Command {
     Filters,
     /// Estimate a calibration profile (K, U_a0, R, U_ω0) from static poses and rotations.
     Calibrate(commands::calibrate::CalibrateArgs),
+    /// Measure how the sensor sits in the vehicle (its roll and pitch) from logs at rest.
+    Level(commands::level::LevelArgs),
     /// The instrument: read the IMU (Firmata Arduino, Linux I2C, simulation or a log), drive the dials.
     Run(commands::run::RunArgs),
     /// Draw a printable dial face (SVG) matching the servo mapping.
@@ -98,6 +100,7 @@ fn main() {
         Command::Compare(a) => commands::compare::run(a),
         Command::Tune(a) => commands::tune::run(a),
         Command::Calibrate(a) => commands::calibrate::run(a),
+        Command::Level(a) => commands::level::run(a),
         Command::Run(a) => commands::run::run(a),
         Command::DialFace(a) => commands::dial_face::run(a),
         Command::Filters => {

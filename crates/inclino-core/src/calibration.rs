@@ -12,6 +12,7 @@ use core::fmt;
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::mount::Mount;
 use crate::sample::ImuSample;
 
 /// Condition numbers above this are refused: the inverse would amplify noise beyond use.
@@ -179,13 +180,16 @@ impl Default for SensorModel {
     }
 }
 
-/// A full IMU calibration: accelerometer model (K, U_a0) and gyroscope model (R, U_ω0).
+/// A full IMU calibration: accelerometer model (K, U_a0), gyroscope model (R, U_ω0), and how
+/// the sensor sits in the vehicle (the calibrated triads are turned into vehicle axes).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Calibration {
     /// Eq. (1): `A = K⁻¹(U_a − U_a0)`, A in m/s².
     pub accelerometer: SensorModel,
     /// Eq. (2): `W = R⁻¹(U_ω − U_ω0)`, W in rad/s.
     pub gyroscope: SensorModel,
+    /// The sensor's orientation in the vehicle (default: square to it).
+    pub mount: Mount,
 }
 
 impl Calibration {
@@ -205,24 +209,27 @@ impl Calibration {
             .unwrap_or_default(),
             gyroscope: SensorModel::new(Sensor::Gyroscope, r, Vector3::new(0.034, 0.038, 0.001))
                 .unwrap_or_default(),
+            mount: Mount::default(),
         }
     }
 
-    /// Apply eqs. (1)–(2) to a raw sample (gyro and accelerometer in the profile's raw units).
+    /// Apply eqs. (1)–(2) to a raw sample (gyro and accelerometer in the profile's raw units),
+    /// then turn it into vehicle axes.
     #[inline]
     pub fn apply(&self, raw_gyro: &Vector3<f64>, raw_accel: &Vector3<f64>) -> ImuSample {
-        ImuSample {
+        self.mount.to_vehicle(&ImuSample {
             gyro_rad_s: self.gyroscope.apply(raw_gyro),
             accel_m_s2: self.accelerometer.apply(raw_accel),
-        }
+        })
     }
 
-    /// The raw sample a sensor with this calibration outputs for a true sample.
+    /// The raw sample a sensor with this calibration outputs for a true sample in vehicle axes.
     #[inline]
     pub fn raw_from_true(&self, truth: &ImuSample) -> (Vector3<f64>, Vector3<f64>) {
+        let s = self.mount.to_sensor(truth);
         (
-            self.gyroscope.raw_from_true(&truth.gyro_rad_s),
-            self.accelerometer.raw_from_true(&truth.accel_m_s2),
+            self.gyroscope.raw_from_true(&s.gyro_rad_s),
+            self.accelerometer.raw_from_true(&s.accel_m_s2),
         )
     }
 }

@@ -31,6 +31,7 @@ pub mod lowpass;
 pub mod madgwick;
 pub mod mahony;
 pub mod metrics;
+pub mod mount;
 pub mod offline;
 pub mod poisson;
 pub mod rest_detector;

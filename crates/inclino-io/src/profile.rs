@@ -7,11 +7,18 @@
 //! [gyroscope]
 //! scale = [[58.159, 0.836, 3.051], [0.516, 57.198, -0.619], [-3.931, 0.357, 57.038]]  # R, rows
 //! offset = [0.034, 0.038, 0.001]                                              # U_ω0
+//! [mount]            # optional: the sensor in the vehicle, degrees (what `inclino level` measures)
+//! roll_deg = 1.2
+//! pitch_deg = -0.8
+//! yaw_deg = 0.0
 //! ```
-//! Further keys are allowed (and ignored here), so tools can add reports and uncertainties.
+//! A profile may hold only `[mount]` (a sensor that already gives SI values); otherwise both
+//! sensor tables are needed. Further keys are allowed (and ignored here), so tools can add
+//! reports and uncertainties.
 use std::path::{Path, PathBuf};
 
 use inclino_core::calibration::Sensor;
+use inclino_core::mount::Mount;
 use inclino_core::nalgebra::{Matrix3, Vector3};
 use inclino_core::{Calibration, CalibrationError, SensorModel};
 use serde::{Deserialize, Serialize};
@@ -25,13 +32,70 @@ pub struct SensorSection {
     pub offset: [f64; 3],
 }
 
+/// The `[mount]` table: the sensor's roll, pitch and yaw against the vehicle, degrees (ZYX, the
+/// convention of the attitude).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MountSection {
+    /// Roll of the sensor in the vehicle, degrees.
+    #[serde(default)]
+    pub roll_deg: f64,
+    /// Pitch of the sensor in the vehicle, degrees.
+    #[serde(default)]
+    pub pitch_deg: f64,
+    /// Yaw of the sensor in the vehicle, degrees.
+    #[serde(default)]
+    pub yaw_deg: f64,
+}
+
+impl MountSection {
+    /// The table of a mount.
+    pub fn from_mount(m: &Mount) -> Self {
+        let a = m.angles();
+        Self {
+            roll_deg: a.roll_rad.to_degrees(),
+            pitch_deg: a.pitch_rad.to_degrees(),
+            yaw_deg: a.yaw_rad.to_degrees(),
+        }
+    }
+
+    /// The mount of this table (angles must be finite, |pitch| < 90°).
+    pub fn mount(&self) -> Result<Mount, String> {
+        for (k, v) in [
+            ("roll_deg", self.roll_deg),
+            ("pitch_deg", self.pitch_deg),
+            ("yaw_deg", self.yaw_deg),
+        ] {
+            if !v.is_finite() {
+                return Err(format!("[mount] {k} = {v} is not a finite angle"));
+            }
+        }
+        if self.pitch_deg.abs() >= 90.0 {
+            return Err(format!(
+                "[mount] pitch_deg = {} must lie within ±90°",
+                self.pitch_deg
+            ));
+        }
+        Ok(Mount::from_degrees(
+            self.roll_deg,
+            self.pitch_deg,
+            self.yaw_deg,
+        ))
+    }
+}
+
 /// The profile file.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct ProfileFile {
     /// Eq. (1).
-    pub accelerometer: SensorSection,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accelerometer: Option<SensorSection>,
     /// Eq. (2).
-    pub gyroscope: SensorSection,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gyroscope: Option<SensorSection>,
+    /// The sensor in the vehicle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mount: Option<MountSection>,
 }
 
 /// Why a profile could not be loaded.
@@ -61,6 +125,14 @@ pub enum ProfileError {
         /// Which check failed.
         source: CalibrationError,
     },
+    /// A table is missing or out of range.
+    #[error("{path}: {message}")]
+    Content {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong and what to write.
+        message: String,
+    },
 }
 
 impl SensorSection {
@@ -87,19 +159,58 @@ impl SensorSection {
 }
 
 impl ProfileFile {
-    /// The checked calibration of this profile.
-    pub fn calibration(&self) -> Result<Calibration, CalibrationError> {
+    /// The checked calibration of this profile; `path` names the file in messages.
+    pub fn calibration_at(&self, path: &Path) -> Result<Calibration, ProfileError> {
+        let content = |message: String| ProfileError::Content {
+            path: path.to_path_buf(),
+            message,
+        };
+        let invalid = |source| ProfileError::Invalid {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mount = match &self.mount {
+            Some(m) => m.mount().map_err(content)?,
+            None => Mount::default(),
+        };
+        let (accelerometer, gyroscope) = match (&self.accelerometer, &self.gyroscope) {
+            (Some(a), Some(g)) => (
+                a.model(Sensor::Accelerometer).map_err(invalid)?,
+                g.model(Sensor::Gyroscope).map_err(invalid)?,
+            ),
+            (None, None) if self.mount.is_some() => {
+                (SensorModel::identity(), SensorModel::identity())
+            }
+            (a, _) => {
+                return Err(content(format!(
+                    "no [{}] table: a profile needs both [accelerometer] and [gyroscope] \
+                     (scale, offset), or only [mount]",
+                    if a.is_none() {
+                        "accelerometer"
+                    } else {
+                        "gyroscope"
+                    }
+                )))
+            }
+        };
         Ok(Calibration {
-            accelerometer: self.accelerometer.model(Sensor::Accelerometer)?,
-            gyroscope: self.gyroscope.model(Sensor::Gyroscope)?,
+            accelerometer,
+            gyroscope,
+            mount,
         })
     }
 
-    /// The profile of a calibration.
+    /// The checked calibration of this profile.
+    pub fn calibration(&self) -> Result<Calibration, ProfileError> {
+        self.calibration_at(Path::new("profile"))
+    }
+
+    /// The profile of a calibration (no `[mount]` table for a sensor square to the vehicle).
     pub fn from_calibration(c: &Calibration) -> Self {
         Self {
-            accelerometer: SensorSection::from_model(&c.accelerometer),
-            gyroscope: SensorSection::from_model(&c.gyroscope),
+            accelerometer: Some(SensorSection::from_model(&c.accelerometer)),
+            gyroscope: Some(SensorSection::from_model(&c.gyroscope)),
+            mount: (!c.mount.is_identity()).then(|| MountSection::from_mount(&c.mount)),
         }
     }
 
@@ -124,12 +235,7 @@ pub fn load_profile(path: impl AsRef<Path>) -> Result<Calibration, ProfileError>
         path: path.to_path_buf(),
         source,
     })?;
-    ProfileFile::parse(&text, path)?
-        .calibration()
-        .map_err(|source| ProfileError::Invalid {
-            path: path.to_path_buf(),
-            source,
-        })
+    ProfileFile::parse(&text, path)?.calibration_at(path)
 }
 
 #[cfg(test)]
@@ -144,6 +250,66 @@ mod tests {
         assert_eq!(p.calibration().unwrap(), Calibration::seed_kpi_2020());
         let again = ProfileFile::parse(&p.to_toml(), Path::new("x")).unwrap();
         assert_eq!(again, p);
+    }
+
+    #[test]
+    fn a_mount_table_turns_the_samples_and_may_stand_alone() {
+        let text = "[mount]\nroll_deg = 2.0\npitch_deg = -3.0\n";
+        let p = ProfileFile::parse(text, Path::new("car.toml")).unwrap();
+        let c = p.calibration().unwrap();
+        assert_eq!(c.accelerometer, SensorModel::identity());
+        assert_eq!(c.mount, Mount::from_degrees(2.0, -3.0, 0.0));
+        // A level vehicle seen by the tilted sensor comes out level.
+        let f_sensor = c.mount.c_vehicle_from_sensor().transpose() * Vector3::new(0.0, 0.0, 9.8);
+        let s = c.apply(&Vector3::zeros(), &f_sensor);
+        assert!((s.accel_m_s2 - Vector3::new(0.0, 0.0, 9.8)).norm() < 1e-12);
+        // Round trip, with the seed's tables.
+        let seed = Calibration {
+            mount: c.mount,
+            ..Calibration::seed_kpi_2020()
+        };
+        let again = ProfileFile::parse(
+            &ProfileFile::from_calibration(&seed).to_toml(),
+            Path::new("x"),
+        )
+        .unwrap()
+        .calibration()
+        .unwrap();
+        assert!(
+            (again.mount.c_vehicle_from_sensor() - seed.mount.c_vehicle_from_sensor()).amax()
+                < 1e-12
+        );
+        assert_eq!(again.gyroscope, seed.gyroscope);
+        // No [mount] is written for a square sensor.
+        assert!(
+            !ProfileFile::from_calibration(&Calibration::seed_kpi_2020())
+                .to_toml()
+                .contains("mount")
+        );
+    }
+
+    #[test]
+    fn a_missing_table_or_a_bad_mount_is_refused_with_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str, text: &str| {
+            let p = dir.path().join(name);
+            std::fs::write(&p, text).unwrap();
+            load_profile(&p).unwrap_err().to_string()
+        };
+        let e = write(
+            "half.toml",
+            "[accelerometer]\nscale=[[1,0,0],[0,1,0],[0,0,1]]\noffset=[0,0,0]\n",
+        );
+        assert!(e.contains("half.toml") && e.contains("[gyroscope]"), "{e}");
+        let e = write("empty.toml", "");
+        assert!(
+            e.contains("empty.toml") && e.contains("[accelerometer]"),
+            "{e}"
+        );
+        let e = write("steep.toml", "[mount]\npitch_deg = 95\n");
+        assert!(e.contains("steep.toml") && e.contains("pitch_deg"), "{e}");
+        let e = write("typo.toml", "[mount]\npich_deg = 5\n");
+        assert!(e.contains("typo.toml") && e.contains("pich_deg"), "{e}");
     }
 
     #[test]

@@ -7,6 +7,7 @@ pub mod demo;
 pub mod dial_face;
 pub mod evaluate;
 pub mod experiment;
+pub mod level;
 pub mod replay;
 pub mod run;
 pub mod simulate;

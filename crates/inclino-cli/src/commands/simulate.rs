@@ -3,9 +3,11 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
+use inclino_core::mount::Mount;
 use inclino_io::{LogUnits, LogWriter, Sidecar};
 use inclino_sim::scenario::{build, simulate, ScenarioOptions};
 use inclino_sim::sensor::{Sensor, SensorProfile};
+use inclino_sim::trajectory::Mounted;
 use serde_json::json;
 
 use crate::progress;
@@ -99,6 +101,28 @@ pub struct SimOptions {
         allow_negative_numbers = true
     )]
     pub pitch_deg: f64,
+    /// The sensor turned in the vehicle: `ROLL,PITCH[,YAW]`, degrees (ZYX); the truth stays the
+    /// vehicle's attitude. Default: a `[mount]` in --calibration-truth, else square.
+    #[arg(long, value_name = "R,P[,Y]", allow_negative_numbers = true)]
+    pub mount_deg: Option<String>,
+}
+
+/// `ROLL,PITCH[,YAW]` in degrees → a mount.
+pub fn parse_mount_deg(text: &str) -> Result<Mount> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--mount-deg wants ROLL,PITCH[,YAW] in degrees, got `{text}`"))?;
+    let (r, p, y) = match v[..] {
+        [r, p] => (r, p, 0.0),
+        [r, p, y] => (r, p, y),
+        _ => bail!("--mount-deg wants two or three angles (ROLL,PITCH[,YAW]), got `{text}`"),
+    };
+    if !(r.is_finite() && p.is_finite() && y.is_finite() && p.abs() < 90.0) {
+        bail!("--mount-deg: angles must be finite and |pitch| < 90°, got `{text}`");
+    }
+    Ok(Mount::from_degrees(r, p, y))
 }
 
 impl SimOptions {
@@ -142,12 +166,20 @@ impl SimOptions {
 /// Run `inclino simulate`.
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let o = &args.sim;
-    let scenario = build(&args.scenario, &o.scenario_options()?)?;
+    let mut scenario = build(&args.scenario, &o.scenario_options()?)?;
     let profile = o.sensor_profile()?;
     let calibration = match &o.calibration_truth {
         Some(p) => Some(inclino_io::load_profile(p).context("cannot use the calibration truth")?),
         None => None,
     };
+    let mount = match (&o.mount_deg, &calibration) {
+        (Some(m), _) => parse_mount_deg(m)?,
+        (None, Some(c)) => c.mount,
+        (None, None) => Mount::default(),
+    };
+    if !mount.is_identity() {
+        scenario = Box::new(Mounted::new(scenario, mount));
+    }
     let mut sensor = Sensor::new(
         profile.clone(),
         o.rate,

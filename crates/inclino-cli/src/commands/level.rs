@@ -1,0 +1,239 @@
+//! `inclino level`: how the sensor sits in the vehicle, from the accelerometer at rest (once on
+//! level ground, or twice on any ground with the vehicle turned round), written as a profile's
+//! `[mount]` table.
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use inclino_core::mount::Mount;
+use inclino_core::nalgebra::Vector3;
+use inclino_core::{Calibration, STANDARD_GRAVITY_M_S2 as G};
+use inclino_io::profile::{MountSection, ProfileFile};
+use inclino_io::{LogReader, LogUnits};
+use serde_json::json;
+
+use super::CalibrationOption;
+
+/// Arguments of `inclino level`.
+#[derive(Debug, Args)]
+pub struct LevelArgs {
+    /// A log recorded with the vehicle at rest (engine running is fine).
+    pub first: PathBuf,
+    /// A second log at rest, the vehicle turned round (180°) on the same spot: the ground's
+    /// slope then cancels. Without it the ground must be level.
+    pub second: Option<PathBuf>,
+    /// Use only the rows from this time on, s.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub from_s: Option<f64>,
+    /// Use only the rows up to this time, s.
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub to_s: Option<f64>,
+    /// Yaw of the sensor in the vehicle, degrees (not observable at rest). Default: the
+    /// calibration profile's, else 0.
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub yaw_deg: Option<f64>,
+    /// Write the profile (the calibration's tables and the new `[mount]`) to this file.
+    #[arg(short = 'o', long = "output", value_name = "FILE.toml")]
+    pub output: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub calibration: CalibrationOption,
+}
+
+/// Largest standard deviation of the accelerometer (norm over the axes) accepted as rest, m/s²
+/// (an idling engine shakes a car by a few tenths).
+const MAX_ACCEL_STD_M_S2: f64 = 0.5;
+/// Largest standard deviation of the gyro (norm over the axes) accepted as rest, °/s.
+const MAX_GYRO_STD_DEG_S: f64 = 2.0;
+
+/// The mean specific force of a static log in sensor axes, its 1σ tilt (rad) and sample count.
+struct StaticMean {
+    accel_m_s2: Vector3<f64>,
+    tilt_sigma_rad: f64,
+    n: usize,
+}
+
+fn static_mean(path: &Path, args: &LevelArgs, cal: &Calibration) -> Result<StaticMean> {
+    let reader = LogReader::open(path)?;
+    if reader.units() == LogUnits::Raw && args.calibration.calibration.is_none() {
+        bail!(
+            "{}: raw sensor columns; give the sensor's --calibration profile",
+            path.display()
+        );
+    }
+    let (from, to) = (
+        args.from_s.unwrap_or(f64::NEG_INFINITY),
+        args.to_s.unwrap_or(f64::INFINITY),
+    );
+    let (mut n, mut sum_f, mut sum_ff, mut sum_w, mut sum_ww) = (
+        0usize,
+        Vector3::zeros(),
+        Vector3::zeros(),
+        Vector3::zeros(),
+        Vector3::zeros(),
+    );
+    for row in reader {
+        let r = row?;
+        if !(r.t_s >= from && r.t_s <= to) {
+            continue;
+        }
+        let s = cal.apply(&r.gyro, &r.accel);
+        if !s.is_finite() {
+            continue;
+        }
+        n += 1;
+        sum_f += s.accel_m_s2;
+        sum_ff += s.accel_m_s2.component_mul(&s.accel_m_s2);
+        sum_w += s.gyro_rad_s;
+        sum_ww += s.gyro_rad_s.component_mul(&s.gyro_rad_s);
+    }
+    if n < 50 {
+        bail!(
+            "{}: {n} usable rows in the chosen time range; record at least a few seconds at rest",
+            path.display()
+        );
+    }
+    let nf = n as f64;
+    let std = |sum: &Vector3<f64>, sum_sq: &Vector3<f64>| {
+        let mean = sum / nf;
+        (sum_sq / nf - mean.component_mul(&mean))
+            .map(|v| v.max(0.0))
+            .norm()
+            .sqrt()
+    };
+    let (accel_std, gyro_std) = (std(&sum_f, &sum_ff), std(&sum_w, &sum_ww).to_degrees());
+    if accel_std > MAX_ACCEL_STD_M_S2 || gyro_std > MAX_GYRO_STD_DEG_S {
+        bail!(
+            "{}: the sensor was not at rest (accelerometer scatter {accel_std:.2} m/s², gyro \
+             {gyro_std:.2} °/s; at most {MAX_ACCEL_STD_M_S2} and {MAX_GYRO_STD_DEG_S}): record the \
+             vehicle standing still, or choose a still part with --from-s/--to-s",
+            path.display()
+        );
+    }
+    let mean = sum_f / nf;
+    if (mean.norm() - G).abs() > 0.1 * G {
+        bail!(
+            "{}: the mean acceleration is {:.2} m/s², not gravity: is the calibration right?",
+            path.display(),
+            mean.norm()
+        );
+    }
+    Ok(StaticMean {
+        accel_m_s2: mean,
+        // White-noise standard error of the mean direction (optimistic for slow vibration).
+        tilt_sigma_rad: accel_std / nf.sqrt() / G,
+        n,
+    })
+}
+
+/// Run `inclino level`.
+pub fn run(args: &LevelArgs) -> Result<()> {
+    let profile_cal = args.calibration.load()?;
+    // Measure in sensor axes: the profile's own [mount], if any, is what is being replaced.
+    let sensor_cal = Calibration {
+        mount: Mount::default(),
+        ..profile_cal
+    };
+    let first = static_mean(&args.first, args, &sensor_cal)?;
+    let second = match &args.second {
+        Some(p) => Some(static_mean(p, args, &sensor_cal)?),
+        None => None,
+    };
+    let levelling = Mount::level(&first.accel_m_s2, second.as_ref().map(|s| &s.accel_m_s2))
+        .with_context(|| {
+            "the two logs' gravity directions differ by more than 90°: they are not one vehicle \
+         turned round on the same spot"
+                .to_string()
+        })?;
+    let yaw = args
+        .yaw_deg
+        .map(f64::to_radians)
+        .unwrap_or(profile_cal.mount.angles().yaw_rad);
+    if !yaw.is_finite() {
+        bail!("--yaw-deg must be a finite angle");
+    }
+    let mount = levelling.mount.with_yaw(yaw);
+    let sigma = match &second {
+        Some(s) => 0.5 * first.tilt_sigma_rad.hypot(s.tilt_sigma_rad),
+        None => first.tilt_sigma_rad,
+    };
+    let a = mount.angles();
+    let section = MountSection::from_mount(&mount);
+    let out_cal = Calibration {
+        mount,
+        ..profile_cal
+    };
+    let mut text = String::new();
+    if let Some(out) = &args.output {
+        let body = format!(
+            "# inclino level {}{}: the sensor's attitude in the vehicle\n{}",
+            args.first.display(),
+            args.second
+                .as_ref()
+                .map(|p| format!(" {}", p.display()))
+                .unwrap_or_default(),
+            ProfileFile::from_calibration(&out_cal).to_toml()
+        );
+        std::fs::write(out, body).with_context(|| format!("cannot write {}", out.display()))?;
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({
+                "mount_roll_deg": section.roll_deg,
+                "mount_pitch_deg": section.pitch_deg,
+                "mount_yaw_deg": section.yaw_deg,
+                "tilt_sigma_deg": sigma.to_degrees(),
+                "ground_slope_deg": levelling.ground_slope_rad.map(f64::to_degrees),
+                "samples": [Some(first.n), second.as_ref().map(|s| s.n)],
+                "output": args.output.as_ref().map(|p| p.display().to_string()),
+            }))?
+        );
+        return Ok(());
+    }
+    let positions = if second.is_some() {
+        "two positions"
+    } else {
+        "one position, level ground assumed"
+    };
+    text += &format!(
+        "Sensor in the vehicle ({positions}; {} samples at rest):\n",
+        first.n + second.as_ref().map_or(0, |s| s.n)
+    );
+    text += &format!(
+        "  roll   {:+.3}° ± {:.3}°\n  pitch  {:+.3}° ± {:.3}°\n  yaw    {:+.3}° ({})\n",
+        a.roll_rad.to_degrees(),
+        sigma.to_degrees(),
+        a.pitch_rad.to_degrees(),
+        sigma.to_degrees(),
+        a.yaw_rad.to_degrees(),
+        if args.yaw_deg.is_some() {
+            "given"
+        } else {
+            "not observable at rest: --yaw-deg, or let the vehicle filter estimate it"
+        }
+    );
+    if let Some(s) = levelling.ground_slope_rad {
+        text += &format!("Ground slope under the vehicle: {:.3}°\n", s.to_degrees());
+    }
+    text += &format!(
+        "\n[mount]\nroll_deg = {}\npitch_deg = {}\nyaw_deg = {}\n",
+        section.roll_deg, section.pitch_deg, section.yaw_deg
+    );
+    match &args.output {
+        Some(p) => {
+            text += &format!(
+                "\nProfile written to {}: pass it as --calibration.\n",
+                p.display()
+            )
+        }
+        None => {
+            text +=
+                "\nAdd this table to the calibration profile (or write one with -o FILE.toml).\n"
+        }
+    }
+    print!("{text}");
+    Ok(())
+}
