@@ -74,10 +74,11 @@ pub struct VehicleTiltParams {
     /// Rest detection: how long both must hold, s (default 1.5).
     pub rest_min_s: f64,
     /// Rest ends as soon as the accelerometer departs by this much from its mean over the rest,
-    /// m/s² (default 0.2; infinite: only the detector decides). A vehicle pulling away
-    /// accelerates smoothly, and the detector, which compares each sample with a 0.5 s mean,
-    /// notices it only after some 0.7 s: meanwhile the zero-velocity update holds the speed at 0
-    /// and the rest measurement takes the acceleration for tilt (0.3° on the simulated drive).
+    /// m/s², or by 4σ of its scatter at rest where a running engine shakes it more (default 0.2;
+    /// infinite: only the detector decides). A vehicle pulling away accelerates smoothly, and the
+    /// detector, which compares each sample with a 0.5 s mean, notices it late or not at all:
+    /// meanwhile the zero-velocity update holds the speed at 0 and the rest measurement takes the
+    /// acceleration for tilt (0.3° on the simulated drive).
     pub rest_exit_m_s2: f64,
     /// Initial alignment window (mean accelerometer), s (default 0.5).
     pub alignment_s: f64,
@@ -136,6 +137,16 @@ pub struct VehicleTiltState {
     pub covariance: Cov,
 }
 
+/// What a rest is compared with to see it end.
+#[derive(Debug, Clone, Copy)]
+struct RestReference {
+    /// Mean specific force over the rest, m/s².
+    accel_m_s2: Vector3<f64>,
+    /// Squared departure from it that ends the rest: `rest_exit_m_s2²`, or 16× the scatter seen
+    /// while steady (4σ) where the vehicle shakes more, (m/s²)².
+    exit_sq: f64,
+}
+
 /// The filter.
 #[derive(Debug, Clone)]
 pub struct VehicleTilt {
@@ -144,8 +155,10 @@ pub struct VehicleTilt {
     alignment: Alignment,
     aligned: bool,
     rest: RestDetector,
-    /// Mean specific force over the current rest, m/s² (see `rest_exit_m_s2`).
-    rest_accel_m_s2: Option<Vector3<f64>>,
+    /// The current rest's mean specific force and exit threshold (see `rest_exit_m_s2`).
+    rest_reference: Option<RestReference>,
+    /// Sum of squared accelerometer deviations and their count while steady, (m/s²)².
+    steady_scatter: (f64, u32),
     speed_input_m_s: Option<f64>,
     time_sign: f64,
     status: FilterStatus,
@@ -170,7 +183,8 @@ impl VehicleTilt {
                 params.rest_accel_m_s2,
                 params.rest_min_s,
             ),
-            rest_accel_m_s2: None,
+            rest_reference: None,
+            steady_scatter: (0.0, 0),
             speed_input_m_s: None,
             time_sign: 1.0,
             status: FilterStatus::default(),
@@ -264,20 +278,33 @@ impl VehicleTilt {
     /// over the rest (`rest_exit_m_s2`).
     fn update_rest(&mut self, sample: &ImuSample, dt_s: f64) -> bool {
         let f = sample.accel_m_s2;
-        if !self.rest.update(&sample.gyro_rad_s, &f, dt_s) {
-            self.rest_accel_m_s2 = None;
+        let at_rest = self.rest.update(&sample.gyro_rad_s, &f, dt_s);
+        // The scatter of the accelerometer about its mean while steady (an idling engine's
+        // shaking), so that the exit test looks for a departure well beyond it.
+        let scatter = &mut self.steady_scatter;
+        if self.rest.steady_s() == 0.0 {
+            *scatter = (0.0, 0);
+        } else {
+            scatter.0 += (f - self.rest.mean_accel_m_s2()).norm_squared();
+            scatter.1 += 1;
+        }
+        if !at_rest {
+            self.rest_reference = None;
             return false;
         }
-        let mean = self
-            .rest_accel_m_s2
-            .get_or_insert_with(|| self.rest.mean_accel_m_s2());
-        if (f - *mean).norm_squared() >= sq(self.params.rest_exit_m_s2) {
+        let (sum, n) = *scatter;
+        let exit_sq = sq(self.params.rest_exit_m_s2);
+        let reference = self.rest_reference.get_or_insert_with(|| RestReference {
+            accel_m_s2: self.rest.mean_accel_m_s2(),
+            exit_sq: exit_sq.max(16.0 * sum / f64::from(n.max(1))),
+        });
+        if (f - reference.accel_m_s2).norm_squared() >= reference.exit_sq {
             self.rest.restart();
-            self.rest_accel_m_s2 = None;
+            self.rest_reference = None;
             return false;
         }
         // A slow mean (2 s): it follows the sensor's drift at rest, not an acceleration.
-        *mean += (f - *mean) * (dt_s / 2.0).min(1.0);
+        reference.accel_m_s2 += (f - reference.accel_m_s2) * (dt_s / 2.0).min(1.0);
         true
     }
 
@@ -567,6 +594,28 @@ mod tests {
             detector_only > 1.0,
             "tilt error without the exit {detector_only}°"
         );
+    }
+
+    #[test]
+    fn an_idling_engine_shaking_the_sensor_does_not_end_the_rest() {
+        // Standing still, the accelerometer shaken by up to 0.35 m/s² (three tones, 23–37 Hz):
+        // more than the exit threshold, less than the detector's; the rest must hold.
+        let mut f = VehicleTilt::default();
+        let (mut at_rest, mut counted) = (0, 0);
+        for i in 0..2000 {
+            let t = i as f64 * DT;
+            let tone =
+                |hz: f64, phase: f64| 0.2 * libm::sin(2.0 * core::f64::consts::PI * hz * t + phase);
+            let shake = Vector3::new(tone(23.0, 0.0), tone(31.0, 1.0), tone(37.0, 2.0));
+            let s = ImuSample::new(Vector3::zeros(), Vector3::new(0.0, 0.0, G) + shake);
+            f.update(&s, if i == 0 { 0.0 } else { DT });
+            if t > 3.0 {
+                counted += 1;
+                at_rest += usize::from(f.status().at_rest);
+            }
+        }
+        assert_eq!(at_rest, counted, "at rest {at_rest} of {counted} samples");
+        assert!(f.state().speed_m_s.abs() < 1e-3);
     }
 
     #[test]
