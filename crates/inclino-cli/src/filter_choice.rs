@@ -48,7 +48,8 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "gyro_delay_s" = 0.002, "gyro group delay compensated by extrapolation, s";
     ]),
     ("vehicle", "the project's filter for a sensor fixed in a wheeled vehicle, X forward (= default with --motion-profile vehicle): estimates the speed from the no-side-slip constraint and removes turn and braking accelerations", params![
-        "lateral_noise_m_s2" = 0.3, "lateral model error (side slip, lever arm, vibration), 1σ, m/s²";
+        "lateral_noise_m_s2" = 0.3, "lateral model error (side slip, lever arm, vibration), 1σ, m/s²: the least assumed";
+        "lateral_adapt_s" = 5.0, "the residuals' mean square over this time is the lateral model error where larger, s (0: fixed)";
         "longitudinal_noise_m_s2_rt_hz" = 0.05, "longitudinal acceleration noise, m/s²/√Hz";
         "gyro_noise_deg_s_rt_hz" = 0.005, "gyro white-noise density, °/s/√Hz";
         "bias_walk_deg_s_rt_s" = 0.006, "gyro bias random walk, °/s/√s";
@@ -445,6 +446,7 @@ impl FilterSpec {
             })),
             "vehicle" => Box::new(VehicleTilt::new(VehicleTiltParams {
                 lateral_noise_m_s2: p("lateral_noise_m_s2"),
+                lateral_adapt_s: p("lateral_adapt_s"),
                 longitudinal_noise_m_s2_rt_hz: p("longitudinal_noise_m_s2_rt_hz"),
                 gyro_noise_deg_s_rt_hz: p("gyro_noise_deg_s_rt_hz"),
                 bias_walk_deg_s_rt_s: p("bias_walk_deg_s_rt_s"),

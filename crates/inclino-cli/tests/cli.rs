@@ -705,7 +705,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [1.0633, 103.45, 1.1534]),
+        ("vehicle", [0.8736, 45.470, 0.8522]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

@@ -31,7 +31,8 @@
 //! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂` (`a_x` the
 //!   longitudinal acceleration: a misaligned mount sees part of it sideways), with
 //!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x]` and noise `lateral_noise_m_s2` (side slip, lever
-//!   arm, vibration); braking and accelerating make `ψ` observable;
+//!   arm, vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough
+//!   ground; braking and accelerating make `ψ` observable;
 //! * at rest: `f − g û` (3 measurements), `v = 0`, `ω − b̂ = 0`;
 //! * with a speed input (see [`Filter::set_speed`]): `v` measured directly.
 //!
@@ -61,8 +62,12 @@ pub struct VehicleTiltParams {
     /// Longitudinal acceleration noise (accelerometer noise and model error on `v̇`),
     /// m/s²/√Hz (default 0.05).
     pub longitudinal_noise_m_s2_rt_hz: f64,
-    /// Lateral model error (side slip, lever arm, body roll vibration), 1σ, m/s² (default 0.3).
+    /// Lateral model error (side slip, lever arm, body roll vibration), 1σ, m/s² (default 0.3):
+    /// the least the filter assumes.
     pub lateral_noise_m_s2: f64,
+    /// Time over which the lateral residuals' mean square is taken as the model error where it
+    /// exceeds `lateral_noise_m_s2²`, s (default 5; 0: a fixed `lateral_noise_m_s2`).
+    pub lateral_adapt_s: f64,
     /// Accelerometer noise at rest, 1σ per axis, m/s² (default 0.05).
     pub rest_accel_noise_m_s2: f64,
     /// 1σ of a speed input, m/s (default 0.05).
@@ -99,6 +104,7 @@ impl Default for VehicleTiltParams {
             bias_walk_deg_s_rt_s: 0.006,
             longitudinal_noise_m_s2_rt_hz: 0.05,
             lateral_noise_m_s2: 0.3,
+            lateral_adapt_s: 5.0,
             rest_accel_noise_m_s2: 0.05,
             speed_noise_m_s: 0.05,
             rest_gyro_deg_s: 2.0,
@@ -135,6 +141,8 @@ pub struct VehicleTiltState {
     pub mount_yaw_rad: f64,
     /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad)]`.
     pub covariance: Cov,
+    /// Mean square of the lateral residual over `lateral_adapt_s`, (m/s²)².
+    pub lateral_residual_ms: f64,
 }
 
 /// What a rest is compared with to see it end.
@@ -175,6 +183,7 @@ impl VehicleTilt {
                 bias_rad_s: Vector3::zeros(),
                 mount_yaw_rad: 0.0,
                 covariance: Self::initial_covariance(&params, None),
+                lateral_residual_ms: 0.0,
             },
             alignment: Alignment::new(params.alignment_s),
             aligned: false,
@@ -401,7 +410,14 @@ impl Filter for VehicleTilt {
             h[DB + 2] = -v;
             h[DM] = a_x;
             let r = f.y - G * c[(2, 1)] - v * w.z - a_x * psi;
-            let var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
+            // The model error is what the residuals show, where they show more than the setting
+            // (rough ground: bounce and body roll).
+            let mut var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
+            if p.lateral_adapt_s > 0.0 {
+                let k = (dt_s / p.lateral_adapt_s).min(1.0);
+                self.state.lateral_residual_ms += (r * r - self.state.lateral_residual_ms) * k;
+                var = var.max(self.state.lateral_residual_ms);
+            }
             self.measure(&mut dx, &h, r, var);
         }
         if let Some(speed) = self.speed_input_m_s.take() {
@@ -616,6 +632,38 @@ mod tests {
         }
         assert_eq!(at_rest, counted, "at rest {at_rest} of {counted} samples");
         assert!(f.state().speed_m_s.abs() < 1e-3);
+    }
+
+    #[test]
+    fn on_rough_ground_the_lateral_noise_follows_the_residuals() {
+        // The drive with a sideways shake of 1.5 m/s² at 1.3 Hz (body roll on the suspension,
+        // not modelled): the fixed 0.3 m/s² reads it as roll; the residuals' own mean square
+        // weighs it down.
+        let run = |adapt_s: f64| {
+            let mut f = VehicleTilt::new(VehicleTiltParams {
+                lateral_adapt_s: adapt_s,
+                ..VehicleTiltParams::default()
+            });
+            let mut err = crate::metrics::ErrorStats::default();
+            for (t, mut s, c, v) in drive(Vector3::zeros(), (0.0, 0.0)) {
+                let shake = 1.5 * v / (v + 2.0) * libm::sin(2.0 * core::f64::consts::PI * 1.3 * t);
+                s.accel_m_s2.y += shake;
+                f.update(&s, if t == 0.0 { 0.0 } else { DT });
+                if t > 10.0 {
+                    err.add(inclination_error_rad(
+                        &quaternion_from_dcm(&c),
+                        &f.attitude(),
+                    ));
+                }
+            }
+            (err.rms().to_degrees(), f.state().lateral_residual_ms)
+        };
+        let ((adaptive, ms), (fixed, _)) = (run(5.0), run(0.0));
+        assert!(ms > 0.3 * 0.3, "mean square residual {ms}");
+        assert!(
+            adaptive < 0.5 * fixed,
+            "adaptive {adaptive}°, fixed {fixed}°"
+        );
     }
 
     #[test]
