@@ -229,6 +229,24 @@ fn tilt_correction(f: &Vector3<f64>, n: f64) -> (UnitQuaternion<f64>, Vector3<f6
     (q, Vector3::new(f.y * r4, -f.x * r4, 0.0))
 }
 
+/// [`tilt_correction`] for `f` within 45° of the vertical (`f_z > |f_h|`), the case of every
+/// step once the filter has converged, without the norm: the quaternion `[2 f_z, f_y, −f_x, 0]`
+/// normalised turns `f` by `2 atan(|f_h| / 2 f_z)` instead of `atan(|f_h| / f_z)`, the same to
+/// first order (0.25 % less at 0.1 rad, which the next step makes up); one square root and one
+/// division. The rotation vector is `2 q_vec`, first order like the general one.
+#[inline(always)]
+fn small_tilt_correction(f: &Vector3<f64>) -> (UnitQuaternion<f64>, Vector3<f64>) {
+    let r = 1.0 / libm::sqrt(4.0 * f.z * f.z + f.x * f.x + f.y * f.y);
+    let q = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(
+        2.0 * f.z * r,
+        f.y * r,
+        -f.x * r,
+        0.0,
+    ));
+    let r2 = 2.0 * r;
+    (q, Vector3::new(f.y * r2, -f.x * r2, 0.0))
+}
+
 /// The per-step coefficients, derived from the settings and the sample time, recomputed only
 /// when the sample time changes (VQF's "coefficients").
 #[derive(Debug, Clone, Copy)]
@@ -293,7 +311,14 @@ impl InertialTilt {
     ) {
         let st = &mut self.state;
         st.correction_ms += (corr_rate.norm_squared() - st.correction_ms) * co.k_confidence;
-        st.alignment_var *= co.alignment_keep;
+        // Decays to nothing within a minute; flushed to zero once negligible, before it reaches
+        // the subnormal range, where `x · keep` rounds back to `x` and every later sample would
+        // pay the processor's slow path for subnormal numbers (it made long logs 1.6× slower).
+        st.alignment_var = if st.alignment_var > 1e-30 {
+            st.alignment_var * co.alignment_keep
+        } else {
+            0.0
+        };
         self.status.initialising = st.time_s < self.params.tau_acc_s;
         self.status.at_rest = at_rest;
         self.status.accel_rejected = rejected;
@@ -365,13 +390,18 @@ impl Filter for InertialTilt {
         let f_lp = Vector3::from(self.acc_lp.step(f_i.into(), dt_s));
         // 3. Turn the filtered specific force onto the vertical.
         let f_e = rotate(&st.q_inc, &f_lp);
-        let n = f_e.norm();
+        let correction = if f_e.z > 0.0 && f_e.x * f_e.x + f_e.y * f_e.y < f_e.z * f_e.z {
+            Some(small_tilt_correction(&f_e))
+        } else {
+            let n = f_e.norm();
+            (n > 1e-6).then(|| tilt_correction(&f_e, n))
+        };
         let mut corr_rate = Vector3::zeros();
-        if n > 1e-6 {
-            let (dq_inc, delta) = tilt_correction(&f_e, n);
+        if let Some((dq_inc, delta)) = correction {
             st.q_inc = product_unit(&dq_inc, &st.q_inc);
             corr_rate = delta * co.inv_dt;
         }
+        let corrected = correction.is_some();
         // 5. Bias: at rest from the gyro's mean, in motion from the correction rate.
         let at_rest = self.update_rest(sample, dt_s);
         let st = &mut self.state;
@@ -385,7 +415,7 @@ impl Filter for InertialTilt {
             let target = noise * noise / (2.0 * p.rest_bias_tau_s) + 3e-8;
             st.bias_var += (Vector3::repeat(target) - st.bias_var) * k;
             self.pending_corr = (Vector3::zeros(), 0);
-        } else if p.motion_bias_tau_s > 0.0 && n > 1e-6 {
+        } else if p.motion_bias_tau_s > 0.0 && corrected {
             // The bias changes over minutes: the correction is summed and applied every
             // BIAS_DECIMATION samples (one rotation to body axes instead of one per sample).
             self.pending_corr.0 += corr_rate;
@@ -467,6 +497,35 @@ mod tests {
     use crate::angles::EulerZyx;
     use crate::metrics::inclination_error_rad;
     use crate::rotation::up_in_body;
+
+    #[test]
+    fn a_long_run_leaves_no_subnormal_number_in_the_state() {
+        // 20 minutes at 285 Hz of rocking motion: the decaying alignment term once stuck at a
+        // subnormal value, where every arithmetic operation takes the processor's slow path.
+        let dt = 0.0035;
+        let mut f = InertialTilt::default();
+        for i in 0..340_000 {
+            let t = i as f64 * dt;
+            let roll = 0.35 * libm::sin(0.8 * t);
+            let c = EulerZyx::new(roll, 0.0, 0.0).to_dcm();
+            let w = Vector3::new(0.28 * libm::cos(0.8 * t), 0.0, 0.01);
+            f.update(&ImuSample::new(w, up_in_body(&c) * 9.81), dt);
+        }
+        let st = f.state();
+        let values = [
+            st.alignment_var,
+            st.correction_ms,
+            st.rest_time_s,
+            st.time_s,
+        ]
+        .into_iter()
+        .chain(st.bias_var.iter().copied())
+        .chain(st.bias_rad_s.iter().copied());
+        for v in values {
+            assert!(v == 0.0 || v.is_normal(), "{v:e} in {st:?}");
+        }
+        assert_eq!(st.alignment_var, 0.0);
+    }
 
     #[test]
     fn estimates_the_gyro_bias_at_rest_and_holds_the_tilt() {

@@ -1,0 +1,91 @@
+//! The workload both benches run: the same samples for every filter and for the peer.
+use inclino_core::inertial_tilt::InertialTilt;
+use inclino_core::kalman::Kalman;
+use inclino_core::madgwick::Madgwick;
+use inclino_core::mahony::Mahony;
+use inclino_core::nalgebra::Vector3;
+use inclino_core::vehicle_tilt::VehicleTilt;
+use inclino_core::{Complementary, ComplementaryParams, Filter, Gain, ImuSample};
+
+/// Sample time of the workload, s (BROAD's rate).
+pub const DT_S: f64 = 0.0035;
+
+/// `n` samples of a body rocking in roll and pitch with a 0.3 m/s² vibration.
+pub fn samples(n: usize) -> Vec<ImuSample> {
+    (0..n)
+        .map(|i| {
+            let t = i as f64 * DT_S;
+            let roll = 0.35 * (0.8 * t).sin();
+            let pitch = 0.25 * (0.6 * t + 1.0).sin();
+            ImuSample::new(
+                Vector3::new(0.28 * (0.8 * t).cos(), 0.15 * (0.6 * t + 1.0).cos(), 0.01),
+                Vector3::new(
+                    -9.81 * pitch.sin() + 0.3 * (75.0 * t).sin(),
+                    9.81 * roll.sin() * pitch.cos(),
+                    9.81 * roll.cos() * pitch.cos(),
+                ),
+            )
+        })
+        .collect()
+}
+
+/// The peer: the `ahrs` crate's Madgwick `update_imu` over the samples (its own vector type),
+/// its state kept from pass to pass.
+pub struct Peer {
+    gyro: Vec<Vector3<f64>>,
+    accel: Vec<Vector3<f64>>,
+    filter: ahrs::Madgwick<f64>,
+}
+
+impl Peer {
+    /// The peer's copy of the samples.
+    pub fn new(data: &[ImuSample]) -> Self {
+        Self {
+            gyro: data.iter().map(|s| s.gyro_rad_s).collect(),
+            accel: data.iter().map(|s| s.accel_m_s2).collect(),
+            filter: ahrs::Madgwick::new(DT_S, 0.033),
+        }
+    }
+
+    /// One pass over the samples.
+    pub fn run(&mut self) -> f64 {
+        use ahrs::Ahrs;
+        for (g, a) in self.gyro.iter().zip(&self.accel) {
+            let _ = self.filter.update_imu(g, a);
+        }
+        self.filter.quat.w
+    }
+}
+
+/// A pass over the samples by one filter, which keeps its state from pass to pass (so a short
+/// workload is not dominated by the initial alignment).
+pub type Pass = Box<dyn FnMut(&[ImuSample]) -> f64>;
+
+/// One filter through its concrete type (static dispatch, as the peer's call; the boxed call is
+/// once per pass, not per sample).
+fn pass<F: Filter + 'static>(mut f: F) -> Pass {
+    Box::new(move |data: &[ImuSample]| {
+        for s in data {
+            f.update(s, DT_S);
+        }
+        f.attitude().w
+    })
+}
+
+/// Every filter of the project at its defaults (complementary at τ = 3 s), by name.
+pub fn filters() -> Vec<(&'static str, Pass)> {
+    vec![
+        (
+            "complementary",
+            pass(Complementary::new(ComplementaryParams {
+                gain: Gain::TimeConstant { tau_s: 3.0 },
+                ..Default::default()
+            })),
+        ),
+        ("default", pass(InertialTilt::default())),
+        ("madgwick", pass(Madgwick::new(Default::default()))),
+        ("mahony", pass(Mahony::new(Default::default()))),
+        ("vehicle", pass(VehicleTilt::default())),
+        ("kalman", pass(Kalman::new(Default::default()))),
+    ]
+}
