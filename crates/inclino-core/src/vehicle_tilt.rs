@@ -310,6 +310,7 @@ impl VehicleTilt {
         if (f - reference.accel_m_s2).norm_squared() >= reference.exit_sq {
             self.rest.restart();
             self.rest_reference = None;
+            self.steady_scatter = (0.0, 0);
             return false;
         }
         // A slow mean (2 s): it follows the sensor's drift at rest, not an acceleration.

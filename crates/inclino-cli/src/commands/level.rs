@@ -22,10 +22,10 @@ pub struct LevelArgs {
     /// A second log at rest, the vehicle turned round (180°) on the same spot: the ground's
     /// slope then cancels. Without it the ground must be level.
     pub second: Option<PathBuf>,
-    /// Use only the rows from this time on, s.
+    /// Use only the rows from this time on, s (in each log).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub from_s: Option<f64>,
-    /// Use only the rows up to this time, s.
+    /// Use only the rows up to this time, s (in each log).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub to_s: Option<f64>,
     /// Yaw of the sensor in the vehicle, degrees (not observable at rest). Default: the
