@@ -1496,17 +1496,27 @@ fn levelling_on_a_slope_finds_the_mount_and_the_drive_then_reads_the_vehicle() {
         "{exact}"
     );
     // A real sensor: its accelerometer bias (up to 2 mg = 0.11°) is part of what it measures.
+    // The yaw comes from a drive with the same sensor and mount.
+    sim(&["vehicle", "--duration", "120"], "drive.csv");
     let profile = p("car.toml");
+    let drive = p("drive.csv");
     let real = level(
-        &["-o", profile.to_str().unwrap(), "--yaw-deg", "20"],
+        &[
+            "-o",
+            profile.to_str().unwrap(),
+            "--drive",
+            drive.to_str().unwrap(),
+        ],
         "rest1.csv",
         "rest2.csv",
     );
     assert!((get(&real, "mount_roll_deg") - 3.0).abs() < 0.15, "{real}");
     assert!((get(&real, "mount_pitch_deg") + 4.0).abs() < 0.15, "{real}");
-    assert_eq!(get(&real, "mount_yaw_deg"), 20.0);
-    // The drive, same sensor and mount: the vehicle filter reads the vehicle with the profile.
-    sim(&["vehicle", "--duration", "120"], "drive.csv");
+    assert!((get(&real, "mount_yaw_deg") - 20.0).abs() < 0.5, "{real}");
+    assert!(get(&real, "mount_yaw_sigma_deg") < 0.5, "{real}");
+    let given = level(&["--yaw-deg", "20"], "rest1.csv", "rest2.csv");
+    assert_eq!(get(&given, "mount_yaw_deg"), 20.0);
+    // The drive read with the profile: the vehicle's own attitude.
     let rmse = |extra: &[&str]| {
         let out = inclino()
             .arg("evaluate")

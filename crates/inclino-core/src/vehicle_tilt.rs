@@ -145,6 +145,19 @@ pub struct VehicleTiltState {
     pub lateral_residual_ms: f64,
 }
 
+impl VehicleTiltState {
+    /// The sensor's yaw in the vehicle this estimate implies, rad (the `yaw` of a
+    /// [`Mount`](crate::mount::Mount)): `−ψ`.
+    pub fn mount_yaw_in_vehicle_rad(&self) -> f64 {
+        -self.mount_yaw_rad
+    }
+
+    /// 1σ of the mount yaw estimate, rad.
+    pub fn mount_yaw_sigma_rad(&self) -> f64 {
+        libm::sqrt(self.covariance[(DM, DM)].max(0.0))
+    }
+}
+
 /// What a rest is compared with to see it end.
 #[derive(Debug, Clone, Copy)]
 struct RestReference {

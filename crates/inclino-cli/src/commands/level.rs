@@ -5,8 +5,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use inclino_core::filter::Filter;
 use inclino_core::mount::Mount;
 use inclino_core::nalgebra::Vector3;
+use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
 use inclino_core::{Calibration, STANDARD_GRAVITY_M_S2 as G};
 use inclino_io::profile::{MountSection, ProfileFile};
 use inclino_io::{LogReader, LogUnits};
@@ -28,10 +30,19 @@ pub struct LevelArgs {
     /// Use only the rows up to this time, s (in each log).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub to_s: Option<f64>,
-    /// Yaw of the sensor in the vehicle, degrees (not observable at rest). Default: the
-    /// calibration profile's, else 0.
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    /// Yaw of the sensor in the vehicle, degrees (not observable at rest). Default: from
+    /// `--drive`, else the calibration profile's, else 0.
+    #[arg(
+        long,
+        value_name = "DEG",
+        allow_negative_numbers = true,
+        conflicts_with = "drive"
+    )]
     pub yaw_deg: Option<f64>,
+    /// A log of a drive with the same mount (a few turns, some braking and accelerating): the
+    /// `vehicle` filter's estimate of the direction of travel gives the yaw.
+    #[arg(long, value_name = "FILE.csv")]
+    pub drive: Option<PathBuf>,
     /// Write the profile (the calibration's tables and the new `[mount]`) to this file.
     #[arg(short = 'o', long = "output", value_name = "FILE.toml")]
     pub output: Option<PathBuf>,
@@ -128,6 +139,72 @@ fn static_mean(path: &Path, args: &LevelArgs, cal: &Calibration) -> Result<Stati
     })
 }
 
+/// The sensor's yaw in the vehicle (rad) and its 1σ from the `vehicle` filter's estimate of the
+/// direction of travel over a drive, the levelled roll and pitch applied. The filter's estimate
+/// is linearised about its prior (0 ± 5°): a mount turned further is found in a few passes, each
+/// starting from the last one's yaw, until it moves by less than 0.02°.
+fn drive_yaw(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
+    let mut yaw = cal.mount.angles().yaw_rad;
+    for _ in 0..6 {
+        let (residual, sigma) = drive_yaw_pass(
+            path,
+            &Calibration {
+                mount: cal.mount.with_yaw(yaw),
+                ..*cal
+            },
+        )?;
+        // The samples were turned by `yaw` already: the pass sees what is left.
+        yaw += residual;
+        if residual.abs() < 0.02f64.to_radians() {
+            return Ok((yaw, sigma));
+        }
+    }
+    bail!(
+        "{}: the yaw estimate from the drive does not settle; drive with more turns, braking and \
+         accelerating, or give --yaw-deg",
+        path.display()
+    )
+}
+
+/// One pass of [`drive_yaw`]: the residual yaw and its 1σ, rad.
+fn drive_yaw_pass(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
+    let mut f = VehicleTilt::new(VehicleTiltParams::default());
+    let reader = LogReader::open(path)?;
+    let mut last_t: Option<f64> = None;
+    let mut moving_s = 0.0;
+    for row in reader {
+        let r = row?;
+        let s = cal.apply(&r.gyro, &r.accel);
+        let dt = match last_t {
+            Some(t) if r.t_s > t && r.t_s - t < 1.0 => r.t_s - t,
+            Some(_) => {
+                // A gap or a step back in time: start the estimate over, keeping what it learnt.
+                f.reset();
+                0.0
+            }
+            None => 0.0,
+        };
+        last_t = Some(r.t_s);
+        f.update(&s, dt);
+        if !f.status().at_rest {
+            moving_s += dt;
+        }
+    }
+    let st = f.state();
+    let (yaw, sigma) = (st.mount_yaw_in_vehicle_rad(), st.mount_yaw_sigma_rad());
+    // The prior is 5°: an estimate that has not narrowed much did not see the motion it needs.
+    if moving_s < 30.0 || sigma > 2f64.to_radians() {
+        bail!(
+            "{}: the drive does not show the direction of travel well enough ({moving_s:.0} s of \
+             motion, yaw ± {:.1}°): drive for a minute or more with turns, braking and \
+             accelerating, or give --yaw-deg",
+            path.display(),
+            sigma.to_degrees()
+        );
+    }
+    Ok((yaw, sigma))
+}
+
 /// Run `inclino level`.
 pub fn run(args: &LevelArgs) -> Result<()> {
     let profile_cal = args.calibration.load()?;
@@ -147,10 +224,21 @@ pub fn run(args: &LevelArgs) -> Result<()> {
          turned round on the same spot"
                 .to_string()
         })?;
-    let yaw = args
-        .yaw_deg
-        .map(f64::to_radians)
-        .unwrap_or(profile_cal.mount.angles().yaw_rad);
+    let from_drive = match &args.drive {
+        Some(p) => Some(drive_yaw(
+            p,
+            &Calibration {
+                mount: levelling.mount,
+                ..profile_cal
+            },
+        )?),
+        None => None,
+    };
+    let yaw = match (args.yaw_deg, from_drive) {
+        (Some(y), _) => y.to_radians(),
+        (None, Some((y, _))) => y,
+        (None, None) => profile_cal.mount.angles().yaw_rad,
+    };
     if !yaw.is_finite() {
         bail!("--yaw-deg must be a finite angle");
     }
@@ -187,6 +275,7 @@ pub fn run(args: &LevelArgs) -> Result<()> {
                 "mount_yaw_deg": section.yaw_deg,
                 "tilt_sigma_deg": sigma.to_degrees(),
                 "ground_slope_deg": levelling.ground_slope_rad.map(f64::to_degrees),
+                "mount_yaw_sigma_deg": from_drive.map(|(_, s)| s.to_degrees()),
                 "samples": [Some(first.n), second.as_ref().map(|s| s.n)],
                 "output": args.output.as_ref().map(|p| p.display().to_string()),
             }))?
@@ -209,10 +298,13 @@ pub fn run(args: &LevelArgs) -> Result<()> {
         a.pitch_rad.to_degrees(),
         sigma.to_degrees(),
         a.yaw_rad.to_degrees(),
-        if args.yaw_deg.is_some() {
-            "given"
-        } else {
-            "not observable at rest: --yaw-deg, or let the vehicle filter estimate it"
+        match (args.yaw_deg, from_drive) {
+            (Some(_), _) => "given".to_string(),
+            (None, Some((_, s))) => format!("± {:.2}°, from the drive", s.to_degrees()),
+            (None, None) => {
+                "not observable at rest: --yaw-deg or --drive, or let the vehicle filter estimate it"
+                    .to_string()
+            }
         }
     );
     if let Some(s) = levelling.ground_slope_rad {
