@@ -9,7 +9,9 @@
 //!   fixed up to a rotation by an upper-triangular convention);
 //! * [`gyro_fit`]: R and U_ω0 from turntable runs at known rates (least squares), or from hand
 //!   rotations between static poses (the integrated rotation must carry one pose's gravity onto
-//!   the next).
+//!   the next);
+//! * [`g_sensitivity_fit`]: the gyro's sensitivity to specific force (3×3) from the static poses,
+//!   beyond the seed's model.
 //!
 //! Every fit returns its residuals, condition numbers, 1σ uncertainties and warnings, and refuses
 //! data that cannot determine the answer with a message that says what to record next.
@@ -17,6 +19,7 @@
 #![warn(missing_docs)]
 
 pub mod accel_fit;
+pub mod g_sensitivity_fit;
 pub mod gyro_fit;
 pub mod matrix_report;
 pub mod series;

@@ -85,6 +85,7 @@ fn random_profile(rng: &mut impl Rng) -> Calibration {
     Calibration {
         accelerometer: SensorModel::new(Triad::Accelerometer, k, ua0).unwrap(),
         gyroscope: SensorModel::new(Triad::Gyroscope, r, uw0).unwrap(),
+        gyro_g_sensitivity: Default::default(),
         mount: Default::default(),
     }
 }

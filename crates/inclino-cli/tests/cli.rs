@@ -1543,3 +1543,80 @@ fn levelling_on_a_slope_finds_the_mount_and_the_drive_then_reads_the_vehicle() {
     let e = String::from_utf8_lossy(&bad.get_output().stderr).to_string();
     assert!(e.contains("drive.csv") && e.contains("not at rest"), "{e}");
 }
+
+/// `calibrate gsens` finds the gyro's g-sensitivity of a simulated MPU6050 (0.1 °/s/g on each
+/// axis, through the seed's K and R) from 12 static poses, and a drive read with it is closer to
+/// the truth than with the seed's model alone.
+#[test]
+fn the_gyro_g_sensitivity_is_calibrated_from_static_poses() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name);
+    let seed = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../profiles/seed-kpi-2020.toml");
+    let sim = |args: &[&str], out: &str| {
+        inclino()
+            .arg("simulate")
+            .args(args)
+            .arg("--calibration-truth")
+            .arg(&seed)
+            .args(["--g-sensitivity", "-o"])
+            .arg(p(out))
+            .assert()
+            .success();
+    };
+    sim(&["positions", "--poses", "12"], "poses.csv");
+    let out = inclino()
+        .args(["calibrate", "gsens"])
+        .arg(p("poses.csv"))
+        .arg("--base")
+        .arg(&seed)
+        .arg("-o")
+        .arg(p("gs.toml"))
+        .arg("--json")
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let s = &v["report"]["gyro_g_sensitivity"]["g_sensitivity_deg_s_per_g"];
+    for i in 0..3 {
+        for j in 0..3 {
+            let want = if i == j { 0.1 } else { 0.0 };
+            let got = s[i][j].as_f64().unwrap();
+            assert!((got - want).abs() < 0.015, "S[{i}][{j}] = {got}: {v}");
+        }
+    }
+    // The seed's K and R are kept; the profile loads.
+    let text = std::fs::read_to_string(p("gs.toml")).unwrap();
+    assert!(
+        text.contains("g_sensitivity_deg_s_per_g") && text.contains("58.159"),
+        "{text}"
+    );
+    sim(&["vehicle", "--duration", "120"], "drive.csv");
+    let rmse = |cal: &std::path::Path| {
+        let out = inclino()
+            .arg("evaluate")
+            .arg(p("drive.csv"))
+            .args([
+                "--filter",
+                "vehicle",
+                "--no-speed",
+                "--json",
+                "--calibration",
+            ])
+            .arg(cal)
+            .assert()
+            .success();
+        let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+        v["mean_inclination_rmse_deg"].as_f64().unwrap()
+    };
+    let (plain, with) = (rmse(&seed), rmse(&p("gs.toml")));
+    assert!(with < 0.9 * plain, "with S {with}°, without {plain}°");
+    // Six poses are the least; fewer are refused with what to record.
+    let bad = inclino()
+        .args(["calibrate", "gsens"])
+        .arg(p("drive.csv"))
+        .arg("--base")
+        .arg(&seed)
+        .assert()
+        .failure();
+    let e = String::from_utf8_lossy(&bad.get_output().stderr).to_string();
+    assert!(e.contains("poses") || e.contains("static"), "{e}");
+}

@@ -188,6 +188,9 @@ pub struct Calibration {
     pub accelerometer: SensorModel,
     /// Eq. (2): `W = R⁻¹(U_ω − U_ω0)`, W in rad/s.
     pub gyroscope: SensorModel,
+    /// The gyro's sensitivity to specific force, `S` (rad/s per m/s², sensor axes; default zero,
+    /// as in the seed's model): the calibrated rate is `W − S A` (an MPU6050: about 0.1 °/s/g).
+    pub gyro_g_sensitivity: Matrix3<f64>,
     /// The sensor's orientation in the vehicle (default: square to it).
     pub mount: Mount,
 }
@@ -209,6 +212,7 @@ impl Calibration {
             .unwrap_or_default(),
             gyroscope: SensorModel::new(Sensor::Gyroscope, r, Vector3::new(0.034, 0.038, 0.001))
                 .unwrap_or_default(),
+            gyro_g_sensitivity: Matrix3::zeros(),
             mount: Mount::default(),
         }
     }
@@ -217,9 +221,10 @@ impl Calibration {
     /// then turn it into vehicle axes.
     #[inline]
     pub fn apply(&self, raw_gyro: &Vector3<f64>, raw_accel: &Vector3<f64>) -> ImuSample {
+        let accel_m_s2 = self.accelerometer.apply(raw_accel);
         self.mount.to_vehicle(&ImuSample {
-            gyro_rad_s: self.gyroscope.apply(raw_gyro),
-            accel_m_s2: self.accelerometer.apply(raw_accel),
+            gyro_rad_s: self.gyroscope.apply(raw_gyro) - self.gyro_g_sensitivity * accel_m_s2,
+            accel_m_s2,
         })
     }
 
@@ -228,7 +233,8 @@ impl Calibration {
     pub fn raw_from_true(&self, truth: &ImuSample) -> (Vector3<f64>, Vector3<f64>) {
         let s = self.mount.to_sensor(truth);
         (
-            self.gyroscope.raw_from_true(&s.gyro_rad_s),
+            self.gyroscope
+                .raw_from_true(&(s.gyro_rad_s + self.gyro_g_sensitivity * s.accel_m_s2)),
             self.accelerometer.raw_from_true(&s.accel_m_s2),
         )
     }

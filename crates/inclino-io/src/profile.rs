@@ -30,7 +30,14 @@ pub struct SensorSection {
     pub scale: [[f64; 3]; 3],
     /// Zero offset (U_a0 or U_ω0), raw units.
     pub offset: [f64; 3],
+    /// `[gyroscope]` only: the calibrated rate's sensitivity to specific force, °/s per g, rows
+    /// (`inclino calibrate gsens` fits it); left out: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub g_sensitivity_deg_s_per_g: Option<[[f64; 3]; 3]>,
 }
+
+/// °/s per g → rad/s per m/s².
+const DEG_S_PER_G: f64 = core::f64::consts::PI / 180.0 / inclino_core::STANDARD_GRAVITY_M_S2;
 
 /// The `[mount]` table: the sensor's roll, pitch and yaw against the vehicle, degrees (ZYX, the
 /// convention of the attitude).
@@ -154,6 +161,7 @@ impl SensorSection {
         Self {
             scale: inclino_core::calibration::matrix_rows(k),
             offset: [o.x, o.y, o.z],
+            g_sensitivity_deg_s_per_g: None,
         }
     }
 }
@@ -193,9 +201,36 @@ impl ProfileFile {
                 )))
             }
         };
+        if self
+            .accelerometer
+            .as_ref()
+            .is_some_and(|a| a.g_sensitivity_deg_s_per_g.is_some())
+        {
+            return Err(content(
+                "g_sensitivity_deg_s_per_g belongs in [gyroscope], not [accelerometer]".into(),
+            ));
+        }
+        let gyro_g_sensitivity = match self
+            .gyroscope
+            .as_ref()
+            .and_then(|g| g.g_sensitivity_deg_s_per_g)
+        {
+            Some(m) => {
+                if m.iter().flatten().any(|v| !v.is_finite() || v.abs() > 10.0) {
+                    return Err(content(
+                        "[gyroscope] g_sensitivity_deg_s_per_g: every entry must be a finite \
+                         number of at most 10 °/s per g"
+                            .into(),
+                    ));
+                }
+                Matrix3::from_fn(|i, j| m[i][j] * DEG_S_PER_G)
+            }
+            None => Matrix3::zeros(),
+        };
         Ok(Calibration {
             accelerometer,
             gyroscope,
+            gyro_g_sensitivity,
             mount,
         })
     }
@@ -209,7 +244,12 @@ impl ProfileFile {
     pub fn from_calibration(c: &Calibration) -> Self {
         Self {
             accelerometer: Some(SensorSection::from_model(&c.accelerometer)),
-            gyroscope: Some(SensorSection::from_model(&c.gyroscope)),
+            gyroscope: Some(SensorSection {
+                g_sensitivity_deg_s_per_g: (c.gyro_g_sensitivity != Matrix3::zeros()).then(|| {
+                    inclino_core::calibration::matrix_rows(&(c.gyro_g_sensitivity / DEG_S_PER_G))
+                }),
+                ..SensorSection::from_model(&c.gyroscope)
+            }),
             mount: (!c.mount.is_identity()).then(|| MountSection::from_mount(&c.mount)),
         }
     }
@@ -280,6 +320,18 @@ mod tests {
                 < 1e-12
         );
         assert_eq!(again.gyroscope, seed.gyroscope);
+        // The gyro's g-sensitivity round-trips in °/s per g.
+        let with_s = Calibration {
+            gyro_g_sensitivity: Matrix3::from_diagonal_element(0.1 * DEG_S_PER_G),
+            ..seed
+        };
+        let text = ProfileFile::from_calibration(&with_s).to_toml();
+        assert!(text.contains("g_sensitivity_deg_s_per_g"), "{text}");
+        let back = ProfileFile::parse(&text, Path::new("x"))
+            .unwrap()
+            .calibration()
+            .unwrap();
+        assert!((back.gyro_g_sensitivity - with_s.gyro_g_sensitivity).amax() < 1e-15);
         // No [mount] is written for a square sensor.
         assert!(
             !ProfileFile::from_calibration(&Calibration::seed_kpi_2020())
@@ -310,6 +362,17 @@ mod tests {
         assert!(e.contains("steep.toml") && e.contains("pitch_deg"), "{e}");
         let e = write("typo.toml", "[mount]\npich_deg = 5\n");
         assert!(e.contains("typo.toml") && e.contains("pich_deg"), "{e}");
+        let tables = "scale=[[1,0,0],[0,1,0],[0,0,1]]\noffset=[0,0,0]\n";
+        let e = write(
+            "where.toml",
+            &format!("[accelerometer]\n{tables}g_sensitivity_deg_s_per_g=[[0,0,0],[0,0,0],[0,0,0]]\n[gyroscope]\n{tables}"),
+        );
+        assert!(e.contains("where.toml") && e.contains("[gyroscope]"), "{e}");
+        let e = write(
+            "big.toml",
+            &format!("[accelerometer]\n{tables}[gyroscope]\n{tables}g_sensitivity_deg_s_per_g=[[50,0,0],[0,0,0],[0,0,0]]\n"),
+        );
+        assert!(e.contains("big.toml") && e.contains("at most 10"), "{e}");
     }
 
     #[test]

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use inclino_calib::accel_fit::{fit_known, fit_unknown, AccelFit};
+use inclino_calib::g_sensitivity_fit::{fit_g_sensitivity, GSensitivityFit};
 use inclino_calib::gyro_fit::{fit_rotations, fit_turntable, GyroFit, TurntableRun};
 use inclino_calib::static_detect::{detect, DetectorSettings};
 use inclino_calib::RawSeries;
@@ -24,6 +25,20 @@ pub enum CalibrateCommand {
     Gyro(GyroArgs),
     /// Both, merged into one profile.
     All(AllArgs),
+    /// The gyro's sensitivity to specific force (3×3, °/s per g) from static poses, with the
+    /// `--base` profile's K and R applied; beyond the seed's model.
+    Gsens(GSensArgs),
+}
+
+/// Arguments of `inclino calibrate gsens`.
+#[derive(Debug, Args)]
+pub struct GSensArgs {
+    /// Logs with static poses, each axis once up and once down (the accelerometer's pose logs
+    /// serve), raw or SI columns.
+    #[arg(value_name = "FILES", required = true)]
+    pub files: Vec<PathBuf>,
+    #[command(flatten)]
+    pub out: Output,
 }
 
 /// Arguments of `inclino calibrate`.
@@ -262,11 +277,13 @@ fn finish(
     cal: Calibration,
     accel: Option<(&AccelFit, serde_json::Value)>,
     gyro: Option<&GyroFit>,
+    gsens: Option<&GSensitivityFit>,
     out: &Output,
 ) -> Result<()> {
     let report = json!({
         "accelerometer": accel.as_ref().map(|(f, d)| json!({"fit": f, "detection": d})),
         "gyroscope": gyro,
+        "gyro_g_sensitivity": gsens,
     });
     let mut text =
         String::from("# Calibration profile written by `inclino calibrate` (eqs. (1)-(2)).\n");
@@ -295,8 +312,18 @@ fn finish(
         for w in &g.warnings {
             text += &format!("#   warning: {w}\n");
         }
-    } else {
+    } else if gsens.is_none() {
         text += "# gyroscope: not calibrated here (from --base or identity)\n";
+    }
+    if let Some(g) = gsens {
+        text += &format!(
+            "# gyroscope g-sensitivity: {} poses, residual RMS {:.4} deg/s, 1-sigma per entry up to \
+             {:.4} deg/s/g; offset U_w0 moved by R b, b = {:?} deg/s\n",
+            g.poses,
+            g.residual_rms_deg_s,
+            g.sigma_deg_s_per_g.iter().flatten().fold(0.0f64, |a, &b| a.max(b)),
+            g.offset_deg_s
+        );
     }
     text += &ProfileFile::from_calibration(&cal).to_toml();
     if let Some(p) = &out.output {
@@ -329,6 +356,46 @@ fn gyro_model(f: &GyroFit) -> Result<SensorModel> {
         .map_err(|e| anyhow::anyhow!("the fitted R was refused: {e}"))
 }
 
+/// `inclino calibrate gsens`: the static poses' calibrated means (the base profile without any
+/// g-sensitivity or mount), the fit, and the profile with `S` and the offset moved by `R b`.
+fn gsens(a: &GSensArgs) -> Result<()> {
+    let cal = base(&a.out)?;
+    let plain = Calibration {
+        gyro_g_sensitivity: Matrix3::zeros(),
+        mount: Default::default(),
+        ..cal
+    };
+    let mut means = Vec::new();
+    for f in &a.files {
+        let s = load_series(f)?;
+        let d = detect(&s, DetectorSettings::default());
+        if d.intervals.is_empty() {
+            bail!(
+                "{}: no static interval found; hold the device still for at least 2 s in each pose",
+                f.display()
+            );
+        }
+        for i in &d.intervals {
+            let m = plain.apply(&i.gyro(), &i.accel());
+            means.push((m.gyro_rad_s, m.accel_m_s2));
+        }
+    }
+    let fit = fit_g_sensitivity(&means)?;
+    let r = *cal.gyroscope.scale();
+    let gyroscope = SensorModel::new(
+        Sensor::Gyroscope,
+        r,
+        cal.gyroscope.offset() + r * fit.offset_rad_s,
+    )
+    .map_err(|e| anyhow::anyhow!("the gyro model was refused: {e}"))?;
+    let out = Calibration {
+        gyroscope,
+        gyro_g_sensitivity: fit.s_rad_s_per_m_s2,
+        ..cal
+    };
+    finish(out, None, None, Some(&fit), &a.out)
+}
+
 /// Run `inclino calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<()> {
     match &args.command {
@@ -336,7 +403,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             let mut cal = base(&a.out)?;
             let (fit, det) = accel_fit(&a.accel)?;
             cal.accelerometer = accel_model(&fit)?;
-            finish(cal, Some((&fit, det)), None, &a.out)
+            finish(cal, Some((&fit, det)), None, None, &a.out)
         }
         CalibrateCommand::Gyro(g) => {
             let mut cal = base(&g.out)?;
@@ -346,8 +413,9 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             };
             let fit = gyro_fit(&g.gyro, &accel)?;
             cal.gyroscope = gyro_model(&fit)?;
-            finish(cal, None, Some(&fit), &g.out)
+            finish(cal, None, Some(&fit), None, &g.out)
         }
+        CalibrateCommand::Gsens(a) => gsens(a),
         CalibrateCommand::All(a) => {
             let mut cal = base(&a.out)?;
             let (afit, det) = accel_fit(&AccelOptions {
@@ -357,7 +425,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
             cal.accelerometer = accel_model(&afit)?;
             let gfit = gyro_fit(&a.gyro, &cal.accelerometer)?;
             cal.gyroscope = gyro_model(&gfit)?;
-            finish(cal, Some((&afit, det)), Some(&gfit), &a.out)
+            finish(cal, Some((&afit, det)), Some(&gfit), None, &a.out)
         }
     }
 }
