@@ -7,7 +7,7 @@ use clap::{Args, Subcommand};
 use inclino_calib::accel_fit::{fit_known, fit_unknown, AccelFit};
 use inclino_calib::g_sensitivity_fit::{fit_g_sensitivity, GSensitivityFit};
 use inclino_calib::gyro_fit::{fit_rotations, fit_turntable, GyroFit, TurntableRun};
-use inclino_calib::static_detect::{detect, DetectorSettings};
+use inclino_calib::static_detect::{detect, Detection, DetectorSettings};
 use inclino_calib::RawSeries;
 use inclino_core::calibration::Sensor;
 use inclino_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
@@ -194,6 +194,18 @@ fn load_poses(path: &Path) -> Result<Vec<Vector3<f64>>> {
         .collect()
 }
 
+/// The static intervals of a pose log, refused when there is none.
+fn static_intervals(f: &Path) -> Result<Detection> {
+    let d = detect(&load_series(f)?, DetectorSettings::default());
+    if d.intervals.is_empty() {
+        bail!(
+            "{}: no static interval found; hold the device still for at least 2 s in each pose",
+            f.display()
+        );
+    }
+    Ok(d)
+}
+
 fn accel_fit(o: &AccelOptions) -> Result<(AccelFit, serde_json::Value)> {
     if o.files.is_empty() {
         bail!("no accelerometer log given; record static poses (each axis up, then down) and pass the files");
@@ -201,14 +213,7 @@ fn accel_fit(o: &AccelOptions) -> Result<(AccelFit, serde_json::Value)> {
     let mut means = Vec::new();
     let mut detections = Vec::new();
     for f in &o.files {
-        let s = load_series(f)?;
-        let d = detect(&s, DetectorSettings::default());
-        if d.intervals.is_empty() {
-            bail!(
-                "{}: no static interval found; hold the device still for at least 2 s in each pose",
-                f.display()
-            );
-        }
+        let d = static_intervals(f)?;
         means.extend(d.intervals.iter().map(|i| i.accel()));
         detections.push(json!({"file": f.display().to_string(), "static_intervals": d.intervals.len(),
             "gyro_variance_threshold": d.gyro_variance_threshold, "accel_variance_threshold": d.accel_variance_threshold,
@@ -367,15 +372,7 @@ fn gsens(a: &GSensArgs) -> Result<()> {
     };
     let mut means = Vec::new();
     for f in &a.files {
-        let s = load_series(f)?;
-        let d = detect(&s, DetectorSettings::default());
-        if d.intervals.is_empty() {
-            bail!(
-                "{}: no static interval found; hold the device still for at least 2 s in each pose",
-                f.display()
-            );
-        }
-        for i in &d.intervals {
+        for i in &static_intervals(f)?.intervals {
             let m = plain.apply(&i.gyro(), &i.accel());
             means.push((m.gyro_rad_s, m.accel_m_s2));
         }
