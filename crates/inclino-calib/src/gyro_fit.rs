@@ -108,7 +108,7 @@ fn split_run(run: &TurntableRun) -> Result<(Vec<Interval>, Interval), CalibError
 }
 
 /// Least squares from turntable runs: `U_ω0` is the mean of every rest interval; each run's
-/// constant-rate mean gives `U − U_ω0 = R w` with `w = rate · e_axis` (rad/s).
+/// constant-rate mean less that run's own rest mean gives `R w` with `w = rate · e_axis` (rad/s).
 pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
     if runs.is_empty() {
         return Err(CalibError::Data(
@@ -119,13 +119,19 @@ pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
     let mut spins = Vec::new();
     for run in runs {
         let (rest, spin) = split_run(run)?;
+        let len: usize = rest.iter().map(|r| r.len()).sum();
+        let own_rest = rest
+            .iter()
+            .map(|r| r.gyro() * r.len() as f64)
+            .sum::<Vector3<f64>>()
+            / len.max(1) as f64;
         for r in &rest {
             rest_means.push((r.gyro(), r.len()));
         }
-        spins.push((spin, run));
+        spins.push((spin, run, own_rest));
     }
     let mut axes = [false; 3];
-    for (_, run) in &spins {
+    for (_, run, _) in &spins {
         axes[run.axis.min(2)] = true;
     }
     if axes.iter().any(|a| !a) {
@@ -159,7 +165,7 @@ pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
     };
     let n = spins.len();
     let mut a = DMatrix::zeros(n, 3);
-    for (i, (_, run)) in spins.iter().enumerate() {
+    for (i, (_, run, _)) in spins.iter().enumerate() {
         a[(i, run.axis.min(2))] = run.rate_deg_s.to_radians();
     }
     let ata_inv = (a.transpose() * &a).try_inverse().ok_or_else(|| {
@@ -169,7 +175,9 @@ pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
     let mut r_sig = Matrix3::zeros();
     let mut res = vec![Vector3::zeros(); n];
     for j in 0..3 {
-        let y = DVector::from_iterator(n, spins.iter().map(|(s, _)| s.gyro()[j] - u0[j]));
+        // Each spin against its own run's rest: the same pose on the table, so an offset that
+        // depends on the attitude (the g-sensitivity under gravity) cancels.
+        let y = DVector::from_iterator(n, spins.iter().map(|(s, _, rest)| s.gyro()[j] - rest[j]));
         let x = &ata_inv * (a.transpose() * &y);
         let e = &y - &a * &x;
         let s2 = if n > 3 {
@@ -187,7 +195,7 @@ pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
     }
     let mut warnings = Vec::new();
     let mut per_axis = [0usize; 3];
-    for (_, run) in &spins {
+    for (_, run, _) in &spins {
         per_axis[run.axis.min(2)] += 1;
     }
     if per_axis.iter().any(|&c| c < 2) {
@@ -201,7 +209,7 @@ pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
         residuals: spins
             .iter()
             .zip(&res)
-            .map(|((_, run), e)| RunResidual {
+            .map(|((_, run, _), e)| RunResidual {
                 source: format!(
                     "{} ({} axis, {} °/s)",
                     run.series.name,
