@@ -109,9 +109,10 @@ fn static_mean(path: &Path, args: &LevelArgs, cal: &Calibration) -> Result<Stati
     let nf = n as f64;
     let std = |sum: &Vector3<f64>, sum_sq: &Vector3<f64>| {
         let mean = sum / nf;
+        // √(Σ per-axis variance): the scatter of the vector about its mean.
         (sum_sq / nf - mean.component_mul(&mean))
             .map(|v| v.max(0.0))
-            .norm()
+            .sum()
             .sqrt()
     };
     let (accel_std, gyro_std) = (std(&sum_f, &sum_ff), std(&sum_w, &sum_ww).to_degrees());
