@@ -74,12 +74,12 @@ impl MountSection {
             ("yaw_deg", self.yaw_deg),
         ] {
             if !v.is_finite() {
-                return Err(format!("[mount] {k} = {v} is not a finite angle"));
+                return Err(format!("{k} = {v} is not a finite angle"));
             }
         }
         if self.pitch_deg.abs() >= 90.0 {
             return Err(format!(
-                "[mount] pitch_deg = {} must lie within ±90°",
+                "pitch_deg = {} must lie within ±90°",
                 self.pitch_deg
             ));
         }
@@ -178,7 +178,7 @@ impl ProfileFile {
             source,
         };
         let mount = match &self.mount {
-            Some(m) => m.mount().map_err(content)?,
+            Some(m) => m.mount().map_err(|e| content(format!("[mount] {e}")))?,
             None => Mount::default(),
         };
         let (accelerometer, gyroscope) = match (&self.accelerometer, &self.gyroscope) {

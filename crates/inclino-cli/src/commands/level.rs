@@ -8,6 +8,7 @@ use clap::Args;
 use inclino_core::filter::Filter;
 use inclino_core::mount::Mount;
 use inclino_core::nalgebra::Vector3;
+use inclino_core::sample_clock::{SampleClock, TimeStep};
 use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
 use inclino_core::{Calibration, STANDARD_GRAVITY_M_S2 as G};
 use inclino_io::profile::{MountSection, ProfileFile};
@@ -171,22 +172,22 @@ fn drive_yaw(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
 fn drive_yaw_pass(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
     let mut f = VehicleTilt::new(VehicleTiltParams::default());
     let reader = LogReader::open(path)?;
-    let mut last_t: Option<f64> = None;
+    let mut clock = SampleClock::default();
     let mut moving_s = 0.0;
     for row in reader {
         let r = row?;
-        let s = cal.apply(&r.gyro, &r.accel);
-        let dt = match last_t {
-            Some(t) if r.t_s > t && r.t_s - t < 1.0 => r.t_s - t,
-            Some(_) => {
-                // A gap or a step back in time: start the estimate over, keeping what it learnt.
+        // The time policy of every log: skip a stamp that does not increase, re-align after a
+        // gap (the filter keeps what it learnt of the mount).
+        let dt = match clock.advance(r.t_s) {
+            TimeStep::First => 0.0,
+            TimeStep::Step { dt_s } => dt_s,
+            TimeStep::NotIncreasing { .. } => continue,
+            TimeStep::Gap { .. } => {
                 f.reset();
                 0.0
             }
-            None => 0.0,
         };
-        last_t = Some(r.t_s);
-        f.update(&s, dt);
+        f.update(&cal.apply(&r.gyro, &r.accel), dt);
         if !f.status().at_rest {
             moving_s += dt;
         }
@@ -311,10 +312,12 @@ pub fn run(args: &LevelArgs) -> Result<()> {
     if let Some(s) = levelling.ground_slope_rad {
         text += &format!("Ground slope under the vehicle: {:.3}°\n", s.to_degrees());
     }
-    text += &format!(
-        "\n[mount]\nroll_deg = {}\npitch_deg = {}\nyaw_deg = {}\n",
-        section.roll_deg, section.pitch_deg, section.yaw_deg
-    );
+    let table = ProfileFile {
+        accelerometer: None,
+        gyroscope: None,
+        mount: Some(section),
+    };
+    text += &format!("\n{}", table.to_toml());
     match &args.output {
         Some(p) => {
             text += &format!(

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use inclino_core::mount::Mount;
+use inclino_io::profile::MountSection;
 use inclino_io::{LogUnits, LogWriter, Sidecar};
 use inclino_sim::scenario::{build, simulate, ScenarioOptions};
 use inclino_sim::sensor::{Sensor, SensorProfile};
@@ -114,15 +115,19 @@ pub fn parse_mount_deg(text: &str) -> Result<Mount> {
         .map(|x| x.trim().parse::<f64>())
         .collect::<Result<_, _>>()
         .with_context(|| format!("--mount-deg wants ROLL,PITCH[,YAW] in degrees, got `{text}`"))?;
-    let (r, p, y) = match v[..] {
+    let (roll_deg, pitch_deg, yaw_deg) = match v[..] {
         [r, p] => (r, p, 0.0),
         [r, p, y] => (r, p, y),
         _ => bail!("--mount-deg wants two or three angles (ROLL,PITCH[,YAW]), got `{text}`"),
     };
-    if !(r.is_finite() && p.is_finite() && y.is_finite() && p.abs() < 90.0) {
-        bail!("--mount-deg: angles must be finite and |pitch| < 90°, got `{text}`");
+    // The same checks as a profile's [mount] table.
+    MountSection {
+        roll_deg,
+        pitch_deg,
+        yaw_deg,
     }
-    Ok(Mount::from_degrees(r, p, y))
+    .mount()
+    .map_err(|e| anyhow::anyhow!("--mount-deg {text}: {e}"))
 }
 
 impl SimOptions {
