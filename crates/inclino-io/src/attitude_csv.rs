@@ -5,7 +5,7 @@
 //! below any IMU's resolution, and several times faster to write).
 use std::io::{self, Write};
 
-use crate::fixed_decimal::push_fixed;
+use crate::fixed_decimal::{push_fixed, push_round_trip};
 
 /// The fixed columns, in order.
 pub const ATTITUDE_HEADER: &str = "t_s,qw,qx,qy,qz,roll_deg,pitch_deg";
@@ -50,7 +50,7 @@ impl<W: Write> AttitudeWriter<W> {
         pitch_deg: f64,
         extra: &[f64],
     ) -> io::Result<()> {
-        self.buf.extend_from_slice(self.ryu.format(t_s).as_bytes());
+        push_round_trip(&mut self.buf, t_s, &mut self.ryu);
         for v in q {
             self.buf.push(b',');
             push_fixed::<QUATERNION_DECIMALS>(&mut self.buf, v, &mut self.ryu);

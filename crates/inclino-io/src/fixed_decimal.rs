@@ -99,6 +99,24 @@ pub fn push_fixed<const D: usize>(out: &mut Vec<u8>, v: f64, fallback: &mut ryu:
     }
 }
 
+/// Append `v` as a decimal that reads back to the same double: the fixed form with up to 9
+/// decimals when that is exact (the time stamps of every instrument and simulation, which were
+/// decimals themselves), else the shortest round-trip form. Below 4·10⁶ (46 days in seconds) a
+/// double's spacing is finer than 10⁻⁹, so the exact fixed form is also the shortest.
+#[inline]
+pub fn push_round_trip(out: &mut Vec<u8>, v: f64, fallback: &mut ryu::Buffer) {
+    let a = v.abs();
+    if a < 4e6 && v != 0.0 {
+        // Exactly what `push_fixed::<9>` prints, read back (`n / 10⁹`, one correct rounding).
+        let n = (a * 1e9 + 0.5) as u64;
+        if n as f64 / 1e9 == a {
+            push_fixed::<9>(out, v, fallback);
+            return;
+        }
+    }
+    out.extend_from_slice(fallback.format(v).as_bytes());
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,7 +157,40 @@ mod tests {
         assert_eq!(fmt(100.05, 1), "100.1");
     }
 
+    fn round_trip(v: f64) -> String {
+        let mut out = Vec::new();
+        push_round_trip(&mut out, v, &mut ryu::Buffer::new());
+        String::from_utf8(out).unwrap()
+    }
+
+    #[test]
+    fn time_stamps_print_short_and_exact() {
+        assert_eq!(round_trip(0.0035), "0.0035");
+        assert_eq!(round_trip(12.0), "12");
+        assert_eq!(round_trip(0.1 + 0.2), "0.30000000000000004");
+        assert_eq!(round_trip(0.0), "0.0");
+        assert_eq!(round_trip(-1.25), "-1.25");
+        assert_eq!(round_trip(1e-12), "1e-12");
+        assert_eq!(round_trip(5e9), "5000000000.0");
+    }
+
     proptest! {
+        /// Whatever the value, it reads back exactly; where the shortest round-trip form has no
+        /// exponent, it is that form (without a bare `.0`) below 4·10⁶.
+        #[test]
+        fn time_stamps_read_back_exactly(v in -1.0e7f64..1.0e7, decimals in 0i32..10) {
+            for x in [v, (v * 10f64.powi(decimals)).round() / 10f64.powi(decimals)] {
+                let s = round_trip(x);
+                let back: f64 = s.parse().unwrap();
+                prop_assert_eq!(back.to_bits(), x.to_bits(), "{} → {}", x, s);
+                let shortest = ryu::Buffer::new().format(x).to_string();
+                if x != 0.0 && x.abs() < 4e6 && !shortest.contains('e') {
+                    let shortest = shortest.strip_suffix(".0").unwrap_or(&shortest);
+                    prop_assert_eq!(s.as_str(), shortest, "{}", x);
+                }
+            }
+        }
+
         #[test]
         fn reads_back_within_half_a_unit(v in -1.0e6f64..1.0e6, d in 0usize..=10) {
             let s = fmt(v, d);

@@ -13,6 +13,7 @@ pub mod fixed_decimal;
 pub mod log_csv;
 pub mod log_writer;
 pub mod mpu6050;
+pub mod plain_decimal;
 pub mod plot;
 pub mod profile;
 pub mod pwm_sysfs;

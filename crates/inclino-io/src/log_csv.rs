@@ -136,6 +136,38 @@ struct Columns {
     count: usize,
 }
 
+/// Where a parsed field goes in a record's values: `t`, the six sensors, the truth, the speed.
+const SLOT_T: usize = 0;
+const SLOT_SENSORS: usize = 1;
+const SLOT_TRUTH: usize = 7;
+const SLOT_SPEED: usize = 11;
+const SLOTS: usize = 12;
+/// A column no record value needs.
+const SKIP: u8 = u8::MAX;
+
+impl Columns {
+    /// Each wanted column with its slot.
+    fn wanted(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let sensors = self.sensors.iter().enumerate();
+        let truth = self.truth.iter().flat_map(|q| q.iter().enumerate());
+        std::iter::once((self.t, SLOT_T))
+            .chain(sensors.map(|(i, &c)| (c, SLOT_SENSORS + i)))
+            .chain(truth.map(|(i, &c)| (c, SLOT_TRUTH + i)))
+            .chain(self.speed.map(|c| (c, SLOT_SPEED)))
+    }
+
+    /// The slot of every column (or [`SKIP`]), for the one-pass fast path.
+    fn slot_table(&self) -> Vec<u8> {
+        let mut table = vec![SKIP; self.count];
+        for (column, slot) in self.wanted() {
+            if let Some(entry) = table.get_mut(column) {
+                *entry = slot as u8;
+            }
+        }
+        table
+    }
+}
+
 /// A streaming reader of the canonical log: constant memory whatever the file's length.
 ///
 /// Rows are split on commas by hand (numbers never contain one): fields may carry surrounding
@@ -147,6 +179,8 @@ pub struct LogReader {
     line: Vec<u8>,
     /// Field boundaries in `line`, `[start, end)`.
     fields: Vec<(usize, usize)>,
+    /// The slot of each column (see [`Columns::slot_table`]).
+    slots: Vec<u8>,
     /// 1-based number of the current line.
     line_no: u64,
     columns: Columns,
@@ -199,6 +233,7 @@ impl LogReader {
             input: inner,
             line: Vec::with_capacity(256),
             fields: Vec::with_capacity(16),
+            slots: Vec::new(),
             line_no: 0,
             columns: Columns {
                 t: 0,
@@ -256,6 +291,7 @@ impl LogReader {
             speed: find("speed_m_s"),
             count: names.len(),
         };
+        r.slots = r.columns.slot_table();
         r.units = units;
         r.names = names;
         Ok(r)
@@ -325,6 +361,7 @@ impl LogReader {
     /// saves their parsing; the records then carry no truth).
     pub fn without_truth(mut self) -> Self {
         self.columns.truth = None;
+        self.slots = self.columns.slot_table();
         self
     }
 
@@ -370,6 +407,7 @@ impl LogReader {
         }
     }
 
+    /// The general path: the current line, split by [`Self::next_line`], into a record.
     fn parse_record(&self, line: u64) -> Result<LogRecord, LogError> {
         if self.fields.len() < self.columns.count {
             return Err(LogError::ShortRow {
@@ -379,20 +417,70 @@ impl LogReader {
                 expected: self.columns.count,
             });
         }
+        let mut values = [0.0; SLOTS];
+        for (column, slot) in self.columns.wanted() {
+            values[slot] = self.field(column, line)?;
+        }
+        self.assemble(&values, line)
+    }
+
+    /// The fast path: the next line, when it lies whole in the input buffer and every wanted
+    /// field is a plain decimal, parsed in one pass where it lies (no copy, no split). `None`
+    /// (nothing consumed) leaves the line to the general path, which accepts what this does not
+    /// (quotes, spaces, exponents, `NaN`, blank lines, a line across buffers) and words the
+    /// errors; both give bit-identical values.
+    fn fast_record(&mut self) -> Option<Result<LogRecord, LogError>> {
+        let buf = self.input.fill_buf().ok()?;
+        let end = memchr::memchr(b'\n', buf)?;
+        let line = match buf[..end].split_last() {
+            Some((b'\r', rest)) => rest,
+            _ => &buf[..end],
+        };
+        let mut values = [0.0; SLOTS];
+        let mut pos = 0;
+        let mut column = 0;
+        loop {
+            match self.slots.get(column) {
+                Some(&slot) if slot != SKIP => {
+                    let (v, used) = crate::plain_decimal::parse_plain(&line[pos..])?;
+                    values[usize::from(slot)] = v;
+                    pos += used;
+                    column += 1;
+                    match line.get(pos) {
+                        None => break,
+                        Some(b',') => pos += 1,
+                        Some(_) => return None,
+                    }
+                }
+                _ => {
+                    column += 1;
+                    match memchr::memchr(b',', &line[pos..]) {
+                        Some(i) => pos += i + 1,
+                        None => break,
+                    }
+                }
+            }
+        }
+        if column < self.columns.count {
+            return None;
+        }
+        self.input.consume(end + 1);
+        self.line_no += 1;
+        Some(self.assemble(&values, self.line_no))
+    }
+
+    /// A record from its slot values (see [`Columns::wanted`]), checking the truth quaternion.
+    fn assemble(&self, values: &[f64; SLOTS], line: u64) -> Result<LogRecord, LogError> {
         let c = &self.columns;
-        let s = |i: usize| self.field(c.sensors[i], line);
-        let gyro = Vector3::new(s(0)?, s(1)?, s(2)?);
-        let accel = Vector3::new(s(3)?, s(4)?, s(5)?);
-        let t_s = self.field(c.t, line)?;
+        let v = |slot: usize| values[slot];
+        let s = SLOT_SENSORS;
+        let gyro = Vector3::new(v(s), v(s + 1), v(s + 2));
+        let accel = Vector3::new(v(s + 3), v(s + 4), v(s + 5));
         let truth = match c.truth {
             None => None,
-            Some(q) => {
-                let raw = Quaternion::new(
-                    self.field(q[0], line)?,
-                    self.field(q[1], line)?,
-                    self.field(q[2], line)?,
-                    self.field(q[3], line)?,
-                );
+            Some(_) => {
+                let q = SLOT_TRUTH;
+                let raw = Quaternion::new(v(q), v(q + 1), v(q + 2), v(q + 3));
                 let norm = raw.norm();
                 if !norm.is_finite() {
                     None
@@ -407,18 +495,14 @@ impl LogReader {
                 }
             }
         };
-        let speed_m_s = match c.speed {
-            Some(i) => Some(self.field(i, line)?),
-            None => None,
-        };
         Ok(LogRecord {
             index: self.index,
             line,
-            t_s,
+            t_s: v(SLOT_T),
             gyro,
             accel,
             truth,
-            speed_m_s,
+            speed_m_s: c.speed.map(|_| v(SLOT_SPEED)),
         })
     }
 }
@@ -462,6 +546,13 @@ impl Iterator for LogReader {
     fn next(&mut self) -> Option<Self::Item> {
         if self.finished {
             return None;
+        }
+        if let Some(out) = self.fast_record() {
+            self.index += 1;
+            if out.is_err() {
+                self.finished = true;
+            }
+            return Some(out);
         }
         match self.next_line() {
             Ok(false) => {
