@@ -8,6 +8,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 mod common;
 
 fn bench(c: &mut Criterion) {
+    common::pin_to_current_cpu();
     let data = common::samples(100_000);
     let mut peer = common::Peer::new(&data);
     let mut group = c.benchmark_group("update");

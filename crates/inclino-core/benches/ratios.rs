@@ -1,8 +1,11 @@
 //! Each filter's update cost as a ratio to the `ahrs` crate's Madgwick `update_imu`, measured
-//! interleaved: every round times the peer and then the filter, each 10 passes over the same 2 000
-//! samples (small enough to stay in the cache for both), so a machine that speeds up or slows
-//! down during the run (a shared host) moves both alike. Prints the median ratio over the rounds
-//! and its interquartile range.
+//! interleaved: every round times, for each filter in turn, the peer and then the filter, each 10
+//! passes over the same 2 000 samples (small enough to stay in the cache for both). A shared host
+//! that slows down for a while (on this machine class it does, by 5–40 %, and not alike for every
+//! kind of instruction) thus spoils a few rounds of every filter rather than all the rounds of one;
+//! the median over the rounds is the quiet machine's ratio. The bench pins itself to the CPU it
+//! starts on (`common::pin_to_current_cpu` says why). Prints the median ratio and
+//! its interquartile range.
 //!
 //! `cargo bench -p inclino-core --bench ratios`
 use std::hint::black_box;
@@ -10,10 +13,11 @@ use std::time::Instant;
 
 mod common;
 
-const ROUNDS: usize = 101;
+const ROUNDS: usize = 201;
 const PASSES: usize = 10;
 
 fn main() {
+    common::pin_to_current_cpu();
     let data = common::samples(2_000);
     let mut peer = common::Peer::new(&data);
     let time = |f: &mut dyn FnMut() -> f64| {
@@ -27,30 +31,40 @@ fn main() {
     for _ in 0..20 {
         black_box(peer.run());
     }
-    println!("| filter | median ratio | interquartile range | peer ns/update (median) |");
-    println!("|---|---:|---:|---:|");
-    for (name, mut pass) in common::filters() {
-        // Past the initial alignment.
+    let mut filters = common::filters();
+    // Past the initial alignment.
+    for (_, pass) in filters.iter_mut() {
         for _ in 0..2 {
             black_box(pass(&data));
         }
-        let mut ratios = Vec::with_capacity(ROUNDS);
-        let mut peer_ns = Vec::with_capacity(ROUNDS);
-        for _ in 0..ROUNDS {
+    }
+    let mut ratios = vec![Vec::with_capacity(ROUNDS); filters.len()];
+    let mut peer_ns = Vec::with_capacity(ROUNDS * filters.len());
+    for _ in 0..ROUNDS {
+        for ((_, pass), r) in filters.iter_mut().zip(ratios.iter_mut()) {
             let p = time(&mut || peer.run());
             let f = time(&mut || pass(&data));
-            ratios.push(f / p);
+            r.push(f / p);
             peer_ns.push(p / (PASSES * data.len()) as f64 * 1e9);
         }
-        ratios.sort_by(f64::total_cmp);
-        peer_ns.sort_by(f64::total_cmp);
-        let q = |v: &[f64], x: f64| v[((v.len() - 1) as f64 * x).round() as usize];
+    }
+    let q = |v: &[f64], x: f64| v[((v.len() - 1) as f64 * x).round() as usize];
+    peer_ns.sort_by(f64::total_cmp);
+    println!(
+        "peer (ahrs Madgwick update_imu): median {:.1} ns/update, interquartile range {:.1}–{:.1}",
+        q(&peer_ns, 0.5),
+        q(&peer_ns, 0.25),
+        q(&peer_ns, 0.75)
+    );
+    println!("| filter | median ratio | interquartile range |");
+    println!("|---|---:|---:|");
+    for ((name, _), mut r) in filters.into_iter().zip(ratios) {
+        r.sort_by(f64::total_cmp);
         println!(
-            "| {name} | {:.2}× | {:.2}–{:.2} | {:.1} |",
-            q(&ratios, 0.5),
-            q(&ratios, 0.25),
-            q(&ratios, 0.75),
-            q(&peer_ns, 0.5)
+            "| {name} | {:.2}× | {:.2}–{:.2} |",
+            q(&r, 0.5),
+            q(&r, 0.25),
+            q(&r, 0.75)
         );
     }
 }

@@ -89,3 +89,22 @@ pub fn filters() -> Vec<(&'static str, Pass)> {
         ("kalman", pass(Kalman::new(Default::default()))),
     ]
 }
+
+/// Keep this thread on the CPU it runs on (Linux; elsewhere a no-op). Unpinned, some runs on a
+/// shared 2-CPU host moved every filter's ratio up by 25–40 % for seconds at a time (the peer's
+/// time by 5 %); pinned runs agree to 0.02.
+pub fn pin_to_current_cpu() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: plain libc calls on a zeroed, stack-owned `cpu_set_t`; a failure only leaves the
+    // thread unpinned, which the message says.
+    unsafe {
+        let cpu = libc::sched_getcpu();
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        if cpu >= 0 {
+            libc::CPU_SET(cpu as usize, &mut set);
+        }
+        if cpu < 0 || libc::sched_setaffinity(0, std::mem::size_of_val(&set), &set) != 0 {
+            eprintln!("could not pin the bench to one CPU; ratios may move between runs");
+        }
+    }
+}
