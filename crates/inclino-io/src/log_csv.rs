@@ -680,6 +680,36 @@ mod tests {
         assert!(!r.has_truth());
     }
 
+    proptest::proptest! {
+        /// The one-pass fast path (plain decimals) and the general path (here forced by a space
+        /// before every field) read the same rows to the same bits, truth and speed included.
+        #[test]
+        fn fast_and_general_paths_agree(
+            rows in proptest::collection::vec(
+                (0u32..1_000_000, proptest::array::uniform6(-200_000i32..200_000), 0u32..4000),
+                1..40,
+            ),
+        ) {
+            let header = format!("{CANONICAL_HEADER},speed_m_s");
+            let mut plain = format!("{header}\n");
+            let mut spaced = format!("{header}\n");
+            for (t, s, v) in &rows {
+                let fields: Vec<String> = [format!("{}.{:06}", t / 1000, t % 1000)]
+                    .into_iter()
+                    .chain(s.iter().map(|x| format!("{:.4}", f64::from(*x) * 1e-4)))
+                    .chain(["0.6".into(), "0".into(), "-0.8".into(), "0".into()])
+                    .chain([format!("{}.{:02}", v / 100, v % 100)])
+                    .collect();
+                plain += &(fields.join(",") + "\n");
+                spaced += &(fields.join(", ") + "\r\n");
+            }
+            let a: Vec<LogRecord> = reader(&plain).unwrap().collect::<Result<_, _>>().unwrap();
+            let b: Vec<LogRecord> = reader(&spaced).unwrap().collect::<Result<_, _>>().unwrap();
+            proptest::prop_assert_eq!(a.len(), rows.len());
+            proptest::prop_assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        }
+    }
+
     #[test]
     fn garbage_never_panics() {
         use proptest::prelude::*;
