@@ -19,33 +19,15 @@ const POW10: [f64; 23] = [
 #[inline]
 pub fn parse_plain(bytes: &[u8]) -> Option<(f64, usize)> {
     let negative = bytes.first() == Some(&b'-');
-    let mut i = usize::from(negative);
-    let mut mantissa: u64 = 0;
-    let mut digits = 0usize;
-    while let Some(&b) = bytes.get(i) {
-        let d = b.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-        digits += 1;
-        i += 1;
-    }
+    let (mut i, mut mantissa) = (usize::from(negative), 0u64);
+    let digits = push_digits(bytes, &mut i, &mut mantissa);
     if digits == 0 {
         return None;
     }
     let mut fraction_digits = 0usize;
     if bytes.get(i) == Some(&b'.') {
         i += 1;
-        while let Some(&b) = bytes.get(i) {
-            let d = b.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-            fraction_digits += 1;
-            i += 1;
-        }
+        fraction_digits = push_digits(bytes, &mut i, &mut mantissa);
         if fraction_digits == 0 {
             return None;
         }
@@ -56,6 +38,22 @@ pub fn parse_plain(bytes: &[u8]) -> Option<(f64, usize)> {
     }
     let magnitude = mantissa as f64 / *POW10.get(fraction_digits)?;
     Some((if negative { -magnitude } else { magnitude }, i))
+}
+
+/// Append the decimal digits from `bytes[*i..]` to `mantissa` (wrapping: the caller bounds the
+/// count), advancing `*i` past them; the number of digits.
+#[inline(always)]
+fn push_digits(bytes: &[u8], i: &mut usize, mantissa: &mut u64) -> usize {
+    let start = *i;
+    while let Some(&b) = bytes.get(*i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        *mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        *i += 1;
+    }
+    *i - start
 }
 
 #[cfg(test)]
