@@ -1620,3 +1620,39 @@ fn the_gyro_g_sensitivity_is_calibrated_from_static_poses() {
     let e = String::from_utf8_lossy(&bad.get_output().stderr).to_string();
     assert!(e.contains("poses") || e.contains("static"), "{e}");
 }
+
+/// With a source that has truth (the built-in simulation), `run` closes with the dials' accuracy
+/// against it: the drive's own speed makes `default` accurate; without it, a free platform
+/// cannot tell a turn from a tilt (README, `experiment vehicle`).
+#[test]
+fn run_scores_the_dials_against_the_simulations_truth() {
+    let rmse = |extra: &[&str]| -> (f64, u64) {
+        let a = inclino()
+            .args(["run", "--duration", "60", "--speed", "0", "--no-tui"])
+            .args(extra)
+            .assert()
+            .success();
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        let line = err
+            .lines()
+            .find(|l| l.starts_with("against the source's truth (t ≥ 10 s, "))
+            .unwrap_or_else(|| panic!("no accuracy line in {err}"));
+        let count = line
+            .split(", ")
+            .nth(1)
+            .and_then(|s| s.split(' ').next())
+            .and_then(|s| s.parse().ok())
+            .unwrap();
+        let incl = line
+            .split("inclination RMSE ")
+            .nth(1)
+            .and_then(|s| s.trim_end_matches('°').parse().ok())
+            .unwrap();
+        (incl, count)
+    };
+    // Measured: 0.099° with the speed, 4.04° without (5001 samples from 10 s to 60 s at 100 Hz).
+    let (with, count) = rmse(&[]);
+    let (without, _) = rmse(&["--no-speed"]);
+    assert_eq!(count, 5001);
+    assert!(with < 0.2 && without > 2.0, "{with} {without}");
+}

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use inclino_core::angles::EulerZyx;
+use inclino_core::metrics::{inclination_error_rad, roll_pitch_errors_rad, ErrorStats};
 use inclino_core::nalgebra::{UnitQuaternion, Vector3};
 use inclino_core::sample_clock::{SampleClock, TimeStep};
 use inclino_core::servo_dial::Dial;
@@ -113,6 +114,47 @@ fn mpu6050_full_scale_m_s2(range: mpu6050::AccelRange) -> f64 {
 trait ServoOut {
     fn attach(&mut self, pin: u8, min_us: u16, max_us: u16) -> Result<()>;
     fn write_us(&mut self, pin: u8, us: u16) -> Result<()>;
+}
+
+/// The dials' accuracy against the source's truth (a simulation, or a log with truth columns),
+/// from [`TruthScore::SETTLE_S`] after the first sample, as the experiments score it.
+#[derive(Default)]
+struct TruthScore {
+    pitch: ErrorStats,
+    roll: ErrorStats,
+    inclination: ErrorStats,
+}
+
+impl TruthScore {
+    /// Errors are counted from this long after the first sample, s (the initial alignment).
+    const SETTLE_S: f64 = 10.0;
+
+    fn add(&mut self, since_start_s: f64, truth: &UnitQuaternion<f64>, q: &UnitQuaternion<f64>) {
+        if since_start_s >= Self::SETTLE_S {
+            let (roll, pitch) = roll_pitch_errors_rad(truth, q);
+            self.roll.add(roll.to_degrees());
+            self.pitch.add(pitch.to_degrees());
+            self.inclination
+                .add(inclination_error_rad(truth, q).to_degrees());
+        }
+    }
+
+    /// The closing line, where there was truth to score against.
+    fn summary(&self) -> Option<String> {
+        (self.inclination.count() > 0).then(|| {
+            format!(
+                "against the source's truth (t ≥ {} s, {} samples): pitch RMSE {:.3}° (max {:.3}°), \
+                 roll RMSE {:.3}° (max {:.3}°), inclination RMSE {:.3}°",
+                Self::SETTLE_S,
+                self.inclination.count(),
+                self.pitch.rms(),
+                self.pitch.max_abs(),
+                self.roll.rms(),
+                self.roll.max_abs(),
+                self.inclination.rms()
+            )
+        })
+    }
 }
 
 fn pace(start: Instant, t_s: f64, speed: f64) {
@@ -593,6 +635,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let mut latencies: Vec<f64> = Vec::new();
     let mut t_first: Option<f64> = None;
     let mut t_last = 0.0;
+    let mut score = TruthScore::default();
     let result = (|| -> Result<()> {
         while let Some(r) = src.next(&stop)? {
             if stop.load(Ordering::Relaxed) {
@@ -639,8 +682,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 }
             }
             n += 1;
-            t_first.get_or_insert(r.t_s);
+            let t0 = *t_first.get_or_insert(r.t_s);
             t_last = r.t_s;
+            if let Some(truth) = &r.truth {
+                score.add(r.t_s - t0, truth, &q);
+            }
             if let Some(w) = log.as_mut() {
                 let flag = |b: bool| if b { 1.0 } else { 0.0 };
                 let truth = r.truth.map(|t| [t.w, t.i, t.j, t.k]);
@@ -737,6 +783,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         0.0
     };
     eprintln!("{}: {n} samples, {:.1} samples/s in device time, {gaps} gaps ({gap_samples} samples missed)", src.name(), rate);
+    if let Some(line) = score.summary() {
+        eprintln!("{line}");
+    }
     if !latencies.is_empty() {
         latencies.sort_by(f64::total_cmp);
         let pct = |p: f64| {
