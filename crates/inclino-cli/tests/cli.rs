@@ -1370,16 +1370,27 @@ fn a_closed_pipe_ends_quietly() {
     assert!(!err.contains("panicked") && !err.contains("error"), "{err}");
 }
 
+/// `run` on its built-in simulated drive for `duration_s` (as fast as possible, text lines),
+/// successfully: its standard output and error.
+fn run_simulated_drive(duration_s: u32, extra: &[&str]) -> (String, String) {
+    let a = inclino()
+        .args(["run", "--speed", "0", "--no-tui", "--duration"])
+        .arg(duration_s.to_string())
+        .args(extra)
+        .assert()
+        .success();
+    let o = a.get_output();
+    (
+        String::from_utf8_lossy(&o.stdout).to_string(),
+        String::from_utf8_lossy(&o.stderr).to_string(),
+    )
+}
+
 /// `run` honours the speed options and refuses `--offline`; the `vehicle` filter reports its
 /// speed estimate, which follows the simulated drive's.
 #[test]
 fn run_honours_the_speed_options_and_shows_the_vehicle_speed() {
-    let a = inclino()
-        .args(["run", "--duration", "40", "--speed", "0", "--no-tui"])
-        .args(["--filter", "vehicle", "--no-speed"])
-        .assert()
-        .success();
-    let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    let (out, _) = run_simulated_drive(40, &["--filter", "vehicle", "--no-speed"]);
     let line = out.lines().find(|l| l.starts_with("t=39.890")).unwrap();
     let v: f64 = line
         .split("speed≈")
@@ -1389,12 +1400,7 @@ fn run_honours_the_speed_options_and_shows_the_vehicle_speed() {
     // The drive's speed at 39.88 s is 8.01 m/s; the estimate (from the turns only) is 7.5.
     assert!((v - 8.01).abs() < 1.0, "{line}");
     let roll = |extra: &[&str]| -> f64 {
-        let a = inclino()
-            .args(["run", "--duration", "40", "--speed", "0", "--no-tui"])
-            .args(extra)
-            .assert()
-            .success();
-        let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+        let (out, _) = run_simulated_drive(40, extra);
         let line = out
             .lines()
             .find(|l| l.starts_with("t=39.890"))
@@ -1627,12 +1633,7 @@ fn the_gyro_g_sensitivity_is_calibrated_from_static_poses() {
 #[test]
 fn run_scores_the_dials_against_the_simulations_truth() {
     let rmse = |extra: &[&str]| -> (f64, u64) {
-        let a = inclino()
-            .args(["run", "--duration", "60", "--speed", "0", "--no-tui"])
-            .args(extra)
-            .assert()
-            .success();
-        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        let (_, err) = run_simulated_drive(60, extra);
         let line = err
             .lines()
             .find(|l| l.starts_with("against the source's truth (t ≥ 10 s, "))

@@ -48,23 +48,22 @@ fn main() {
             peer_ns.push(p / (PASSES * data.len()) as f64 * 1e9);
         }
     }
-    let q = |v: &[f64], x: f64| v[((v.len() - 1) as f64 * x).round() as usize];
-    peer_ns.sort_by(f64::total_cmp);
+    let (median, lo, hi) = quartiles(&mut peer_ns);
     println!(
-        "peer (ahrs Madgwick update_imu): median {:.1} ns/update, interquartile range {:.1}–{:.1}",
-        q(&peer_ns, 0.5),
-        q(&peer_ns, 0.25),
-        q(&peer_ns, 0.75)
+        "peer (ahrs Madgwick update_imu): median {median:.1} ns/update, interquartile range \
+         {lo:.1}–{hi:.1}"
     );
     println!("| filter | median ratio | interquartile range |");
     println!("|---|---:|---:|");
     for ((name, _), mut r) in filters.into_iter().zip(ratios) {
-        r.sort_by(f64::total_cmp);
-        println!(
-            "| {name} | {:.2}× | {:.2}–{:.2} |",
-            q(&r, 0.5),
-            q(&r, 0.25),
-            q(&r, 0.75)
-        );
+        let (median, lo, hi) = quartiles(&mut r);
+        println!("| {name} | {median:.2}× | {lo:.2}–{hi:.2} |");
     }
+}
+
+/// Median, first and third quartile (the values are sorted in place).
+fn quartiles(v: &mut [f64]) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    let q = |x: f64| v[((v.len() - 1) as f64 * x).round() as usize];
+    (q(0.5), q(0.25), q(0.75))
 }
