@@ -120,6 +120,7 @@ fn run_causal(
     let mut filter = spec.build();
     let mut clock = SampleClock::default();
     let mut summary = Summary::default();
+    let identity = calibration.is_identity();
     for row in rows {
         let record = row?;
         summary.rows += 1;
@@ -128,7 +129,11 @@ fn run_causal(
             if dt_s == 0.0 && summary.rows > 1 {
                 filter.reset();
             }
-            let sample = calibration.apply(&record.gyro, &record.accel);
+            let sample = if identity {
+                ImuSample::new(record.gyro, record.accel)
+            } else {
+                calibration.apply(&record.gyro, &record.accel)
+            };
             if let Some(v) = speed_of(&record, &mode) {
                 filter.set_speed(v);
             }

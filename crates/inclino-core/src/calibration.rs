@@ -217,6 +217,12 @@ impl Calibration {
         }
     }
 
+    /// Whether [`Self::apply`] returns its input unchanged (no profile: the log is already in
+    /// SI units and vehicle axes). A caller that checks once can skip it on every sample.
+    pub fn is_identity(&self) -> bool {
+        *self == Self::default()
+    }
+
     /// Apply eqs. (1)–(2) to a raw sample (gyro and accelerometer in the profile's raw units),
     /// then turn it into vehicle axes.
     #[inline]
@@ -243,6 +249,21 @@ impl Calibration {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_identity_calibration_changes_nothing_and_says_so() {
+        let c = Calibration::default();
+        assert!(c.is_identity());
+        let (g, a) = (Vector3::new(0.1, -0.2, 0.3), Vector3::new(1.0, 2.0, 9.0));
+        let s = c.apply(&g, &a);
+        assert_eq!((s.gyro_rad_s, s.accel_m_s2), (g, a));
+        assert!(!Calibration::seed_kpi_2020().is_identity());
+        let tilted = Calibration {
+            mount: Mount::from_degrees(1.0, 0.0, 0.0),
+            ..Default::default()
+        };
+        assert!(!tilted.is_identity());
+    }
 
     #[test]
     fn seed_profile_is_accepted_and_round_trips() {

@@ -156,6 +156,11 @@ impl Columns {
             .chain(self.speed.map(|c| (c, SLOT_SPEED)))
     }
 
+    /// The last column with a slot.
+    fn last_wanted(&self) -> usize {
+        self.wanted().map(|(column, _)| column).max().unwrap_or(0)
+    }
+
     /// The slot of every column (or [`SKIP`]), for the one-pass fast path.
     fn slot_table(&self) -> Vec<u8> {
         let mut table = vec![SKIP; self.count];
@@ -181,6 +186,8 @@ pub struct LogReader {
     fields: Vec<(usize, usize)>,
     /// The slot of each column (see [`Columns::slot_table`]).
     slots: Vec<u8>,
+    /// The last column that has a slot.
+    last_wanted: usize,
     /// 1-based number of the current line.
     line_no: u64,
     columns: Columns,
@@ -234,6 +241,7 @@ impl LogReader {
             line: Vec::with_capacity(256),
             fields: Vec::with_capacity(16),
             slots: Vec::new(),
+            last_wanted: 0,
             line_no: 0,
             columns: Columns {
                 t: 0,
@@ -292,6 +300,7 @@ impl LogReader {
             count: names.len(),
         };
         r.slots = r.columns.slot_table();
+        r.last_wanted = r.columns.last_wanted();
         r.units = units;
         r.names = names;
         Ok(r)
@@ -362,6 +371,7 @@ impl LogReader {
     pub fn without_truth(mut self) -> Self {
         self.columns.truth = None;
         self.slots = self.columns.slot_table();
+        self.last_wanted = self.columns.last_wanted();
         self
     }
 
@@ -425,10 +435,11 @@ impl LogReader {
     }
 
     /// The fast path: the next line, when it lies whole in the input buffer and every wanted
-    /// field is a plain decimal, parsed in one pass where it lies (no copy, no split). `None`
-    /// (nothing consumed) leaves the line to the general path, which accepts what this does not
-    /// (quotes, spaces, exponents, `NaN`, blank lines, a line across buffers) and words the
-    /// errors; both give bit-identical values.
+    /// field is a bare number, parsed in one pass where it lies (no copy, no split): a plain
+    /// decimal exactly by [`parse_plain`](crate::plain_decimal::parse_plain), any other field by
+    /// the general number parser. `None` (nothing consumed) leaves the line to the general
+    /// path, which accepts what this does not (quotes, spaces, blank lines, a line across
+    /// buffers) and words the errors; both give bit-identical values.
     fn fast_record(&mut self) -> Option<Result<LogRecord, LogError>> {
         let buf = self.input.fill_buf().ok()?;
         let end = memchr::memchr(b'\n', buf)?;
@@ -442,15 +453,28 @@ impl LogReader {
         loop {
             match self.slots.get(column) {
                 Some(&slot) if slot != SKIP => {
-                    let (v, used) = crate::plain_decimal::parse_plain(&line[pos..])?;
+                    let rest = &line[pos..];
+                    let (v, used) = match crate::plain_decimal::parse_plain(rest) {
+                        Some((v, used)) if matches!(rest.get(used), None | Some(b',')) => (v, used),
+                        // More digits than an exact double holds, or an exponent: the general
+                        // parser on this field alone (what the general path would call).
+                        _ => {
+                            let used = memchr::memchr(b',', rest).unwrap_or(rest.len());
+                            (fast_float2::parse::<f64, _>(&rest[..used]).ok()?, used)
+                        }
+                    };
                     values[usize::from(slot)] = v;
                     pos += used;
                     column += 1;
-                    match line.get(pos) {
-                        None => break,
-                        Some(b',') => pos += 1,
-                        Some(_) => return None,
+                    if pos == line.len() {
+                        break;
                     }
+                    pos += 1;
+                }
+                _ if column > self.last_wanted => {
+                    // Nothing more to parse: only count the fields left (one vectorised pass).
+                    column += 1 + line[pos..].iter().filter(|&&b| b == b',').count();
+                    break;
                 }
                 _ => {
                     column += 1;
@@ -689,14 +713,22 @@ mod tests {
                 (0u32..1_000_000, proptest::array::uniform6(-200_000i32..200_000), 0u32..4000),
                 1..40,
             ),
+            long in proptest::collection::vec((-1e3f64..1e3, 0u8..3), 6),
         ) {
             let header = format!("{CANONICAL_HEADER},speed_m_s");
             let mut plain = format!("{header}\n");
             let mut spaced = format!("{header}\n");
             for (t, s, v) in &rows {
+                // Short decimals (the exact fast path), shortest round-trip forms of up to 17
+                // digits and exponents (the general number parser inside the fast path).
+                let sensor = |i: usize, x: i32| match long[i] {
+                    (_, 0) => format!("{:.4}", f64::from(x) * 1e-4),
+                    (y, 1) => format!("{}", y + f64::from(x) * 1e-9),
+                    (y, _) => format!("{:e}", y * f64::from(x)),
+                };
                 let fields: Vec<String> = [format!("{}.{:06}", t / 1000, t % 1000)]
                     .into_iter()
-                    .chain(s.iter().map(|x| format!("{:.4}", f64::from(*x) * 1e-4)))
+                    .chain(s.iter().enumerate().map(|(i, x)| sensor(i, *x)))
                     .chain(["0.6".into(), "0".into(), "-0.8".into(), "0".into()])
                     .chain([format!("{}.{:02}", v / 100, v % 100)])
                     .collect();
