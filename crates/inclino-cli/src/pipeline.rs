@@ -179,7 +179,7 @@ fn run_offline(
     rows: impl Iterator<Item = Result<LogRecord, LogError>>,
     spec: &FilterSpec,
     calibration: &Calibration,
-    _mode: RunMode,
+    mode: RunMode,
     mut consume: impl FnMut(&Step) -> Result<()>,
 ) -> Result<Summary> {
     let records: Vec<LogRecord> = rows.collect::<Result<_, _>>()?;
@@ -214,10 +214,22 @@ fn run_offline(
     for seg in segments.iter().filter(|s| !s.is_empty()) {
         let samples: Vec<ImuSample> = seg.iter().map(|x| x.1).collect();
         let dts: Vec<f64> = seg.iter().map(|x| x.2).collect();
+        let speeds: Vec<f64> = seg
+            .iter()
+            .map(|x| speed_of(&records[x.0], &mode).unwrap_or(f64::NAN))
+            .collect();
         let mut out = vec![UnitQuaternion::identity(); seg.len()];
         let mut w = vec![0.0; seg.len()];
         let (mut fwd, mut bwd) = (spec.build(), spec.build());
-        forward_backward(&samples, &dts, fwd.as_mut(), bwd.as_mut(), &mut out, &mut w);
+        forward_backward(
+            &samples,
+            &dts,
+            &speeds,
+            fwd.as_mut(),
+            bwd.as_mut(),
+            &mut out,
+            &mut w,
+        );
         for (k, x) in seg.iter().enumerate() {
             attitude[x.0] = Some(out[k]);
         }

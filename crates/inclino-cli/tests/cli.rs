@@ -1657,3 +1657,39 @@ fn run_scores_the_dials_against_the_simulations_truth() {
     assert_eq!(count, 5001);
     assert!(with < 0.2 && without > 2.0, "{with} {without}");
 }
+
+/// `--offline` uses the log's speed column like the causal filter does (it used to drop it
+/// silently: the general profile then read every turn as tilt).
+#[test]
+fn offline_smoothing_uses_the_speed_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("drive.csv");
+    inclino()
+        .args([
+            "simulate",
+            "vehicle",
+            "--sensor",
+            "mpu6050-calibrated",
+            "--duration",
+            "120",
+            "-o",
+        ])
+        .arg(&log)
+        .assert()
+        .success();
+    let rmse = |extra: &[&str]| -> f64 {
+        let v = json_of(
+            &inclino()
+                .arg("evaluate")
+                .arg(&log)
+                .args(["--json", "--offline"])
+                .args(extra)
+                .assert()
+                .success(),
+        );
+        v["mean_inclination_rmse_deg"].as_f64().unwrap()
+    };
+    let (with, without) = (rmse(&[]), rmse(&["--no-speed"]));
+    // Measured: 0.122° with the speed; 2.23° without it, and with it before the fix.
+    assert!(with < 0.3 && without > 1.0, "{with} {without}");
+}

@@ -29,11 +29,14 @@ fn weight(sigma_roll: f64, sigma_pitch: f64) -> f64 {
 }
 
 /// Smooth one continuous segment. `dt_s[i]` is the time from sample `i − 1` to sample `i`
-/// (`dt_s[0]` is ignored). `forward` and `backward` must be fresh filters of the same kind and
-/// settings; `out` receives one attitude per sample (body → level).
+/// (`dt_s[0]` is ignored); `speed_m_s[i]` is the speed input of sample `i` (see
+/// [`Filter::set_speed`]; NaN, or a slice shorter than the samples: none), given to both
+/// passes (a filter negates it when played backwards). `forward` and `backward` must be fresh
+/// filters of the same kind and settings; `out` receives one attitude per sample (body → level).
 pub fn forward_backward(
     samples: &[ImuSample],
     dt_s: &[f64],
+    speed_m_s: &[f64],
     forward: &mut dyn Filter,
     backward: &mut dyn Filter,
     out: &mut [UnitQuaternion<f64>],
@@ -44,7 +47,11 @@ pub fn forward_backward(
         .min(dt_s.len())
         .min(out.len())
         .min(forward_weight.len());
+    let speed = |i: usize| speed_m_s.get(i).copied().filter(|v| v.is_finite());
     for i in 0..n {
+        if let Some(v) = speed(i) {
+            forward.set_speed(v);
+        }
         forward.update(&samples[i], if i == 0 { 0.0 } else { dt_s[i] });
         out[i] = forward.attitude();
         let st = forward.status();
@@ -67,6 +74,9 @@ pub fn forward_backward(
             (samples[i].gyro_rad_s, 0.0)
         };
         let s = ImuSample::new(-gyro, samples[i].accel_m_s2);
+        if let Some(v) = speed(i) {
+            backward.set_speed(v);
+        }
         backward.update(&s, dt);
         let st = backward.status();
         let wb = if st.initialising {
@@ -131,6 +141,7 @@ mod tests {
         forward_backward(
             &samples,
             &dts,
+            &[],
             &mut InertialTilt::default(),
             &mut InertialTilt::default(),
             &mut out,
