@@ -55,6 +55,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "bias_walk_deg_s_rt_s" = 0.006, "gyro bias random walk, °/s/√s";
         "rest_accel_noise_m_s2" = 0.05, "accelerometer noise at rest, 1σ per axis, m/s²";
         "speed_noise_m_s" = 0.05, "1σ of a speed input, m/s";
+        "speed_delay_s" = 0.0, "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27)";
         "mount_yaw_sigma_deg" = 5.0, "initial 1σ of the mount's yaw misalignment, ° (0: aligned)";
         "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
         "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
@@ -339,6 +340,12 @@ impl FilterOptions {
             }
             params.insert(i.name.to_string(), v);
         }
+        if let Some(&d) = params.get("speed_delay_s") {
+            let most = inclino_core::vehicle_tilt::SPEED_HISTORY_S;
+            if d > most + 1e-9 {
+                bail!("filter `{name}`: parameter `speed_delay_s` must be at most {most} s (the filter's speed history), got {d}");
+            }
+        }
         if name == "complementary" {
             let k = params["k"];
             if !(0.0..1.0).contains(&k) {
@@ -452,6 +459,7 @@ impl FilterSpec {
                 bias_walk_deg_s_rt_s: p("bias_walk_deg_s_rt_s"),
                 rest_accel_noise_m_s2: p("rest_accel_noise_m_s2"),
                 speed_noise_m_s: p("speed_noise_m_s"),
+                speed_delay_s: p("speed_delay_s"),
                 rest_gyro_deg_s: p("rest_gyro_deg_s"),
                 rest_accel_m_s2: p("rest_accel_m_s2"),
                 rest_min_s: p("rest_min_s"),
@@ -545,4 +553,33 @@ pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions)> {
         v.push((format!("{} + speed input", o.label()), with_speed(o)));
     }
     v
+}
+
+/// The moving-vehicle experiment's rows fed by a GNSS receiver's speed fixes (`gnss`): the
+/// vehicle profile told the fixes' age (`speed_delay_s`) and not told, and the general profile
+/// (which takes each fix as the speed of now and holds it until the next).
+pub fn gnss_experiment_filters(
+    gnss: &inclino_sim::speed_sensor::SpeedSensor,
+) -> Vec<(String, FilterOptions)> {
+    let source = format!("GNSS speed ({} Hz, {} s late)", gnss.rate_hz, gnss.delay_s);
+    let vehicle = FilterOptions::project_default_for(MotionProfile::Vehicle);
+    let general = FilterOptions::project_default_for(MotionProfile::General);
+    vec![
+        (
+            format!(
+                "{} + {source}, speed_delay_s = {}",
+                vehicle.label(),
+                gnss.delay_s
+            ),
+            FilterOptions {
+                params: vec![format!("speed_delay_s={}", gnss.delay_s)],
+                ..vehicle.clone()
+            },
+        ),
+        (
+            format!("{} + {source}, taken as current", vehicle.label()),
+            vehicle,
+        ),
+        (format!("{} + {source}", general.label()), general),
+    ]
 }

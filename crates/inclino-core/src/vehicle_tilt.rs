@@ -72,6 +72,12 @@ pub struct VehicleTiltParams {
     pub rest_accel_noise_m_s2: f64,
     /// 1σ of a speed input, m/s (default 0.05).
     pub speed_noise_m_s: f64,
+    /// Age of a speed input when it arrives, s (default 0: current). A GNSS receiver's speed is
+    /// 0.1–0.5 s old when it is read; compared with the filter's speed of now it reads every
+    /// acceleration as a speed error (the simulated drive with 5 Hz fixes 0.2 s late: 0.176°
+    /// inclination RMSE with 0 here, 0.139° with 0.2). Up to [`SPEED_HISTORY_S`]; ignored in a
+    /// time-reversed pass.
+    pub speed_delay_s: f64,
     /// Rest detection: largest deviation of the gyro from its 0.5 s mean, °/s (default 2).
     pub rest_gyro_deg_s: f64,
     /// Rest detection: largest deviation of the accelerometer from its 0.5 s mean, m/s² (0.5).
@@ -107,6 +113,7 @@ impl Default for VehicleTiltParams {
             lateral_adapt_s: 5.0,
             rest_accel_noise_m_s2: 0.05,
             speed_noise_m_s: 0.05,
+            speed_delay_s: 0.0,
             rest_gyro_deg_s: 2.0,
             rest_accel_m_s2: 0.5,
             rest_min_s: 1.5,
@@ -168,6 +175,69 @@ struct RestReference {
     exit_sq: f64,
 }
 
+/// Spacing of the speed history, s.
+const SPEED_HISTORY_STEP_S: f64 = 0.01;
+const SPEED_HISTORY_LEN: usize = 128;
+/// The longest `speed_delay_s` the history is sure to cover, s (entries are at least a step
+/// apart, so at rates that do not divide it the history reaches further back).
+pub const SPEED_HISTORY_S: f64 = SPEED_HISTORY_STEP_S * (SPEED_HISTORY_LEN - 1) as f64;
+
+/// The filter's recent speed estimates, one every [`SPEED_HISTORY_STEP_S`], so that a late
+/// speed input is compared with the estimate of the time it was measured.
+#[derive(Debug, Clone)]
+struct SpeedHistory {
+    /// `(time since start, s; speed, m/s)`, a ring; `len` entries valid, `next` is written next.
+    entries: [(f64, f64); SPEED_HISTORY_LEN],
+    len: usize,
+    next: usize,
+    /// Time since start, s.
+    time_s: f64,
+}
+
+impl SpeedHistory {
+    fn new() -> Self {
+        Self {
+            entries: [(0.0, 0.0); SPEED_HISTORY_LEN],
+            len: 0,
+            next: 0,
+            time_s: 0.0,
+        }
+    }
+
+    /// Advance the clock by `dt_s` and record `speed_m_s` if the last entry is a step old.
+    fn push(&mut self, dt_s: f64, speed_m_s: f64) {
+        self.time_s += dt_s;
+        let newest = (self.next + SPEED_HISTORY_LEN - 1) % SPEED_HISTORY_LEN;
+        // (The tolerance keeps a rate that divides the step, 100 Hz, from skipping a sample
+        // now and then by the clock's rounding.)
+        if self.len == 0 || self.time_s - self.entries[newest].0 >= SPEED_HISTORY_STEP_S - 1e-9 {
+            self.entries[self.next] = (self.time_s, speed_m_s);
+            self.next = (self.next + 1) % SPEED_HISTORY_LEN;
+            self.len = (self.len + 1).min(SPEED_HISTORY_LEN);
+        }
+    }
+
+    /// The speed estimate `age_s` ago (linear between entries; `now_m_s` where the history is
+    /// newer, the oldest entry where it does not reach back so far).
+    fn at_age(&self, age_s: f64, now_m_s: f64) -> f64 {
+        let t = self.time_s - age_s;
+        let (mut later_t, mut later_v) = (self.time_s, now_m_s);
+        for k in 1..=self.len {
+            let (et, ev) = self.entries[(self.next + SPEED_HISTORY_LEN - k) % SPEED_HISTORY_LEN];
+            if et <= t {
+                let span = later_t - et;
+                return if span > 0.0 {
+                    ev + (later_v - ev) * (t - et) / span
+                } else {
+                    ev
+                };
+            }
+            (later_t, later_v) = (et, ev);
+        }
+        later_v
+    }
+}
+
 /// The filter.
 #[derive(Debug, Clone)]
 pub struct VehicleTilt {
@@ -181,6 +251,8 @@ pub struct VehicleTilt {
     /// Sum of squared accelerometer deviations and their count while steady, (m/s²)².
     steady_scatter: (f64, u32),
     speed_input_m_s: Option<f64>,
+    /// Recent speed estimates, for a late speed input (`speed_delay_s`).
+    speed_history: SpeedHistory,
     time_sign: f64,
     status: FilterStatus,
 }
@@ -208,6 +280,7 @@ impl VehicleTilt {
             rest_reference: None,
             steady_scatter: (0.0, 0),
             speed_input_m_s: None,
+            speed_history: SpeedHistory::new(),
             time_sign: 1.0,
             status: FilterStatus::default(),
         }
@@ -438,9 +511,19 @@ impl Filter for VehicleTilt {
             let mut h = Row::zeros();
             h[DV] = 1.0;
             let var = p.speed_noise_m_s * p.speed_noise_m_s;
-            self.measure(&mut dx, &h, self.time_sign * speed - v, var);
+            // A late input against the estimate of its own time; the error it shows is taken
+            // as the error of now (it changes little within a second).
+            let then = if p.speed_delay_s > 0.0 && self.time_sign > 0.0 {
+                self.speed_history.at_age(p.speed_delay_s, v)
+            } else {
+                v
+            };
+            self.measure(&mut dx, &h, self.time_sign * speed - then, var);
         }
         self.inject(&dx);
+        if p.speed_delay_s > 0.0 {
+            self.speed_history.push(dt_s, self.state.speed_m_s);
+        }
         UpdateOutcome::Applied
     }
 
@@ -725,6 +808,82 @@ mod tests {
         );
         let st = f.status();
         assert!(st.roll_sigma_rad > 0.0 && st.roll_sigma_rad.to_degrees() < 0.5);
+    }
+
+    #[test]
+    fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
+        // A level straight road: 5 s at rest, then ±2 m/s² for 4 s at a time. Speed fixes at
+        // 5 Hz, each 0.3 s old when it arrives: compared with the speed of now they differ by
+        // 0.6 m/s whenever the vehicle accelerates, which the filter can only explain as a pitch.
+        let run = |delay_s: f64| {
+            let mut f = VehicleTilt::new(VehicleTiltParams {
+                speed_delay_s: delay_s,
+                ..VehicleTiltParams::default()
+            });
+            let accel = |t: f64| match t {
+                t if t < 5.0 => 0.0,
+                t => [2.0, 0.0, -2.0, 0.0][((t - 5.0) / 4.0) as usize % 4],
+            };
+            let (mut speed, mut worst) = (0.0f64, 0.0f64);
+            let mut past = [0.0f64; 30];
+            for i in 0..6000 {
+                let t = i as f64 * DT;
+                let a = accel(t);
+                speed += a * DT;
+                past[i % 30] = speed;
+                if i % 20 == 0 && t > 5.0 {
+                    // The speed of 0.3 s (30 samples) ago.
+                    f.set_speed(past[(i + 1) % 30]);
+                }
+                // The road's vertical vibration while moving (without it a steady acceleration
+                // looks like rest to any IMU).
+                let bump = if t > 5.0 {
+                    0.8 * libm::sin(2.0 * core::f64::consts::PI * 11.0 * t)
+                } else {
+                    0.0
+                };
+                f.update(
+                    &ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G + bump)),
+                    if i == 0 { 0.0 } else { DT },
+                );
+                let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
+                worst = worst.max(libm::acos(up.z.min(1.0)).to_degrees());
+            }
+            worst
+        };
+        // Measured: 0.77° taken as current, 0.063° with the delay.
+        let (as_current, compensated) = (run(0.0), run(0.3));
+        assert!(
+            compensated < 0.1,
+            "tilt error with the delay {compensated}°"
+        );
+        assert!(
+            as_current > 3.0 * compensated,
+            "tilt error without {as_current}°"
+        );
+    }
+
+    #[test]
+    fn the_speed_history_interpolates_and_holds_at_its_ends() {
+        let mut h = SpeedHistory::new();
+        for i in 1..=500 {
+            // 1 m/s per second for 5 s.
+            h.push(DT, i as f64 * DT);
+        }
+        assert!(
+            (h.at_age(0.5, 5.0) - 4.5).abs() < 1e-9,
+            "{}",
+            h.at_age(0.5, 5.0)
+        );
+        assert!(
+            (h.at_age(0.255, 5.0) - 4.745).abs() < 1e-9,
+            "{}",
+            h.at_age(0.255, 5.0)
+        );
+        assert_eq!(h.at_age(0.0, 5.0), 5.0);
+        // Beyond the history: its oldest entry.
+        let oldest = 5.0 - SPEED_HISTORY_S;
+        assert!((h.at_age(3.0, 5.0) - oldest).abs() < 1e-6);
     }
 
     #[test]

@@ -11,4 +11,5 @@ pub mod coning_study;
 pub mod scenario;
 pub mod sensor;
 pub mod shapes;
+pub mod speed_sensor;
 pub mod trajectory;

@@ -13,11 +13,12 @@ use inclino_core::{Filter, ImuSample};
 use inclino_io::plot::{LineChart, Series};
 use inclino_sim::scenario::{build, simulate, ScenarioOptions, SimSample};
 use inclino_sim::sensor::{Sensor, SensorProfile};
+use inclino_sim::speed_sensor::SpeedSensor;
 use inclino_sim::trajectory::VEHICLE_VARIANTS;
 use serde_json::json;
 
 use crate::drift_fit::slope_with_ci;
-use crate::filter_choice::{vehicle_experiment_filters, FilterOptions};
+use crate::filter_choice::{gnss_experiment_filters, vehicle_experiment_filters, FilterOptions};
 use crate::progress;
 
 /// `inclino experiment` subcommands.
@@ -187,15 +188,32 @@ fn simulate_run(
     })
 }
 
-fn run_filter(f: &mut dyn Filter, run: &Run, use_speed: bool) -> Vec<UnitQuaternion<f64>> {
+/// Where a filter's speed input comes from in an experiment.
+#[derive(Clone, Copy)]
+enum SpeedFeed<'a> {
+    /// No speed input.
+    None,
+    /// The drive's exact speed at every sample.
+    Exact,
+    /// One value per sample, NaN where nothing arrives (a [`SpeedSensor`]'s fixes).
+    Fixes(&'a [f64]),
+}
+
+fn run_filter(f: &mut dyn Filter, run: &Run, speed: SpeedFeed) -> Vec<UnitQuaternion<f64>> {
     let mut prev_t: Option<f64> = None;
     run.samples
         .iter()
         .zip(&run.calibrated)
-        .map(|(s, x)| {
+        .enumerate()
+        .map(|(i, (s, x))| {
             let dt = prev_t.map_or(0.0, |p| s.t_s - p);
             prev_t = Some(s.t_s);
-            if let (true, Some(v)) = (use_speed, s.speed_m_s) {
+            let v = match speed {
+                SpeedFeed::None => None,
+                SpeedFeed::Exact => s.speed_m_s,
+                SpeedFeed::Fixes(v) => v.get(i).copied().filter(|v| v.is_finite()),
+            };
+            if let Some(v) = v {
                 f.set_speed(v);
             }
             f.update(x, dt);
@@ -285,7 +303,7 @@ fn run_static(a: &StaticArgs) -> Result<()> {
     let mut angle_series = Vec::new();
     for (label, opts) in &settings {
         let mut f = opts.build()?;
-        let att = run_filter(f.as_mut(), &run, false);
+        let att = run_filter(f.as_mut(), &run, SpeedFeed::None);
         let angles: Vec<EulerZyx> = att.iter().map(EulerZyx::from_quaternion).collect();
         let t: Vec<f64> = idx.iter().map(|&i| times[i]).collect();
         let pitch: Vec<f64> = idx
@@ -434,15 +452,40 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         None,
         inclino_core::Calibration::default(),
     )?;
-    let mut settings = vehicle_experiment_filters();
-    settings.extend(c.extra_settings()?);
+    // The speed-aided rows read the drive's speed (the marker value NaN asks for it); the last
+    // ones a GNSS receiver's fixes of it.
+    let gnss = SpeedSensor::gnss();
+    let drive_speed: Vec<(f64, f64)> = run
+        .samples
+        .iter()
+        .map(|s| (s.t_s, s.speed_m_s.unwrap_or(0.0)))
+        .collect();
+    let fixes = gnss.fixes(&drive_speed, c.seed);
+    let mut settings: Vec<(String, FilterOptions, SpeedFeed)> = vehicle_experiment_filters()
+        .into_iter()
+        .map(|(label, o)| {
+            let feed = if o.speed_m_s.is_some_and(f64::is_nan) {
+                SpeedFeed::Exact
+            } else {
+                SpeedFeed::None
+            };
+            (label, o, feed)
+        })
+        .collect();
+    for (label, o) in gnss_experiment_filters(&gnss) {
+        settings.push((label, o, SpeedFeed::Fixes(&fixes)));
+    }
+    settings.extend(
+        c.extra_settings()?
+            .into_iter()
+            .map(|(label, o)| (label, o, SpeedFeed::None)),
+    );
     let settle = 10.0;
     let mut rows = Vec::new();
     let mut traces = Vec::new();
-    for (label, opts) in &settings {
+    for (label, opts, feed) in &settings {
         let mut f = opts.build()?;
-        // The speed-aided row reads the drive's speed (the marker value NaN asks for it).
-        let att = run_filter(f.as_mut(), &run, opts.speed_m_s.is_some_and(f64::is_nan));
+        let att = run_filter(f.as_mut(), &run, *feed);
         let (mut ep, mut er, mut ei) = (
             ErrorStats::default(),
             ErrorStats::default(),
