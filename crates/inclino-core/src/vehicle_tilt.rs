@@ -75,7 +75,7 @@ pub struct VehicleTiltParams {
     /// Age of a speed input when it arrives, s (default 0: current). A GNSS receiver's speed is
     /// 0.1–0.5 s old when it is read; compared with the filter's speed of now it reads every
     /// acceleration as a speed error (the simulated drive with 5 Hz fixes 0.2 s late: 0.176°
-    /// inclination RMSE with 0 here, 0.139° with 0.2). Up to [`SPEED_HISTORY_S`]; ignored in a
+    /// inclination RMSE with 0 here, 0.140° with 0.2). Up to [`SPEED_HISTORY_S`]; ignored in a
     /// time-reversed pass.
     pub speed_delay_s: f64,
     /// Rest detection: largest deviation of the gyro from its 0.5 s mean, °/s (default 2).
