@@ -46,7 +46,7 @@ enum Command {
     /// Measure how the sensor sits in the vehicle (its roll and pitch) from logs at rest.
     Level(commands::level::LevelArgs),
     /// The instrument: read the IMU (Firmata Arduino, Linux I2C, simulation or a log), drive the dials.
-    Run(commands::run::RunArgs),
+    Run(Box<commands::run::RunArgs>),
     /// Draw a printable dial face (SVG) matching the servo mapping.
     DialFace(commands::dial_face::DialFaceArgs),
 }

@@ -1693,3 +1693,69 @@ fn offline_smoothing_uses_the_speed_column() {
     // Measured: 0.122° with the speed; 2.23° without it, and with it before the fix.
     assert!(with < 0.3 && without > 1.0, "{with} {without}");
 }
+
+/// `run --gnss PORT`: a receiver's NMEA speed fixes (here 10 knots, at 5 Hz on a pty) are the
+/// speed input, and the log records each on the row where it arrived (NaN between), so that a
+/// replay gives the same input.
+#[test]
+fn run_takes_the_speed_from_a_gnss_receiver() {
+    use serialport::SerialPort;
+    use std::io::Write;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let (mut master, slave) = serialport::TTYPort::pair().expect("pty pair");
+    let path = slave.name().expect("pty name");
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let writer = std::thread::spawn(move || {
+        let body = "GPRMC,120000,A,4807.038,N,01131.000,E,010.0,084.4,230394,,";
+        let sum = body.bytes().fold(0u8, |x, b| x ^ b);
+        let line = format!("${body}*{sum:02X}\r\n");
+        while !s.load(Ordering::Relaxed) {
+            let _ = master.write_all(b"$GPGSV,noise\r\n");
+            let _ = master.write_all(line.as_bytes());
+            std::thread::sleep(std::time::Duration::from_millis(200));
+        }
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.csv");
+    let a = inclino()
+        .args([
+            "run",
+            "--speed",
+            "1",
+            "--duration",
+            "2",
+            "--no-tui",
+            "--gnss",
+            &path,
+        ])
+        .args([
+            "--motion-profile",
+            "vehicle",
+            "--param",
+            "speed_delay_s=0.2",
+            "--log",
+        ])
+        .arg(&log)
+        .assert()
+        .success();
+    stop.store(true, Ordering::Relaxed);
+    let _ = writer.join();
+    drop(slave);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("speed fixes"), "{err}");
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|c| *c == "speed_m_s").unwrap();
+    let speeds: Vec<f64> = lines
+        .filter_map(|l| l.split(',').nth(col).and_then(|v| v.parse::<f64>().ok()))
+        .filter(|v| v.is_finite())
+        .collect();
+    // About 10 fixes in 2 s (fewer on a slow machine), every one 10 knots.
+    assert!(speeds.len() >= 3 && speeds.len() <= 15, "{speeds:?}");
+    assert!(speeds
+        .iter()
+        .all(|v| (v - 10.0 * 1852.0 / 3600.0).abs() < 1e-6));
+}

@@ -15,6 +15,7 @@ use inclino_core::nalgebra::{UnitQuaternion, Vector3};
 use inclino_core::sample_clock::{SampleClock, TimeStep};
 use inclino_core::servo_dial::Dial;
 use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
+use inclino_io::gnss_serial::{GnssEvent, GnssSpeedReader};
 use inclino_io::mpu6050::{self, Mpu6050, RawSample};
 use inclino_io::pwm_sysfs::PwmChannel;
 use inclino_io::{LogReader, LogUnits, LogWriter};
@@ -70,6 +71,14 @@ pub struct RunArgs {
     /// PWM channel of the roll servo (with --pwm-chip).
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub roll_pwm: u32,
+    /// Serial port of a GNSS receiver (NMEA `RMC` or `VTG`, e.g. a NEO-6M on /dev/serial0): its
+    /// speed over ground is the speed input, one measurement per fix (use it with
+    /// `--motion-profile vehicle --param speed_delay_s=S`, S the fixes' age).
+    #[arg(long, value_name = "PATH")]
+    pub gnss: Option<PathBuf>,
+    /// Baud rate of the GNSS receiver's line.
+    #[arg(long, default_value_t = 9600, value_name = "BAUD")]
+    pub gnss_baud: u32,
     #[command(flatten)]
     pub dial: super::dial_face::DialOptions,
     #[command(flatten)]
@@ -114,6 +123,23 @@ fn mpu6050_full_scale_m_s2(range: mpu6050::AccelRange) -> f64 {
 trait ServoOut {
     fn attach(&mut self, pin: u8, min_us: u16, max_us: u16) -> Result<()>;
     fn write_us(&mut self, pin: u8, us: u16) -> Result<()>;
+}
+
+/// The newest speed fix the receiver handed over since the last sample, m/s; its line's losses
+/// and returns are reported on the way.
+fn gnss_fix(g: &mut GnssSpeedReader, path: Option<&Path>) -> Option<f64> {
+    let name = path.map(|p| p.display().to_string()).unwrap_or_default();
+    let mut newest = None;
+    for event in g.poll() {
+        match event {
+            GnssEvent::Fix { speed_m_s, .. } => newest = Some(speed_m_s),
+            GnssEvent::Lost(why) => {
+                eprintln!("{name}: GNSS line lost ({why}); reconnecting with back-off, no speed meanwhile")
+            }
+            GnssEvent::Reconnected => eprintln!("{name}: GNSS line back"),
+        }
+    }
+    newest
 }
 
 /// The dials' accuracy against the source's truth (a simulation, or a log with truth columns),
@@ -572,6 +598,20 @@ pub fn run(args: &RunArgs) -> Result<()> {
             *v = fs;
         }
     }
+    let mut gnss = match &args.gnss {
+        Some(path) => {
+            if spec.name != "vehicle" {
+                eprintln!(
+                    "--gnss: `{}` takes each fix as the speed of now and holds it until the next; \
+                     `--motion-profile vehicle --param speed_delay_s=S` uses fixes as they are \
+                     (measurements S seconds old)",
+                    spec.name
+                );
+            }
+            Some(GnssSpeedReader::open(path, args.gnss_baud)?)
+        }
+        None => None,
+    };
     let mut filter = spec.build();
     let mode = args.filter.mode();
     let dial_params = args.dial.params()?;
@@ -655,13 +695,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 gap_samples += r.gap;
             }
             let sample = calibration.apply(&r.gyro, &r.accel);
-            // The source's speed unless --no-speed, else a constant --speed-m-s.
-            let speed = if mode.ignore_speed_column {
-                None
-            } else {
-                r.speed_m_s
+            // The GNSS receiver's newest fix where there is one; else the source's speed unless
+            // --no-speed, else a constant --speed-m-s.
+            let speed = match gnss.as_mut() {
+                Some(g) => gnss_fix(g, args.gnss.as_deref()),
+                None if mode.ignore_speed_column => mode.speed_m_s,
+                None => r.speed_m_s.or(mode.speed_m_s),
             };
-            if let Some(v) = speed.or(mode.speed_m_s) {
+            if let Some(v) = speed {
                 filter.set_speed(v);
             }
             filter.update(&sample, dt);
@@ -696,7 +737,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     r.accel.into(),
                     truth,
                     &[
-                        r.speed_m_s.unwrap_or(f64::NAN),
+                        // With a receiver: its fix on the row where it arrived (NaN between).
+                        if gnss.is_some() { speed } else { r.speed_m_s }.unwrap_or(f64::NAN),
                         e.roll_rad.to_degrees(),
                         e.pitch_rad.to_degrees(),
                         flag(st.initialising),
@@ -785,6 +827,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
     eprintln!("{}: {n} samples, {:.1} samples/s in device time, {gaps} gaps ({gap_samples} samples missed)", src.name(), rate);
     if let Some(line) = score.summary() {
         eprintln!("{line}");
+    }
+    if let (Some(g), Some(path)) = (&gnss, &args.gnss) {
+        let c = g.counts();
+        eprintln!(
+            "{}: {} speed fixes, {} lines rejected",
+            path.display(),
+            c.fixes,
+            c.rejected
+        );
     }
     if !latencies.is_empty() {
         latencies.sort_by(f64::total_cmp);
