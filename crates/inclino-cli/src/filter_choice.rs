@@ -434,6 +434,29 @@ impl FilterOptions {
 }
 
 impl FilterSpec {
+    /// The `vehicle` filter's settings from these parameters (missing ones NaN).
+    pub fn vehicle_params(&self) -> VehicleTiltParams {
+        let p = |k: &str| self.params.get(k).copied().unwrap_or(f64::NAN);
+        VehicleTiltParams {
+            lateral_noise_m_s2: p("lateral_noise_m_s2"),
+            lateral_adapt_s: p("lateral_adapt_s"),
+            longitudinal_noise_m_s2_rt_hz: p("longitudinal_noise_m_s2_rt_hz"),
+            gyro_noise_deg_s_rt_hz: p("gyro_noise_deg_s_rt_hz"),
+            bias_walk_deg_s_rt_s: p("bias_walk_deg_s_rt_s"),
+            rest_accel_noise_m_s2: p("rest_accel_noise_m_s2"),
+            speed_noise_m_s: p("speed_noise_m_s"),
+            speed_delay_s: p("speed_delay_s"),
+            rest_gyro_deg_s: p("rest_gyro_deg_s"),
+            rest_accel_m_s2: p("rest_accel_m_s2"),
+            rest_min_s: p("rest_min_s"),
+            rest_exit_m_s2: p("rest_exit_m_s2"),
+            alignment_s: p("alignment_s"),
+            accel_saturation_m_s2: p("accel_saturation_m_s2"),
+            mount_yaw_sigma_deg: p("mount_yaw_sigma_deg"),
+            ..VehicleTiltParams::default()
+        }
+    }
+
     /// The filter.
     pub fn build(&self) -> Box<dyn Filter + Send> {
         let p = |k: &str| self.params.get(k).copied().unwrap_or(f64::NAN);
@@ -451,24 +474,7 @@ impl FilterSpec {
                 gyro_delay_s: p("gyro_delay_s"),
                 ..InertialTiltParams::default()
             })),
-            "vehicle" => Box::new(VehicleTilt::new(VehicleTiltParams {
-                lateral_noise_m_s2: p("lateral_noise_m_s2"),
-                lateral_adapt_s: p("lateral_adapt_s"),
-                longitudinal_noise_m_s2_rt_hz: p("longitudinal_noise_m_s2_rt_hz"),
-                gyro_noise_deg_s_rt_hz: p("gyro_noise_deg_s_rt_hz"),
-                bias_walk_deg_s_rt_s: p("bias_walk_deg_s_rt_s"),
-                rest_accel_noise_m_s2: p("rest_accel_noise_m_s2"),
-                speed_noise_m_s: p("speed_noise_m_s"),
-                speed_delay_s: p("speed_delay_s"),
-                rest_gyro_deg_s: p("rest_gyro_deg_s"),
-                rest_accel_m_s2: p("rest_accel_m_s2"),
-                rest_min_s: p("rest_min_s"),
-                rest_exit_m_s2: p("rest_exit_m_s2"),
-                alignment_s: p("alignment_s"),
-                accel_saturation_m_s2: p("accel_saturation_m_s2"),
-                mount_yaw_sigma_deg: p("mount_yaw_sigma_deg"),
-                ..VehicleTiltParams::default()
-            })),
+            "vehicle" => Box::new(VehicleTilt::new(self.vehicle_params())),
             "madgwick" => Box::new(Madgwick::new(MadgwickParams {
                 beta: p("beta"),
                 accel_saturation_m_s2: p("accel_saturation_m_s2"),

@@ -1759,3 +1759,54 @@ fn run_takes_the_speed_from_a_gnss_receiver() {
         .iter()
         .all(|v| (v - 10.0 * 1852.0 / 3600.0).abs() < 1e-6));
 }
+
+/// `calibrate speed-delay` finds the age of a speed source's fixes from the drive alone: a
+/// simulated drive whose speed column is rewritten as 5 Hz fixes, each 0.2 s old on arrival.
+#[test]
+fn calibrate_speed_delay_finds_the_age_of_gnss_fixes() {
+    let dir = tempfile::tempdir().unwrap();
+    let exact = dir.path().join("exact.csv");
+    inclino()
+        .args(["simulate", "vehicle", "--sensor", "mpu6050-calibrated"])
+        .args(["--duration", "150", "-o"])
+        .arg(&exact)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&exact).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    assert!(header.ends_with(",speed_m_s"), "{header}");
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let t_v: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r[0].parse().unwrap(), r[r.len() - 1].parse().unwrap()))
+        .collect();
+    let fixes = inclino_sim::speed_sensor::SpeedSensor::gnss().fixes(&t_v, 3);
+    let mut out = header + "\n";
+    for (r, f) in rows.iter().zip(&fixes) {
+        let n = r.len();
+        out += &format!("{},{f}\n", r[..n - 1].join(","));
+    }
+    let gnss = write_tmp(&dir, "gnss.csv", &out);
+    let v = json_of(
+        &inclino()
+            .args(["calibrate", "speed-delay", "--json"])
+            .arg(&gnss)
+            .assert()
+            .success(),
+    );
+    let age = v["speed_delay_s"].as_f64().unwrap();
+    // Measured here: 0.18 s (the fixes are 0.20–0.21 s old; also 0.18 s on the 300 s drive).
+    assert!((0.12..=0.28).contains(&age), "{v}");
+    assert!(v["residual_rms_m_s"].as_f64() < v["residual_rms_at_zero_m_s"].as_f64());
+    // A log without a speed column is refused, naming it and what to do.
+    let e = inclino()
+        .args(["calibrate", "speed-delay"])
+        .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+        .assert()
+        .failure();
+    let e = String::from_utf8_lossy(&e.get_output().stderr).to_string();
+    assert!(e.contains("01_undisturbed") && e.contains("--gnss"), "{e}");
+}

@@ -150,6 +150,10 @@ pub struct VehicleTiltState {
     pub covariance: Cov,
     /// Mean square of the lateral residual over `lateral_adapt_s`, (m/s²)².
     pub lateral_residual_ms: f64,
+    /// Sum of the squared speed-input residuals (input − the estimate it was compared with),
+    /// (m/s)², and their count: their mean is smallest at the input's true age, which is how
+    /// `inclino calibrate speed-delay` finds `speed_delay_s`.
+    pub speed_residuals: (f64, u64),
 }
 
 impl VehicleTiltState {
@@ -269,6 +273,7 @@ impl VehicleTilt {
                 mount_yaw_rad: 0.0,
                 covariance: Self::initial_covariance(&params, None),
                 lateral_residual_ms: 0.0,
+                speed_residuals: (0.0, 0),
             },
             alignment: Alignment::new(params.alignment_s),
             aligned: false,
@@ -518,7 +523,10 @@ impl Filter for VehicleTilt {
             } else {
                 v
             };
-            self.measure(&mut dx, &h, self.time_sign * speed - then, var);
+            let r = self.time_sign * speed - then;
+            self.state.speed_residuals.0 += r * r;
+            self.state.speed_residuals.1 += 1;
+            self.measure(&mut dx, &h, r, var);
         }
         self.inject(&dx);
         if p.speed_delay_s > 0.0 {
@@ -587,7 +595,10 @@ impl Filter for VehicleTilt {
         let bias_var = self.state.covariance[(DB, DB)]
             .max(self.state.covariance[(DB + 1, DB + 1)])
             .max(self.state.covariance[(DB + 2, DB + 2)]);
+        let residuals = self.state.speed_residuals;
         *self = Self::new(self.params);
+        // Statistics of the whole run, not of the motion.
+        self.state.speed_residuals = residuals;
         // The gyro bias survives a re-alignment: it belongs to the sensor, not the motion.
         self.state.bias_rad_s = bias;
         self.state.covariance = Self::initial_covariance(&self.params, Some(bias_var));

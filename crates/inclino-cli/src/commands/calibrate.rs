@@ -28,6 +28,9 @@ pub enum CalibrateCommand {
     /// The gyro's sensitivity to specific force (3×3, °/s per g) from static poses, with the
     /// `--base` profile's K and R applied; beyond the seed's model.
     Gsens(GSensArgs),
+    /// How old a speed source's fixes are when they arrive (a GNSS receiver's latency), from
+    /// drives logged with them: the `vehicle` filter's `speed_delay_s`.
+    SpeedDelay(super::speed_delay::SpeedDelayArgs),
 }
 
 /// Arguments of `inclino calibrate gsens`.
@@ -396,6 +399,7 @@ fn gsens(a: &GSensArgs) -> Result<()> {
 /// Run `inclino calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<()> {
     match &args.command {
+        CalibrateCommand::SpeedDelay(a) => super::speed_delay::run(a),
         CalibrateCommand::Accel(a) => {
             let mut cal = base(&a.out)?;
             let (fit, det) = accel_fit(&a.accel)?;

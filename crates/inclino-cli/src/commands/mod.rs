@@ -11,6 +11,7 @@ pub mod level;
 pub mod replay;
 pub mod run;
 pub mod simulate;
+pub mod speed_delay;
 pub mod tune;
 
 use std::path::PathBuf;
