@@ -5,6 +5,8 @@
 //! again from the samples after the gap), because the attitude after an unobserved second is
 //! unknown. Both are reported by the caller with the line number.
 
+use crate::filter::Filter;
+
 /// What happened between the previous accepted sample and this one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TimeStep {
@@ -25,6 +27,22 @@ pub enum TimeStep {
         /// The length of the gap, s.
         dt_s: f64,
     },
+}
+
+impl TimeStep {
+    /// The step to feed `filter` with under the policy above: `None` to skip the sample; 0 for
+    /// the first sample, and after a gap, where `filter` is reset first.
+    pub fn dt_for(self, filter: &mut dyn Filter) -> Option<f64> {
+        match self {
+            Self::First => Some(0.0),
+            Self::Step { dt_s } => Some(dt_s),
+            Self::NotIncreasing { .. } => None,
+            Self::Gap { .. } => {
+                filter.reset();
+                Some(0.0)
+            }
+        }
+    }
 }
 
 /// Tracks the last accepted time stamp.
@@ -77,6 +95,29 @@ impl Default for SampleClock {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_step_fed_to_a_filter_skips_repeats_and_resets_after_a_gap() {
+        use crate::complementary::Complementary;
+        use crate::sample::ImuSample;
+        let mut f = Complementary::default();
+        let level = ImuSample::new(
+            nalgebra::Vector3::zeros(),
+            nalgebra::Vector3::new(0.0, 0.0, 9.81),
+        );
+        let mut c = SampleClock::default();
+        // Steps of 1/128 s: exact in binary.
+        for i in 0..200 {
+            let dt = c.advance(f64::from(i) / 128.0).dt_for(&mut f);
+            assert_eq!(dt, Some(if i == 0 { 0.0 } else { 1.0 / 128.0 }), "{i}");
+            f.update(&level, dt.unwrap_or(0.0));
+        }
+        assert!(!f.status().initialising);
+        assert_eq!(c.advance(1.0).dt_for(&mut f), None);
+        assert!(!f.status().initialising);
+        assert_eq!(c.advance(9.0).dt_for(&mut f), Some(0.0));
+        assert!(f.status().initialising, "the gap re-aligns the filter");
+    }
 
     #[test]
     fn classifies_steps_repeats_and_gaps() {

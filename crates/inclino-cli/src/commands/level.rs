@@ -8,7 +8,7 @@ use clap::Args;
 use inclino_core::filter::Filter;
 use inclino_core::mount::Mount;
 use inclino_core::nalgebra::Vector3;
-use inclino_core::sample_clock::{SampleClock, TimeStep};
+use inclino_core::sample_clock::SampleClock;
 use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
 use inclino_core::{Calibration, STANDARD_GRAVITY_M_S2 as G};
 use inclino_io::profile::{MountSection, ProfileFile};
@@ -178,14 +178,8 @@ fn drive_yaw_pass(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
         let r = row?;
         // The time policy of every log: skip a stamp that does not increase, re-align after a
         // gap (the filter keeps what it learnt of the mount).
-        let dt = match clock.advance(r.t_s) {
-            TimeStep::First => 0.0,
-            TimeStep::Step { dt_s } => dt_s,
-            TimeStep::NotIncreasing { .. } => continue,
-            TimeStep::Gap { .. } => {
-                f.reset();
-                0.0
-            }
+        let Some(dt) = clock.advance(r.t_s).dt_for(&mut f) else {
+            continue;
         };
         f.update(&cal.apply(&r.gyro, &r.accel), dt);
         if !f.status().at_rest {

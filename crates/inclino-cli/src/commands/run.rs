@@ -12,7 +12,7 @@ use clap::Args;
 use inclino_core::angles::EulerZyx;
 use inclino_core::metrics::{inclination_error_rad, roll_pitch_errors_rad, ErrorStats};
 use inclino_core::nalgebra::{UnitQuaternion, Vector3};
-use inclino_core::sample_clock::{SampleClock, TimeStep};
+use inclino_core::sample_clock::SampleClock;
 use inclino_core::servo_dial::Dial;
 use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
 use inclino_io::gnss_serial::{GnssEvent, GnssSpeedReader};
@@ -681,14 +681,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
             if stop.load(Ordering::Relaxed) {
                 break;
             }
-            let dt = match clock.advance(r.t_s) {
-                TimeStep::First => 0.0,
-                TimeStep::Step { dt_s } => dt_s,
-                TimeStep::NotIncreasing { .. } => continue,
-                TimeStep::Gap { .. } => {
-                    filter.reset();
-                    0.0
-                }
+            let Some(dt) = clock.advance(r.t_s).dt_for(filter.as_mut()) else {
+                continue;
             };
             if r.gap > 0 {
                 gaps += 1;

@@ -43,10 +43,10 @@ pub struct SpeedDelayArgs {
     pub json: bool,
 }
 
-/// A log's usable samples: the calibrated sample, the step from the previous one (0 after a gap:
-/// the filter re-aligns), and the speed fix that arrived with it.
+/// A log's usable samples: the calibrated sample, its time step (none that does not increase),
+/// and the speed fix that arrived with it.
 struct Drive {
-    samples: Vec<(ImuSample, f64, Option<f64>)>,
+    samples: Vec<(ImuSample, TimeStep, Option<f64>)>,
     fixes: usize,
 }
 
@@ -63,18 +63,17 @@ fn read_drive(path: &PathBuf, calibration: &CalibrationOption) -> Result<Drive> 
     let (mut samples, mut fixes) = (Vec::new(), 0);
     for row in reader {
         let r = row?;
-        let dt = match clock.advance(r.t_s) {
-            TimeStep::First | TimeStep::Gap { .. } => 0.0,
-            TimeStep::Step { dt_s } => dt_s,
-            TimeStep::NotIncreasing { .. } => continue,
-        };
+        let step = clock.advance(r.t_s);
+        if matches!(step, TimeStep::NotIncreasing { .. }) {
+            continue;
+        }
         let s = cal.apply(&r.gyro, &r.accel);
         if !s.is_finite() {
             continue;
         }
         let fix = r.speed_m_s.filter(|v| v.is_finite());
         fixes += usize::from(fix.is_some());
-        samples.push((s, dt, fix));
+        samples.push((s, step, fix));
     }
     Ok(Drive { samples, fixes })
 }
@@ -86,14 +85,12 @@ fn residuals(drives: &[Drive], spec: &crate::filter_choice::FilterSpec, age_s: f
     params.speed_delay_s = age_s;
     let (mut sum, mut n) = (0.0, 0u64);
     for d in drives {
+        // (A reset after a gap keeps the residuals: they are the run's.)
         let mut f = VehicleTilt::new(params);
-        for &(s, dt, fix) in &d.samples {
-            if dt == 0.0 {
-                let (a, b) = f.state().speed_residuals;
-                sum += a;
-                n += b;
-                f = VehicleTilt::new(params);
-            }
+        for &(s, step, fix) in &d.samples {
+            let Some(dt) = step.dt_for(&mut f) else {
+                continue;
+            };
             if let Some(v) = fix {
                 f.set_speed(v);
             }
