@@ -127,16 +127,16 @@ trait ServoOut {
 
 /// The newest speed fix the receiver handed over since the last sample, m/s; its line's losses
 /// and returns are reported on the way.
-fn gnss_fix(g: &mut GnssSpeedReader, path: Option<&Path>) -> Option<f64> {
-    let name = path.map(|p| p.display().to_string()).unwrap_or_default();
+fn gnss_fix(g: &mut GnssSpeedReader, path: &Path) -> Option<f64> {
     let mut newest = None;
     for event in g.poll() {
         match event {
             GnssEvent::Fix { speed_m_s, .. } => newest = Some(speed_m_s),
-            GnssEvent::Lost(why) => {
-                eprintln!("{name}: GNSS line lost ({why}); reconnecting with back-off, no speed meanwhile")
-            }
-            GnssEvent::Reconnected => eprintln!("{name}: GNSS line back"),
+            GnssEvent::Lost(why) => eprintln!(
+                "{}: GNSS line lost ({why}); reconnecting with back-off, no speed meanwhile",
+                path.display()
+            ),
+            GnssEvent::Reconnected => eprintln!("{}: GNSS line back", path.display()),
         }
     }
     newest
@@ -608,7 +608,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     spec.name
                 );
             }
-            Some(GnssSpeedReader::open(path, args.gnss_baud)?)
+            Some((GnssSpeedReader::open(path, args.gnss_baud)?, path.as_path()))
         }
         None => None,
     };
@@ -692,7 +692,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             // The GNSS receiver's newest fix where there is one; else the source's speed unless
             // --no-speed, else a constant --speed-m-s.
             let speed = match gnss.as_mut() {
-                Some(g) => gnss_fix(g, args.gnss.as_deref()),
+                Some((g, path)) => gnss_fix(g, path),
                 None if mode.ignore_speed_column => mode.speed_m_s,
                 None => r.speed_m_s.or(mode.speed_m_s),
             };
@@ -822,7 +822,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if let Some(line) = score.summary() {
         eprintln!("{line}");
     }
-    if let (Some(g), Some(path)) = (&gnss, &args.gnss) {
+    if let Some((g, path)) = &gnss {
         let c = g.counts();
         eprintln!(
             "{}: {} speed fixes, {} lines rejected",
