@@ -299,8 +299,7 @@ impl LogReader {
             speed: find("speed_m_s"),
             count: names.len(),
         };
-        r.slots = r.columns.slot_table();
-        r.last_wanted = r.columns.last_wanted();
+        r.index_columns();
         r.units = units;
         r.names = names;
         Ok(r)
@@ -370,8 +369,7 @@ impl LogReader {
     /// saves their parsing; the records then carry no truth).
     pub fn without_truth(mut self) -> Self {
         self.columns.truth = None;
-        self.slots = self.columns.slot_table();
-        self.last_wanted = self.columns.last_wanted();
+        self.index_columns();
         self
     }
 
@@ -415,6 +413,12 @@ impl LogReader {
                 text: String::from_utf8_lossy(bytes).into_owned(),
             }),
         }
+    }
+
+    /// Derive the fast path's column tables from `columns` (after any change to it).
+    fn index_columns(&mut self) {
+        self.slots = self.columns.slot_table();
+        self.last_wanted = self.columns.last_wanted();
     }
 
     /// The general path: the current line, split by [`Self::next_line`], into a record.
