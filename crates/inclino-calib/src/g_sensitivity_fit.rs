@@ -2,16 +2,13 @@
 //! MPU6050 about 0.1 °/s per g), from static poses: at rest the true rate is zero, so the
 //! calibrated gyro mean of pose `i` is `ω̄_i = b + S f̄_i` with `f̄_i` its calibrated specific force —
 //! least squares for the residual offset `b` and the full 3×3 `S`, one body axis (row) at a time.
-use inclino_core::STANDARD_GRAVITY_M_S2 as G;
+use inclino_core::calibration::DEG_S_PER_G;
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use serde::Serialize;
 
 use crate::accel_fit::check_coverage;
 use crate::matrix_report::rows;
 use crate::CalibError;
-
-/// °/s per g in rad/s per m/s².
-const DEG_S_PER_G: f64 = core::f64::consts::PI / 180.0 / G;
 
 /// The fitted g-sensitivity and its quality.
 #[derive(Debug, Clone, Serialize)]
@@ -96,6 +93,7 @@ pub fn fit_g_sensitivity(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use inclino_core::STANDARD_GRAVITY_M_S2 as G;
 
     #[test]
     fn a_known_sensitivity_and_offset_come_back_from_six_poses() {

@@ -18,6 +18,10 @@ use crate::sample::ImuSample;
 /// Condition numbers above this are refused: the inverse would amplify noise beyond use.
 pub const MAX_CONDITION_NUMBER: f64 = 1e6;
 
+/// One °/s per g (the unit profiles and reports give the gyro's g-sensitivity in) in rad/s per
+/// m/s² (the unit of [`Calibration::gyro_g_sensitivity`]).
+pub const DEG_S_PER_G: f64 = core::f64::consts::PI / 180.0 / crate::STANDARD_GRAVITY_M_S2;
+
 /// Which triad a calibration value belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Sensor {

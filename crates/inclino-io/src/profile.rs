@@ -17,7 +17,7 @@
 //! reports and uncertainties.
 use std::path::{Path, PathBuf};
 
-use inclino_core::calibration::Sensor;
+use inclino_core::calibration::{Sensor, DEG_S_PER_G};
 use inclino_core::mount::Mount;
 use inclino_core::nalgebra::{Matrix3, Vector3};
 use inclino_core::{Calibration, CalibrationError, SensorModel};
@@ -35,9 +35,6 @@ pub struct SensorSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub g_sensitivity_deg_s_per_g: Option<[[f64; 3]; 3]>,
 }
-
-/// °/s per g → rad/s per m/s².
-const DEG_S_PER_G: f64 = core::f64::consts::PI / 180.0 / inclino_core::STANDARD_GRAVITY_M_S2;
 
 /// The `[mount]` table: the sensor's roll, pitch and yaw against the vehicle, degrees (ZYX, the
 /// convention of the attitude).
