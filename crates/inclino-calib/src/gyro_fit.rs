@@ -107,6 +107,15 @@ fn split_run(run: &TurntableRun) -> Result<(Vec<Interval>, Interval), CalibError
     Ok((rest, spin))
 }
 
+/// The mean of interval means `(mean, samples)`, each weighted by its samples (the mean of all
+/// their samples).
+fn length_weighted_mean(parts: impl Iterator<Item = (Vector3<f64>, usize)>) -> Vector3<f64> {
+    let (sum, n) = parts.fold((Vector3::zeros(), 0usize), |(s, n), (m, k)| {
+        (s + m * k as f64, n + k)
+    });
+    sum / n.max(1) as f64
+}
+
 /// Least squares from turntable runs: `U_ω0` is the mean of every rest interval; each run's
 /// constant-rate mean less that run's own rest mean gives `R w` with `w = rate · e_axis` (rad/s).
 pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
@@ -119,12 +128,7 @@ pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
     let mut spins = Vec::new();
     for run in runs {
         let (rest, spin) = split_run(run)?;
-        let len: usize = rest.iter().map(|r| r.len()).sum();
-        let own_rest = rest
-            .iter()
-            .map(|r| r.gyro() * r.len() as f64)
-            .sum::<Vector3<f64>>()
-            / len.max(1) as f64;
+        let own_rest = length_weighted_mean(rest.iter().map(|r| (r.gyro(), r.len())));
         for r in &rest {
             rest_means.push((r.gyro(), r.len()));
         }
@@ -146,12 +150,7 @@ pub fn fit_turntable(runs: &[TurntableRun]) -> Result<GyroFit, CalibError> {
             missing.join(", ")
         )));
     }
-    let total: usize = rest_means.iter().map(|r| r.1).sum();
-    let u0: Vector3<f64> = rest_means
-        .iter()
-        .map(|(g, n)| g * *n as f64)
-        .sum::<Vector3<f64>>()
-        / total as f64;
+    let u0 = length_weighted_mean(rest_means.iter().copied());
     // Scatter of the rest means between intervals (bias instability, turn-on changes).
     let scatter = if rest_means.len() > 1 {
         rest_means
