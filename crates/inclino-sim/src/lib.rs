@@ -8,6 +8,7 @@
 pub mod allan;
 pub mod coning;
 pub mod coning_study;
+pub mod road;
 pub mod scenario;
 pub mod sensor;
 pub mod shapes;

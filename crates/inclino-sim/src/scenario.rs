@@ -3,6 +3,7 @@ use inclino_core::nalgebra::{UnitQuaternion, Vector3};
 use inclino_core::rotation::quaternion_from_dcm;
 
 use crate::coning::Coning;
+use crate::road::{RoadDrive, RoadParams, ROAD_VARIANTS};
 use crate::sensor::{Sensor, SensorOutput};
 use crate::trajectory::{
     ConingTrajectory, Positions, StaticTable, Trajectory, Turntable, Vehicle, VehicleParams,
@@ -10,11 +11,13 @@ use crate::trajectory::{
 };
 
 /// Every scenario name.
-pub const SCENARIO_NAMES: [&str; 7] = [
+pub const SCENARIO_NAMES: [&str; 9] = [
     "static",
     "vehicle",
     "vehicle-gentle",
     "vehicle-rough",
+    "town",
+    "highway",
     "turntable",
     "positions",
     "coning",
@@ -37,6 +40,11 @@ pub struct ScenarioOptions {
     pub hold_move_s: (f64, f64),
     /// Coning: half-angle, degrees, and frequency, Hz.
     pub coning: (f64, f64),
+    /// Road drives (`town`, `highway`): the speed at the start, m/s (`None`: the variant's).
+    pub start_speed_m_s: Option<f64>,
+    /// Road drives: the sensor's mount in the car (roll, pitch, yaw), degrees; the truth is the
+    /// sensor's attitude.
+    pub road_mount_deg: [f64; 3],
 }
 
 impl Default for ScenarioOptions {
@@ -49,6 +57,8 @@ impl Default for ScenarioOptions {
             poses: None,
             hold_move_s: (5.0, 3.0),
             coning: (5.0, 1.0),
+            start_speed_m_s: None,
+            road_mount_deg: [0.0; 3],
         }
     }
 }
@@ -91,6 +101,36 @@ pub fn build(name: &str, o: &ScenarioOptions) -> Result<Box<dyn Trajectory>, Sce
                 p.duration_s = d;
             }
             Box::new(Vehicle::new(p, o.seed))
+        }
+        r if ROAD_VARIANTS.contains(&r) => {
+            let mut p = RoadParams::variant(r).ok_or_else(|| ScenarioError::Unknown(r.into()))?;
+            if let Some(d) = o.duration_s {
+                if !(60.0..=3600.0).contains(&d) {
+                    return Err(ScenarioError::Bad(format!(
+                        "a road drive needs 60 s ≤ --duration ≤ 3600 s, got {d}"
+                    )));
+                }
+                p.duration_s = d;
+            }
+            if let Some(v) = o.start_speed_m_s {
+                if !(0.0..=40.0).contains(&v) {
+                    return Err(ScenarioError::Bad(format!(
+                        "the start speed must be within 0–40 m/s, got {v}"
+                    )));
+                }
+                p.start_speed_m_s = v;
+            }
+            if o.road_mount_deg
+                .iter()
+                .any(|a| !(a.is_finite() && a.abs() <= 45.0))
+            {
+                return Err(ScenarioError::Bad(format!(
+                    "mount angles must be within ±45°, got {:?}",
+                    o.road_mount_deg
+                )));
+            }
+            p.mount_deg = o.road_mount_deg;
+            Box::new(RoadDrive::new(p, o.seed))
         }
         "turntable" => {
             let (axis, rate) = o.turntable;
@@ -235,8 +275,17 @@ mod tests {
     /// is the true specific force.
     #[test]
     fn ideal_gyro_integrates_to_the_truth_over_the_whole_drive() {
-        for variant in ["vehicle", "vehicle-rough"] {
-            let tr = build(variant, &ScenarioOptions::default()).unwrap();
+        for (variant, duration_s) in [
+            ("vehicle", None),
+            ("vehicle-rough", None),
+            ("town", Some(90.0)),
+            ("highway", Some(60.0)),
+        ] {
+            let o = ScenarioOptions {
+                duration_s,
+                ..Default::default()
+            };
+            let tr = build(variant, &o).unwrap();
             let rate = 1000.0;
             let mut sensor = Sensor::new(SensorProfile::ideal(), rate, 1, None, false);
             let mut c = None;

@@ -19,16 +19,75 @@ pub struct SpeedSensor {
     pub delay_s: f64,
     /// 1σ white noise of a fix, m/s.
     pub noise_m_s: f64,
+    /// Whether the source reports only the magnitude (GNSS speed over ground, OBD-II, most
+    /// CAN speeds: reversing reads as forward).
+    pub unsigned: bool,
+    /// Resolution of a fix, m/s (0: none; OBD-II reports whole km/h, 0.278 m/s).
+    pub quantum_m_s: f64,
+    /// Dropouts: every `.0` s the source is silent for `.1` s (a GNSS receiver under a bridge or
+    /// trees, a CAN gateway that stalls); `None`: never.
+    pub dropout_s: Option<(f64, f64)>,
 }
 
+/// The speed sources `inclino experiment vehicle` feeds, by name.
+pub const SPEED_SOURCE_NAMES: [&str; 4] = ["can", "obd", "gnss", "gnss-dropouts"];
+
 impl SpeedSensor {
-    /// A typical GNSS receiver of a hobby build: 5 Hz, 0.2 s old, 0.05 m/s.
+    /// A typical GNSS receiver of a hobby build: 5 Hz, 0.2 s old, 0.05 m/s, unsigned.
     pub fn gnss() -> Self {
         Self {
             rate_hz: 5.0,
             delay_s: 0.2,
             noise_m_s: 0.05,
+            unsigned: true,
+            quantum_m_s: 0.0,
+            dropout_s: None,
         }
+    }
+
+    /// A car's CAN wheel speed: 20 Hz, 0.03 s old, 0.02 m/s noise, 0.01 m/s resolution,
+    /// unsigned.
+    pub fn can() -> Self {
+        Self {
+            rate_hz: 20.0,
+            delay_s: 0.03,
+            noise_m_s: 0.02,
+            unsigned: true,
+            quantum_m_s: 0.01,
+            dropout_s: None,
+        }
+    }
+
+    /// OBD-II PID 0x0D through an ELM327 adapter: about 10 Hz, 0.1 s old, whole km/h,
+    /// unsigned.
+    pub fn obd() -> Self {
+        Self {
+            rate_hz: 10.0,
+            delay_s: 0.1,
+            noise_m_s: 0.0,
+            unsigned: true,
+            quantum_m_s: 1.0 / 3.6,
+            dropout_s: None,
+        }
+    }
+
+    /// [`gnss`](Self::gnss) silent for 5 s every 30 s.
+    pub fn gnss_with_dropouts() -> Self {
+        Self {
+            dropout_s: Some((30.0, 5.0)),
+            ..Self::gnss()
+        }
+    }
+
+    /// A source by name (see [`SPEED_SOURCE_NAMES`]).
+    pub fn named(name: &str) -> Option<Self> {
+        Some(match name {
+            "can" => Self::can(),
+            "obd" => Self::obd(),
+            "gnss" => Self::gnss(),
+            "gnss-dropouts" => Self::gnss_with_dropouts(),
+            _ => return None,
+        })
     }
 
     /// What the source delivers at each of the IMU samples `(t_s, exact speed m/s)` (increasing
@@ -57,8 +116,18 @@ impl SpeedSensor {
                 at += 1;
             }
             let noise: f64 = StandardNormal.sample(&mut rng);
-            if let Some(slot) = out.get_mut(at) {
-                *slot = speed_at(samples, measured) + self.noise_m_s * noise;
+            let silent = self
+                .dropout_s
+                .is_some_and(|(every, length)| every > 0.0 && measured % every >= every - length);
+            if let (Some(slot), false) = (out.get_mut(at), silent) {
+                let mut v = speed_at(samples, measured) + self.noise_m_s * noise;
+                if self.unsigned {
+                    v = v.abs();
+                }
+                if self.quantum_m_s > 0.0 {
+                    v = (v / self.quantum_m_s).round() * self.quantum_m_s;
+                }
+                *slot = v;
             }
             k += 1.0;
         }
@@ -94,6 +163,9 @@ mod tests {
             rate_hz: 5.0,
             delay_s: 0.2,
             noise_m_s: 0.0,
+            unsigned: false,
+            quantum_m_s: 0.0,
+            dropout_s: None,
         };
         let fixes = exact.fixes(&samples, 1);
         let got: Vec<(f64, f64)> = samples
@@ -122,5 +194,29 @@ mod tests {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&noisy), bits(&SpeedSensor::gnss().fixes(&samples, 7)));
         assert!(SpeedSensor::gnss().fixes(&[], 1).is_empty());
+    }
+
+    #[test]
+    fn an_unsigned_quantised_source_with_dropouts_reads_reversing_as_forward_and_falls_silent() {
+        // −2 m/s (reversing) for 60 s at 100 Hz.
+        let samples: Vec<(f64, f64)> = (0..6000).map(|i| (i as f64 * 0.01, -2.04)).collect();
+        let obd = SpeedSensor::obd().fixes(&samples, 1);
+        let got: Vec<f64> = obd.iter().copied().filter(|f| f.is_finite()).collect();
+        assert!(!got.is_empty());
+        for v in &got {
+            // 2.04 m/s = 7.34 km/h, reported as 7 km/h.
+            assert!((v - 7.0 / 3.6).abs() < 1e-12, "{v}");
+        }
+        let gaps = SpeedSensor::gnss_with_dropouts().fixes(&samples, 1);
+        let silent = |from: f64, to: f64| {
+            samples
+                .iter()
+                .zip(&gaps)
+                .filter(|(s, f)| s.0 >= from && s.0 < to && f.is_finite())
+                .count()
+        };
+        assert_eq!(silent(25.5, 30.0), 0, "fixes during the dropout");
+        assert!(silent(31.0, 35.0) >= 19, "fixes after the dropout");
+        assert!(SpeedSensor::named("can").is_some() && SpeedSensor::named("radar").is_none());
     }
 }

@@ -27,7 +27,8 @@ pub enum Axis {
 /// Arguments of `inclino simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Scenario: static, vehicle, vehicle-gentle, vehicle-rough, turntable, positions, coning.
+    /// Scenario: static, vehicle, vehicle-gentle, vehicle-rough, town, highway, turntable,
+    /// positions, coning.
     pub scenario: String,
     /// Output log (`.csv` or `.csv.gz`); a sidecar `.json` is written beside it.
     #[arg(short = 'o', long = "output", value_name = "OUT.csv")]
@@ -106,6 +107,10 @@ pub struct SimOptions {
     /// vehicle's attitude. Default: a `[mount]` in --calibration-truth, else square.
     #[arg(long, value_name = "R,P[,Y]", allow_negative_numbers = true)]
     pub mount_deg: Option<String>,
+    /// Road drives (town, highway): the speed at the start, m/s (0: the log starts at rest;
+    /// default: town 0, highway 22).
+    #[arg(long, value_name = "M_S", allow_negative_numbers = true)]
+    pub start_speed_m_s: Option<f64>,
 }
 
 /// `ROLL,PITCH[,YAW]` in degrees → a mount.
@@ -156,6 +161,8 @@ impl SimOptions {
             poses,
             hold_move_s: (self.hold_s, self.move_s),
             coning: (self.half_angle_deg, self.freq_hz),
+            start_speed_m_s: self.start_speed_m_s,
+            road_mount_deg: [0.0; 3],
         })
     }
 
@@ -197,7 +204,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     } else {
         LogUnits::Si
     };
-    let vehicle = args.scenario.starts_with("vehicle");
+    let vehicle = args.scenario.starts_with("vehicle")
+        || inclino_sim::road::ROAD_VARIANTS.contains(&args.scenario.as_str());
     let coning = args.scenario == "coning";
     let mut extra: Vec<&str> = Vec::new();
     if vehicle {

@@ -1,0 +1,528 @@
+//! Drives on real roads, as a car does them: town (stop-and-go, waiting with the engine running,
+//! parking, a three-point turn with reversing) and highway (a log that starts at speed), with the
+//! effects that break the ideal "moves along its X" model.
+//!
+//! ## The model
+//! The path is that of the rear axle's centre, the point of a car that does not slip sideways at
+//! low lateral acceleration: heading `ψ`, road grade and bank (the road frame `R`), and a signed
+//! speed `v` (negative when reversing). On top of it:
+//! * **side slip** in turns: the rear axle's velocity is turned by `β = k_β a_y` from the body
+//!   X (the tyres' slip angle under lateral load);
+//! * **body motion on the suspension**: dive and squat `−k_θ a_x` in pitch, body roll `k_φ a_y`
+//!   towards the outside of a turn, both turning the body but not the path;
+//! * **the lever arm** of the sensor from the rear axle (a box on the floor sits ahead of it):
+//!   the sensor sees `ω̇ × r + ω × (ω × r)` too, which in a full-lock turn is a large lateral
+//!   velocity;
+//! * **a mount not square to the car**: the sensor's axes are turned by a [`Mount`] (windscreen:
+//!   pitched; floor box: yawed); the truth is the sensor's own attitude (what the filter
+//!   estimates; `inclino level` turns it into the car's);
+//! * **vibration**: the road's (body roll and pitch at 11–14 Hz and a 1.6 Hz bounce, growing
+//!   with speed) and the engine's (about 30 Hz, 0.12 m/s², whenever it runs — at a standstill
+//!   too).
+//!
+//! Attitude `C = C_road · C_suspension · C_mount`, the body rate `vee(Cᵀ Ċ)` and the specific
+//! force `Cᵀ (p̈ + g e_z)` of the sensor's position `p` are exact up to the central differences
+//! they are taken by (step 10 µs for the rate, 200 µs for the acceleration: errors below 1e-8
+//! rad/s and 1e-3 m/s² on these smooth channels).
+use std::f64::consts::PI;
+
+use inclino_core::angles::EulerZyx;
+use inclino_core::mount::Mount;
+use inclino_core::nalgebra::{Matrix3, Vector3};
+use inclino_core::STANDARD_GRAVITY_M_S2 as G;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use serde_json::json;
+
+use crate::shapes::{bump, Channel};
+use crate::trajectory::{Trajectory, TrueState};
+
+/// Names of the road drives.
+pub const ROAD_VARIANTS: [&str; 2] = ["town", "highway"];
+
+/// How a car and its installation behave.
+#[derive(Debug, Clone, Serialize)]
+pub struct RoadParams {
+    /// Variant name.
+    pub variant: String,
+    /// Length, s.
+    pub duration_s: f64,
+    /// Speed at the start, m/s (0: the log starts at rest, engine running).
+    pub start_speed_m_s: f64,
+    /// Side slip of the rear axle per lateral acceleration, rad per m/s² (0.3°/(m/s²)).
+    pub slip_rad_per_m_s2: f64,
+    /// Body pitch per longitudinal acceleration (dive when braking), rad per m/s².
+    pub dive_rad_per_m_s2: f64,
+    /// Body roll per lateral acceleration (towards the outside), rad per m/s².
+    pub body_roll_rad_per_m_s2: f64,
+    /// The sensor's position from the rear axle's centre, body axes (X forward, Y left, Z up), m.
+    pub lever_arm_m: [f64; 3],
+    /// The sensor's mount in the car: roll, pitch, yaw, degrees.
+    pub mount_deg: [f64; 3],
+    /// The sensor's vibration on its mount (roll and pitch at 11–14 Hz), degrees, at full speed.
+    pub vibration_deg: f64,
+    /// Suspension bounce, m/s², at full speed.
+    pub bounce_m_s2: f64,
+    /// Engine vibration while it runs, m/s² per axis.
+    pub engine_m_s2: f64,
+    /// The road's translational shaking, m/s² per axis, at full speed.
+    pub road_shake_m_s2: f64,
+}
+
+impl RoadParams {
+    /// The documented parameters of a variant (`town`, `highway`).
+    pub fn variant(name: &str) -> Option<Self> {
+        let base = Self {
+            variant: name.to_string(),
+            duration_s: 300.0,
+            start_speed_m_s: 0.0,
+            slip_rad_per_m_s2: 0.3f64.to_radians(),
+            dive_rad_per_m_s2: 0.35f64.to_radians(),
+            body_roll_rad_per_m_s2: 0.5f64.to_radians(),
+            lever_arm_m: [1.2, 0.2, 0.3],
+            mount_deg: [0.0, 0.0, 0.0],
+            vibration_deg: 0.05,
+            bounce_m_s2: 0.5,
+            engine_m_s2: 0.12,
+            road_shake_m_s2: 0.4,
+        };
+        Some(match name {
+            "town" => base,
+            "highway" => Self {
+                start_speed_m_s: 22.0,
+                ..base
+            },
+            _ => return None,
+        })
+    }
+}
+
+/// A drive on roads generated from [`RoadParams`] and a seed.
+#[derive(Debug, Clone)]
+pub struct RoadDrive {
+    params: RoadParams,
+    seed: u64,
+    /// Signed speed of the rear axle, m/s.
+    speed: Channel,
+    heading: Channel,
+    grade: Channel,
+    bank: Channel,
+    /// Scheduled longitudinal and lateral acceleration pulses: `(t0, duration, peak)`, for the
+    /// body's dive and roll and the side slip (the same shape as the speed's and heading's
+    /// transitions, so the body follows the load).
+    dive: Vec<(f64, f64, f64)>,
+    sway: Vec<(f64, f64, f64)>,
+    mount: Mount,
+    /// Whether the engine runs (it does all drive long; kept for the metadata).
+    engine: bool,
+}
+
+/// The peak of a smoothstep's derivative, relative to its mean: `S'(½) = 15/8`.
+const PEAK: f64 = 1.875;
+/// A car's smallest turning radius at full lock, m.
+const FULL_LOCK_RADIUS_M: f64 = 5.5;
+
+/// What a generator schedules, in order.
+struct Plan {
+    rng: ChaCha8Rng,
+    t: f64,
+    speed: Channel,
+    heading: Channel,
+    grade: Channel,
+    bank: Channel,
+    dive: Vec<(f64, f64, f64)>,
+    sway: Vec<(f64, f64, f64)>,
+}
+
+impl Plan {
+    /// Change the speed to `to` with a peak acceleration of `accel` (m/s²), starting now.
+    fn speed_to(&mut self, to: f64, accel: f64) {
+        let dv = to - self.speed.last();
+        if dv == 0.0 {
+            return;
+        }
+        let dur = PEAK * dv.abs() / accel;
+        self.speed.go_to(self.t, dur, to);
+        self.dive.push((self.t, dur, PEAK * dv / dur));
+        self.t += dur;
+    }
+
+    /// Brake to a standstill from the current speed: a steady deceleration of about `decel`
+    /// down to a walking pace, then the last 0.6 m/s in 0.4 s (the jerk of a car that stops).
+    fn stop(&mut self, decel: f64) {
+        let v = self.speed.last();
+        let crawl = 0.6f64.copysign(v);
+        if v.abs() > 0.7 {
+            self.speed_to(crawl, decel);
+        }
+        self.speed.go_to(self.t, 0.4, 0.0);
+        self.dive.push((self.t, 0.4, -PEAK * crawl / 0.4));
+        self.t += 0.4;
+    }
+
+    /// Turn the heading by `turn` (rad) at the current speed, at radius `radius_m`; the
+    /// heading turns the other way when reversing with the same lock (`turn` is the change).
+    fn turn(&mut self, turn: f64, radius_m: f64) {
+        let v = self.speed.last().abs().max(0.5);
+        let rate = v / radius_m;
+        let dur = PEAK * turn.abs() / rate;
+        self.heading.go_to(self.t, dur, self.heading.last() + turn);
+        // Lateral acceleration v ψ̇ (signed speed: reversing swaps its sign).
+        let lat = self.speed.last() * PEAK * turn / dur;
+        self.sway.push((self.t, dur, lat));
+        self.t += dur;
+    }
+
+    fn hold(&mut self, dur_s: f64) {
+        self.t += dur_s;
+    }
+
+    /// Change grade and bank (rad) over the next `dur_s`, without advancing the clock.
+    fn road(&mut self, grade: f64, bank: f64, dur_s: f64) {
+        self.grade.go_to(self.t, dur_s, grade);
+        self.bank.go_to(self.t, dur_s, bank);
+    }
+}
+
+impl RoadDrive {
+    /// Generate the drive.
+    pub fn new(params: RoadParams, seed: u64) -> Self {
+        let rng = ChaCha8Rng::seed_from_u64(seed ^ 0x524f_4144_5f44_5256);
+        let mut plan = Plan {
+            rng,
+            t: 0.0,
+            speed: Channel::new(params.start_speed_m_s),
+            heading: Channel::new(0.0),
+            grade: Channel::new(0.0),
+            bank: Channel::new(0.0),
+            dive: Vec::new(),
+            sway: Vec::new(),
+        };
+        if params.variant == "highway" {
+            Self::plan_highway(&mut plan, &params);
+        } else {
+            Self::plan_town(&mut plan, &params);
+        }
+        let [r, p, y] = params.mount_deg;
+        Self {
+            mount: Mount::from_degrees(r, p, y),
+            seed,
+            speed: plan.speed,
+            heading: plan.heading,
+            grade: plan.grade,
+            bank: plan.bank,
+            dive: plan.dive,
+            sway: plan.sway,
+            engine: true,
+            params,
+        }
+    }
+
+    /// Town: blocks with a corner at each end, stops at lights and junctions (some long, engine
+    /// running), parking manoeuvres and three-point turns that reverse.
+    fn plan_town(p: &mut Plan, params: &RoadParams) {
+        let end = params.duration_s - 12.0;
+        if params.start_speed_m_s == 0.0 {
+            p.hold(10.0);
+        }
+        let mut block = 0usize;
+        while p.t < end - 40.0 {
+            let g = p.rng.gen_range(-6.0..6.0f64).to_radians();
+            let b = p.rng.gen_range(-2.5..2.5f64).to_radians();
+            let road_s = p.rng.gen_range(4.0..8.0);
+            // Every third block ends in a manoeuvre: parking or a three-point turn.
+            let kind = match block % 3 {
+                2 if block.is_multiple_of(2) => "three-point",
+                2 => "parking",
+                _ => "block",
+            };
+            block += 1;
+            if kind == "block" {
+                let cruise = p.rng.gen_range(7.0..14.0);
+                let a = p.rng.gen_range(1.2..2.5);
+                p.speed_to(cruise, a);
+                // The road climbs or falls and banks as the car drives on (never at a standstill).
+                p.road(g, b, road_s);
+                let x0 = p.rng.gen_range(2.0..8.0);
+                p.hold(x0);
+                // A corner at junction speed.
+                let corner = p.rng.gen_range(3.5..6.0);
+                let x0 = p.rng.gen_range(1.5..2.5);
+                p.speed_to(corner, x0);
+                let sign = if p.rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+                let x0 = p.rng.gen_range(8.0..15.0);
+                p.turn(sign * PI / 2.0, x0);
+                let x0 = p.rng.gen_range(7.0..12.0);
+                p.speed_to(x0, a);
+                let x0 = p.rng.gen_range(1.0..6.0);
+                p.hold(x0);
+                let x0 = p.rng.gen_range(1.5..3.0);
+                p.stop(x0);
+                let x0 = p.rng.gen_range(3.0..15.0);
+                p.hold(x0);
+            } else {
+                // Pull away, creep at full lock, stop, reverse, stop (parking) or a three-point
+                // turn: forward at full lock, reverse with the opposite lock, forward again.
+                let sign = if p.rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+                if p.speed.last() != 0.0 {
+                    p.stop(2.0);
+                    p.hold(2.0);
+                }
+                p.speed_to(1.2, 0.8);
+                p.turn(sign * PI / 3.0, FULL_LOCK_RADIUS_M);
+                p.stop(1.0);
+                p.hold(1.5);
+                p.speed_to(-1.0, 0.7);
+                if kind == "three-point" {
+                    // Opposite lock while reversing turns the heading on the same way.
+                    p.turn(sign * PI / 3.0, FULL_LOCK_RADIUS_M);
+                } else {
+                    p.hold(3.0);
+                }
+                p.stop(1.0);
+                p.hold(1.5);
+                p.speed_to(1.5, 0.8);
+                if kind == "three-point" {
+                    p.turn(sign * PI / 3.0, FULL_LOCK_RADIUS_M);
+                }
+                p.hold(1.0);
+            }
+        }
+        if p.speed.last() != 0.0 {
+            p.stop(2.0);
+        }
+        p.road(0.0, 0.0, 5.0);
+    }
+
+    /// Highway: starts at speed, curves, lane changes, speed changes, crests and dips; no rest.
+    fn plan_highway(p: &mut Plan, params: &RoadParams) {
+        let end = params.duration_s;
+        while p.t < end - 30.0 {
+            let g = p.rng.gen_range(-3.0..3.0f64).to_radians();
+            let b = p.rng.gen_range(-2.0..2.0f64).to_radians();
+            let x0 = p.rng.gen_range(8.0..20.0);
+            p.road(g, b, x0);
+            match p.rng.gen_range(0..3) {
+                0 => {
+                    let to = p.rng.gen_range(18.0..30.0);
+                    let x0 = p.rng.gen_range(0.5..1.5);
+                    p.speed_to(to, x0);
+                }
+                1 => {
+                    // A curve of radius 300–1500 m, 10–40°.
+                    let sign = if p.rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+                    let turn = sign * p.rng.gen_range(10.0..40.0f64).to_radians();
+                    let x0 = p.rng.gen_range(300.0..1500.0);
+                    p.turn(turn, x0);
+                }
+                _ => {
+                    // A lane change: 3.5 m sideways over 4 s, as two small heading changes.
+                    let sign = if p.rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+                    let v = p.speed.last().max(5.0);
+                    let angle = (2.0 * 3.5 / (v * 4.0)).atan() * sign;
+                    let dur = 2.0;
+                    p.heading.go_to(p.t, dur, p.heading.last() + angle);
+                    p.sway.push((p.t, dur, v * PEAK * angle / dur));
+                    p.t += dur;
+                    p.heading.go_to(p.t, dur, p.heading.last() - angle);
+                    p.sway.push((p.t, dur, -v * PEAK * angle / dur));
+                    p.t += dur;
+                }
+            }
+            let x0 = p.rng.gen_range(2.0..8.0);
+            p.hold(x0);
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &RoadParams {
+        &self.params
+    }
+
+    /// A pulse train's value and rate: `Σ peak · bump((t − t0)/dur)`.
+    fn pulses(list: &[(f64, f64, f64)], t: f64) -> (f64, f64) {
+        list.iter()
+            .filter(|&&(t0, d, _)| t > t0 && t < t0 + d)
+            .fold((0.0, 0.0), |(v, dv), &(t0, d, peak)| {
+                let (b, db) = bump((t - t0) / d);
+                (v + peak * b, dv + peak * db / d)
+            })
+    }
+
+    /// Speed weighting of the road's vibration, `|v|/(|v| + 3)`.
+    fn envelope(v: f64) -> f64 {
+        v.abs() / (v.abs() + 3.0)
+    }
+
+    /// Attitude of the car body (`C_road · C_suspension`) and the rear axle's velocity in the
+    /// level frame, m/s.
+    fn body(&self, t: f64) -> (Matrix3<f64>, Vector3<f64>) {
+        let (c, vel) = self.rigid_body(t);
+        (c * self.vibration(t), vel)
+    }
+
+    /// The sensor's own vibration on its mount (roll and pitch, small and fast: it turns the
+    /// sensor, not the car, so it has no lever arm).
+    fn vibration(&self, t: f64) -> Matrix3<f64> {
+        let (v, _) = self.speed.eval(t);
+        let a = self.params.vibration_deg.to_radians() * Self::envelope(v);
+        EulerZyx::new(
+            a * (2.0 * PI * 11.3 * t).sin(),
+            a * (2.0 * PI * 13.7 * t + 1.0).sin(),
+            0.0,
+        )
+        .to_dcm()
+    }
+
+    /// The car body without the sensor's vibration, and the rear axle's velocity.
+    fn rigid_body(&self, t: f64) -> (Matrix3<f64>, Vector3<f64>) {
+        let (v, _) = self.speed.eval(t);
+        let (psi, _) = self.heading.eval(t);
+        let (grade, _) = self.grade.eval(t);
+        let (bank, _) = self.bank.eval(t);
+        let (a_x, _) = Self::pulses(&self.dive, t);
+        let (a_y, _) = Self::pulses(&self.sway, t);
+        let p = &self.params;
+        let c_road = EulerZyx::new(bank, grade, psi).to_dcm();
+        let c_susp = EulerZyx::new(
+            p.body_roll_rad_per_m_s2 * a_y,
+            -p.dive_rad_per_m_s2 * a_x,
+            0.0,
+        )
+        .to_dcm();
+        let beta = p.slip_rad_per_m_s2 * a_y;
+        let vel = c_road * Vector3::new(v * beta.cos(), v * beta.sin(), 0.0);
+        (c_road * c_susp, vel)
+    }
+
+    /// The sensor's position relative to where the rear axle was at `t_ref` (the path integral
+    /// is replaced by the velocity's Taylor step, exact enough over the ±0.4 ms a difference
+    /// spans), m.
+    fn sensor_position(&self, t: f64, t_ref: f64) -> Vector3<f64> {
+        let (c, _) = self.rigid_body(t);
+        let (_, v0) = self.rigid_body(t_ref);
+        let h = 1e-5;
+        let (_, vp) = self.rigid_body(t_ref + h);
+        let (_, vm) = self.rigid_body(t_ref - h);
+        let acc = (vp - vm) / (2.0 * h);
+        let dt = t - t_ref;
+        let r = Vector3::from(self.params.lever_arm_m);
+        v0 * dt + acc * (0.5 * dt * dt) + c * r
+    }
+}
+
+impl Trajectory for RoadDrive {
+    fn name(&self) -> &str {
+        &self.params.variant
+    }
+    fn duration_s(&self) -> f64 {
+        self.params.duration_s
+    }
+    fn state(&self, t: f64) -> TrueState {
+        let p = &self.params;
+        let (c_body, _) = self.body(t);
+        let c = c_body * self.mount.c_vehicle_from_sensor();
+        // Body rate by a central difference of the attitude.
+        let h = 1e-5;
+        let (cp, _) = self.body(t + h);
+        let (cm, _) = self.body(t - h);
+        let m = self.mount.c_vehicle_from_sensor();
+        let dc = (cp * m - cm * m) / (2.0 * h);
+        let w = c.transpose() * dc;
+        let gyro = Vector3::new(
+            0.5 * (w[(2, 1)] - w[(1, 2)]),
+            0.5 * (w[(0, 2)] - w[(2, 0)]),
+            0.5 * (w[(1, 0)] - w[(0, 1)]),
+        );
+        // The sensor's acceleration by a second difference of its position.
+        let ha = 2e-4;
+        let acc = (self.sensor_position(t + ha, t) - 2.0 * self.sensor_position(t, t)
+            + self.sensor_position(t - ha, t))
+            / (ha * ha);
+        let (v, _) = self.speed.eval(t);
+        let env = Self::envelope(v);
+        let bounce = p.bounce_m_s2 * env * (2.0 * PI * 1.6 * t).sin();
+        // The road's shaking, translational, in body axes (three tones per axis).
+        let shake = p.road_shake_m_s2
+            * env
+            * Vector3::new(
+                (2.0 * PI * 7.1 * t).sin() + 0.5 * (2.0 * PI * 17.3 * t + 0.4).sin(),
+                (2.0 * PI * 5.3 * t + 1.3).sin() + 0.5 * (2.0 * PI * 19.1 * t + 2.1).sin(),
+                (2.0 * PI * 9.7 * t + 0.7).sin() + 0.5 * (2.0 * PI * 23.9 * t + 1.1).sin(),
+            );
+        let engine = if self.engine {
+            p.engine_m_s2
+                * Vector3::new(
+                    (2.0 * PI * 29.0 * t).sin(),
+                    (2.0 * PI * 31.0 * t + 1.0).sin(),
+                    (2.0 * PI * 33.0 * t + 2.0).sin(),
+                )
+        } else {
+            Vector3::zeros()
+        };
+        let f = c.transpose() * (acc + Vector3::new(0.0, 0.0, G + bounce)) + engine + shake;
+        TrueState {
+            c_level_from_body: c,
+            gyro_rad_s: gyro,
+            accel_m_s2: f,
+            speed_m_s: Some(v),
+        }
+    }
+    fn metadata(&self) -> serde_json::Value {
+        json!({"road": self.params, "seed": self.seed,
+            "truth": "the sensor's attitude (the car's turned by mount_deg); speed: the rear axle's, signed"})
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_town_drive_stops_reverses_and_turns_at_full_lock() {
+        let d = RoadDrive::new(RoadParams::variant("town").unwrap(), 3);
+        let (mut reversing, mut stopped, mut sharp) = (0.0, 0.0, 0.0f64);
+        let mut t = 0.0;
+        while t < d.duration_s() {
+            let s = d.state(t);
+            let v = s.speed_m_s.unwrap_or(0.0);
+            if v < -0.5 {
+                reversing += 0.1;
+            }
+            if v == 0.0 {
+                stopped += 0.1;
+            }
+            if v.abs() > 0.5 {
+                sharp = sharp.max(s.gyro_rad_s.z.abs() / v.abs());
+            }
+            t += 0.1;
+        }
+        assert!(reversing > 5.0, "reversing {reversing} s");
+        assert!(stopped > 20.0, "stopped {stopped} s");
+        // Curvature 1/R near full lock (5.5 m).
+        assert!(sharp > 0.12, "sharpest curvature {sharp} 1/m");
+    }
+
+    #[test]
+    fn braking_dives_the_nose_and_a_highway_starts_at_speed() {
+        let d = RoadDrive::new(RoadParams::variant("highway").unwrap(), 1);
+        assert!(d.state(0.0).speed_m_s.unwrap() > 20.0);
+        let town = RoadDrive::new(RoadParams::variant("town").unwrap(), 2);
+        // A braking: the specific force points backwards (the nose dives a little, which takes
+        // a tenth of a m/s² off it).
+        let mut t = 0.0;
+        let mut seen = false;
+        while t < 200.0 {
+            let (v, dv) = town.speed.eval(t);
+            if v > 3.0 && dv < -1.4 {
+                let s = town.state(t);
+                assert!(s.accel_m_s2.x < 0.0, "braking reads as forward force {s:?}");
+                seen = true;
+                break;
+            }
+            t += 0.05;
+        }
+        assert!(seen);
+    }
+}
