@@ -57,6 +57,15 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "speed_noise_m_s" = 0.05, "1σ of a speed input, m/s";
         "speed_delay_s" = 0.0, "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27)";
         "mount_yaw_sigma_deg" = 5.0, "initial 1σ of the mount's yaw misalignment, ° (0: aligned)";
+        "initial_bias_sigma_deg_s" = 0.1, "initial 1σ of the gyro bias, °/s (calibrated MPU6050; uncalibrated: 3)";
+        "initial_speed_sigma_m_s" = 20.0, "initial 1σ of the speed, m/s (switched on while driving; 0: starts at rest)";
+        "initial_tilt_sigma_deg" = 10.0, "initial 1σ of roll and pitch after the alignment, °";
+        "rest_gate_m_s2" = 0.2, "a rest is accepted where the mean accelerometer is within 3σ of the tilt plus this of the predicted gravity, m/s²";
+        "vertical_noise_m_s2" = 0.1, "vertical channel's model error (band-passed −v ω_y over crests and dips), 1σ, m/s² (inf: not used)";
+        "lever_arm_m" = 0.0, "the sensor's distance ahead of the rear axle, m (the estimate's start)";
+        "lever_arm_sigma_m" = 1.5, "initial 1σ of that distance, m (0: known)";
+        "rest_exit_gyro_deg_s" = 0.3, "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)";
+        "speed_signed" = 0.0, "1: a speed input carries its sign; 0: unsigned (GNSS, OBD), signed by the estimate";
         "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
         "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
         "rest_min_s" = 1.5, "rest detection: minimum duration, s";
@@ -453,7 +462,15 @@ impl FilterSpec {
             alignment_s: p("alignment_s"),
             accel_saturation_m_s2: p("accel_saturation_m_s2"),
             mount_yaw_sigma_deg: p("mount_yaw_sigma_deg"),
-            ..VehicleTiltParams::default()
+            initial_speed_sigma_m_s: p("initial_speed_sigma_m_s"),
+            initial_bias_sigma_deg_s: p("initial_bias_sigma_deg_s"),
+            initial_tilt_sigma_deg: p("initial_tilt_sigma_deg"),
+            rest_gate_m_s2: p("rest_gate_m_s2"),
+            speed_signed: p("speed_signed") > 0.0,
+            vertical_noise_m_s2: p("vertical_noise_m_s2"),
+            lever_arm_m: p("lever_arm_m"),
+            lever_arm_sigma_m: p("lever_arm_sigma_m"),
+            rest_exit_gyro_deg_s: p("rest_exit_gyro_deg_s"),
         }
     }
 
@@ -559,6 +576,36 @@ pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions)> {
         v.push((format!("{} + speed input", o.label()), with_speed(o)));
     }
     v
+}
+
+/// The moving-vehicle experiment's rows fed by each speed source (name, model): the vehicle
+/// profile told the source's age (`speed_delay_s`).
+pub fn speed_source_experiment_filters(
+    sources: &[(&str, inclino_sim::speed_sensor::SpeedSensor)],
+) -> Vec<(String, FilterOptions)> {
+    let vehicle = FilterOptions::project_default_for(MotionProfile::Vehicle);
+    sources
+        .iter()
+        .map(|(name, src)| {
+            let sign = if src.unsigned { "unsigned" } else { "signed" };
+            let gaps = match src.dropout_s {
+                Some((every, length)) => format!(", silent {length} s every {every} s"),
+                None => String::new(),
+            };
+            (
+                format!(
+                    "{} + {name} speed ({} Hz, {} s late, {sign}{gaps})",
+                    vehicle.label(),
+                    src.rate_hz,
+                    src.delay_s
+                ),
+                FilterOptions {
+                    params: vec![format!("speed_delay_s={}", src.delay_s)],
+                    ..vehicle.clone()
+                },
+            )
+        })
+        .collect()
 }
 
 /// The moving-vehicle experiment's rows fed by a GNSS receiver's speed fixes (`gnss`): the

@@ -674,6 +674,61 @@ fn simulator_refuses_bad_input() {
     assert!(e.contains("valid variants"), "{e}");
 }
 
+/// The vendored real drive (comma2k19, a car on a highway, the log starting at speed): every
+/// filter pinned, and the vehicle profile with and without the car's CAN speed.
+#[test]
+fn every_filter_is_pinned_on_the_vendored_real_drive() {
+    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
+    let out = inclino()
+        .arg("compare")
+        .arg(&drive)
+        .arg("--json")
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    // `compare` feeds the log's CAN speed to the filters that take one (default, vehicle).
+    let pins = [
+        ("vehicle", 0.6657),
+        ("default", 0.9083),
+        ("default:offline", 0.6173),
+        ("madgwick", 2.6875),
+        ("mahony", 2.6855),
+        ("kalman", 3.4123),
+        ("complementary", 3.4717),
+        ("accel-only", 5.3467),
+    ];
+    for (filter, want) in pins {
+        let got = v["files"][0]["inclination_rmse_deg"][filter]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (got - want).abs() <= 0.01 * want,
+            "{filter}: {got} vs {want}"
+        );
+    }
+    // Without a speed, switched on at 8 m/s: the speed comes from the turns and the road's
+    // crests; the vehicle profile still beats every free-platform filter.
+    let out = inclino()
+        .arg("evaluate")
+        .arg(&drive)
+        .args(["--motion-profile", "vehicle", "--no-speed", "--json"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
+    assert!(
+        (got - 1.4854).abs() <= 0.01 * 1.4854,
+        "vehicle without speed: {got}"
+    );
+}
+
 /// Each filter's behaviour pinned on the vendored BROAD trials: inclination RMSE measured with
 /// the shipped defaults (one parameter set for every file), tolerance 1 % (f64 arithmetic is the
 /// same on every x86-64 / aarch64 machine; the slack covers libm differences).
@@ -705,7 +760,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.8736, 45.470, 0.8522]),
+        ("vehicle", [0.9760, 15.232, 0.9961]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

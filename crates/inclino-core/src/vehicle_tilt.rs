@@ -93,7 +93,10 @@ pub struct VehicleTiltParams {
     pub rest_exit_m_s2: f64,
     /// Initial alignment window (mean accelerometer), s (default 0.5).
     pub alignment_s: f64,
-    /// Initial 1σ of the gyro bias, °/s (default 0.5).
+    /// Initial 1σ of the gyro bias, °/s (default 0.1: a calibrated MPU6050's residual offset,
+    /// ±0.05 °/s; an uncalibrated one needs about 3, and a rest to find it). In a start in
+    /// motion the bias in pitch is seen only through the speed it drifts, so a loose prior here
+    /// costs degrees of pitch for the first minute.
     pub initial_bias_sigma_deg_s: f64,
     /// Accelerometer saturation per axis, m/s² (samples at or above are not used; default
     /// infinite = unknown).
@@ -101,7 +104,73 @@ pub struct VehicleTiltParams {
     /// Initial 1σ of the mount's yaw misalignment (sensor X against the direction of travel),
     /// degrees (default 5; 0 assumes a perfectly aligned mount).
     pub mount_yaw_sigma_deg: f64,
+    /// Initial 1σ of the forward speed, m/s (default 20: the filter may be switched on, or
+    /// restarted, while the vehicle drives; 0 assumes it starts at rest). The speed becomes known
+    /// at the first rest (zero-velocity update), from a speed input, from the turns (the lateral
+    /// accelerometer measures `v ω_z`) and from the road's crests and dips (the vertical one
+    /// measures `−v ω_y`); `initialising` stays set until its 1σ is below
+    /// [`SPEED_KNOWN_SIGMA_M_S`].
+    pub initial_speed_sigma_m_s: f64,
+    /// Initial 1σ of roll and pitch after the alignment, degrees (default 10: the alignment takes
+    /// the mean accelerometer for gravity, which a vehicle that is already moving makes wrong by
+    /// its acceleration over g).
+    pub initial_tilt_sigma_deg: f64,
+    /// A rest is accepted only where the accelerometer's mean agrees with the gravity that the
+    /// attitude predicts, within 3σ of the tilt plus this margin, m/s² (default 0.2), and the
+    /// speed estimate is within 3σ (+[`REST_SPEED_MARGIN_M_S`]) of 0. A vehicle braking smoothly to a stop looks
+    /// steady to the detector for seconds; taken for rest, its deceleration reads as a pitch
+    /// (2 m/s² is 11.5°). A rest that holds 3 s beyond `rest_min_s` with the speed near 0 is
+    /// accepted whatever the gravity check says (no braking lasts that long at a standstill).
+    pub rest_gate_m_s2: f64,
+    /// Whether a speed input carries its sign (default false): an unsigned one (GNSS speed over
+    /// ground, OBD-II, most CAN speeds) takes the sign of the filter's own estimate, so that
+    /// reversing is not fed as driving forward. A negative input is always taken as signed.
+    pub speed_signed: bool,
+    /// Model error of the vertical channel, 1σ of its band-passed residual, m/s² (default 0.1;
+    /// infinite: not used). Over a crest or a dip the path turns in pitch and the vertical
+    /// accelerometer reads `−v ω_y`; band-passed (0.5–5 s) it measures the speed without the
+    /// suspension's fast pitching and without any constant offset (see [`VERTICAL_STEP_S`]).
+    pub vertical_noise_m_s2: f64,
+    /// The sensor's distance ahead of the rear axle, m (default 0; the estimate starts here). A
+    /// car turns about a point on its rear axle; a sensor ahead of it moves sideways in a turn
+    /// and sees `L ω̇_z` sideways and `−L ω_z²` along X (at full lock and 1.2 m, 0.5 m/s² each
+    /// way: 3° of tilt).
+    pub lever_arm_m: f64,
+    /// Initial 1σ of that distance, m (default 1.5; 0: `lever_arm_m` is known). Turns make it
+    /// observable.
+    pub lever_arm_sigma_m: f64,
+    /// Rest also ends as soon as the gyro departs by this much from its mean over the rest, °/s,
+    /// or by 4σ of its scatter at rest (default 0.3; infinite: only the detector decides). A
+    /// car pulling away squats before it has moved far; the rest's bias measurement would take
+    /// that pitch rate for gyro bias.
+    pub rest_exit_gyro_deg_s: f64,
 }
+
+/// An unsigned speed input below this is taken as "slower than this", not as a speed, m/s: its
+/// sign would follow the estimate's, and the estimate's the input's, through every stop.
+pub const UNSIGNED_SPEED_FLOOR_M_S: f64 = 0.3;
+
+/// A rest is accepted only where the speed estimate is within 3σ plus this of 0, m/s.
+pub const REST_SPEED_MARGIN_M_S: f64 = 0.2;
+
+/// The scatter at rest raises the exit thresholds by at most this factor, squared (2×): the
+/// steady time before a rest can hold the last of the braking, which is no shaking to ignore.
+const REST_EXIT_MOST: f64 = 4.0;
+
+/// Time constant of the low-pass that the rest's exit test looks at, s.
+pub const REST_EXIT_TAU_S: f64 = 0.05;
+
+/// The speed's 1σ below which it counts as known (`initialising` clears, for good), m/s.
+pub const SPEED_KNOWN_SIGMA_M_S: f64 = 1.0;
+
+/// The vertical channel's band: the fast and slow first-order low-passes whose difference it
+/// uses, s.
+pub const VERTICAL_BAND_S: (f64, f64) = (0.5, 5.0);
+/// Interval of the vertical measurement, s: the band-passed residual is correlated over about
+/// the fast time constant, so it is taken twice per time constant, not at every sample.
+pub const VERTICAL_STEP_S: f64 = 0.25;
+/// Relative error of the vertical channel's `−v ω_y`, 1σ (see `measure_vertical`).
+pub const VERTICAL_SCALE_ERROR: f64 = 0.2;
 
 impl Default for VehicleTiltParams {
     fn default() -> Self {
@@ -119,9 +188,17 @@ impl Default for VehicleTiltParams {
             rest_min_s: 1.5,
             rest_exit_m_s2: 0.2,
             alignment_s: 0.5,
-            initial_bias_sigma_deg_s: 0.5,
+            initial_bias_sigma_deg_s: 0.1,
             accel_saturation_m_s2: f64::INFINITY,
             mount_yaw_sigma_deg: 5.0,
+            initial_speed_sigma_m_s: 20.0,
+            initial_tilt_sigma_deg: 10.0,
+            rest_gate_m_s2: 0.2,
+            speed_signed: false,
+            vertical_noise_m_s2: 0.1,
+            lever_arm_m: 0.0,
+            lever_arm_sigma_m: 1.5,
+            rest_exit_gyro_deg_s: 0.3,
         }
     }
 }
@@ -130,7 +207,8 @@ impl Default for VehicleTiltParams {
 const DV: usize = 3;
 const DB: usize = 4;
 const DM: usize = 7;
-const N: usize = 8;
+const DL: usize = 8;
+const N: usize = 9;
 type Cov = SMatrix<f64, N, N>;
 type Row = SVector<f64, N>;
 
@@ -154,6 +232,42 @@ pub struct VehicleTiltState {
     /// (m/s)², and their count: their mean is smallest at the input's true age, which is how
     /// `inclino calibrate speed-delay` finds `speed_delay_s`.
     pub speed_residuals: (f64, u64),
+    /// The vertical channel's low-passes (see [`VERTICAL_BAND_S`]): the vertical residual
+    /// `f_z − g û_z` fast and slow, m/s², and the pitch rate `ω_y − b_y` fast and slow, rad/s.
+    pub vertical_band: [f64; 4],
+    /// Time since the last vertical measurement, s.
+    pub vertical_clock_s: f64,
+    /// Mean square of the vertical residual, (m/s²)².
+    pub vertical_residual_ms: f64,
+    /// The lateral residual low-passed over [`MODEL_ERROR_TAU_S`] (vibration averaged out),
+    /// m/s², and the mean square of that over 10 s, (m/s²)²: the model's own error, which the
+    /// reported 1σ of roll and pitch include (the covariance alone knows only the noise the
+    /// model admits).
+    pub model_error: (f64, f64),
+    /// The sensor's distance ahead of the rear axle, m.
+    pub lever_arm_m: f64,
+    /// The yaw rate low-passed over [`YAW_RATE_TAU_S`], rad/s (the car's turn, not the sensor's
+    /// vibration), and the last raw one: their difference over the time constant is the yaw
+    /// acceleration `ω̇_z`, low-passed, 90° late at high frequencies (so the sensor's vibration,
+    /// which the gyro sees a sample late, does not correlate with it).
+    pub yaw_rate_lp: [f64; 2],
+}
+
+/// Time constant of the low-pass of the lateral residual that measures the model's error, s.
+pub const MODEL_ERROR_TAU_S: f64 = 1.0;
+/// The reported 1σ of roll and pitch adds this many times the model's error (the low-passed
+/// lateral residual over g), squared: 2σ of it, so that the error stays within the reported 2σ
+/// for about 95 % of the time on the simulated drives.
+const MODEL_ERROR_SCALE_SQ: f64 = 4.0;
+
+/// Time constant of the yaw acceleration's differentiator, s.
+pub const YAW_RATE_TAU_S: f64 = 0.2;
+
+impl VehicleTiltState {
+    /// The yaw acceleration, rad/s².
+    fn yaw_accel_rad_s2(&self) -> f64 {
+        (self.yaw_rate_lp[1] - self.yaw_rate_lp[0]) / YAW_RATE_TAU_S
+    }
 }
 
 impl VehicleTiltState {
@@ -169,6 +283,70 @@ impl VehicleTiltState {
     }
 }
 
+/// Length of a rest window, s: longer than the rest's exit takes to notice a pull-away.
+pub const REST_WINDOW_S: f64 = 0.5;
+
+/// A window of a rest: the means it measured.
+#[derive(Debug, Clone, Copy)]
+struct RestWindow {
+    /// Mean specific force over the unsaturated samples, m/s² (`None`: all saturated).
+    accel_m_s2: Option<Vector3<f64>>,
+    /// Mean rate, rad/s.
+    gyro_rad_s: Vector3<f64>,
+    /// Length, s.
+    length_s: f64,
+    /// Mean sample interval, s.
+    sample_s: f64,
+}
+
+/// The rest's measurements, taken one window late: a window's means are used only once the
+/// next window is complete and still at rest. The last moments of a rest — a car that has just
+/// begun to pull away, before the exit test sees it — never reach the state: at rest every
+/// sample is a confident measurement of tilt and bias, and a pull-away's first 0.1 m/s² read as
+/// 0.6° of pitch and its squat as gyro bias.
+#[derive(Debug, Clone, Copy, Default)]
+struct RestWindows {
+    accel_sum: Vector3<f64>,
+    accel_n: u32,
+    gyro_sum: Vector3<f64>,
+    n: u32,
+    length_s: f64,
+    pending: Option<RestWindow>,
+}
+
+impl RestWindows {
+    /// Add a sample at rest; a window to measure with when one is due.
+    fn add(&mut self, sample: &ImuSample, saturated: bool, dt_s: f64) -> Option<RestWindow> {
+        if !saturated {
+            self.accel_sum += sample.accel_m_s2;
+            self.accel_n += 1;
+        }
+        self.gyro_sum += sample.gyro_rad_s;
+        self.n += 1;
+        self.length_s += dt_s;
+        if self.length_s < REST_WINDOW_S {
+            return None;
+        }
+        let done = RestWindow {
+            accel_m_s2: (self.accel_n > 0).then(|| self.accel_sum / f64::from(self.accel_n)),
+            gyro_rad_s: self.gyro_sum / f64::from(self.n),
+            length_s: self.length_s,
+            sample_s: self.length_s / f64::from(self.n),
+        };
+        let pending = self.pending.replace(done);
+        *self = Self {
+            pending: self.pending,
+            ..Self::default()
+        };
+        pending
+    }
+
+    /// The rest ended: what was not yet used is dropped.
+    fn clear(&mut self) {
+        *self = Self::default();
+    }
+}
+
 /// What a rest is compared with to see it end.
 #[derive(Debug, Clone, Copy)]
 struct RestReference {
@@ -177,6 +355,10 @@ struct RestReference {
     /// Squared departure from it that ends the rest: `rest_exit_m_s2²`, or 16× the scatter seen
     /// while steady (4σ) where the vehicle shakes more, (m/s²)².
     exit_sq: f64,
+    /// Mean rate over the rest, rad/s.
+    gyro_rad_s: Vector3<f64>,
+    /// Squared departure of the gyro from it that ends the rest, (rad/s)².
+    gyro_exit_sq: f64,
 }
 
 /// Spacing of the speed history, s.
@@ -252,9 +434,17 @@ pub struct VehicleTilt {
     rest: RestDetector,
     /// The current rest's mean specific force and exit threshold (see `rest_exit_m_s2`).
     rest_reference: Option<RestReference>,
-    /// Sum of squared accelerometer deviations and their count while steady, (m/s²)².
-    steady_scatter: (f64, u32),
+    /// Sums of squared accelerometer ((m/s²)²) and gyro ((rad/s)²) deviations from their means
+    /// while steady, and their count.
+    steady_scatter: (f64, f64, u32),
+    /// The accelerometer and gyro low-passed over [`REST_EXIT_TAU_S`], for the rest's exit
+    /// test (an idling engine's 30 Hz shaking averages out; a pull-away does not).
+    exit_lp: (Vector3<f64>, Vector3<f64>),
     speed_input_m_s: Option<f64>,
+    /// The rest's windows, used one late.
+    rest_windows: RestWindows,
+    /// Whether the speed has been known (1σ below [`SPEED_KNOWN_SIGMA_M_S`]) since the start.
+    speed_known: bool,
     /// Recent speed estimates, for a late speed input (`speed_delay_s`).
     speed_history: SpeedHistory,
     time_sign: f64,
@@ -274,6 +464,12 @@ impl VehicleTilt {
                 covariance: Self::initial_covariance(&params, None),
                 lateral_residual_ms: 0.0,
                 speed_residuals: (0.0, 0),
+                vertical_band: [0.0; 4],
+                vertical_clock_s: 0.0,
+                vertical_residual_ms: 0.0,
+                model_error: (0.0, 0.0),
+                lever_arm_m: params.lever_arm_m,
+                yaw_rate_lp: [0.0; 2],
             },
             alignment: Alignment::new(params.alignment_s),
             aligned: false,
@@ -283,7 +479,10 @@ impl VehicleTilt {
                 params.rest_min_s,
             ),
             rest_reference: None,
-            steady_scatter: (0.0, 0),
+            steady_scatter: (0.0, 0.0, 0),
+            exit_lp: (Vector3::zeros(), Vector3::zeros()),
+            rest_windows: RestWindows::default(),
+            speed_known: false,
             speed_input_m_s: None,
             speed_history: SpeedHistory::new(),
             time_sign: 1.0,
@@ -293,16 +492,17 @@ impl VehicleTilt {
 
     fn initial_covariance(p: &VehicleTiltParams, bias_var: Option<f64>) -> Cov {
         let mut c = Cov::zeros();
-        let tilt = sq(2f64.to_radians());
+        let tilt = sq(p.initial_tilt_sigma_deg.to_radians());
         c[(0, 0)] = tilt;
         c[(1, 1)] = tilt;
         c[(2, 2)] = sq(1f64.to_radians());
-        c[(DV, DV)] = 0.1;
+        c[(DV, DV)] = sq(p.initial_speed_sigma_m_s).max(1e-4);
         let b = bias_var.unwrap_or(sq(p.initial_bias_sigma_deg_s.to_radians()));
         for i in 0..3 {
             c[(DB + i, DB + i)] = b;
         }
         c[(DM, DM)] = sq(p.mount_yaw_sigma_deg.to_radians());
+        c[(DL, DL)] = sq(p.lever_arm_sigma_m);
         c
     }
 
@@ -349,10 +549,14 @@ impl VehicleTilt {
         }
         phi[(DV, 0)] = -G * c[(1, 0)] * dt;
         phi[(DV, 1)] = G * c[(0, 0)] * dt;
-        // v̇ = f_x + v ω_z ψ − g u_x (the velocity v [1, ψ, 0] turning with the body).
+        // v̇ = f_x + v ω_z ψ + L ω_z² − g u_x (the velocity v [1, ψ, 0] turning with the body;
+        // the sensor L ahead of the axle).
         let psi = st.mount_yaw_rad;
         phi[(DV, DV)] += w.z * psi * dt;
         phi[(DV, DM)] = st.speed_m_s * w.z * dt;
+        // (The car's yaw, not the sensor's vibration: the low-passed rate.)
+        let yaw_sq = sq(st.yaw_rate_lp[0]);
+        phi[(DV, DL)] = yaw_sq * dt;
         let cov = phi * st.covariance * phi.transpose();
         st.covariance = cov;
         let arw = p.gyro_noise_deg_s_rt_hz.to_radians();
@@ -362,8 +566,9 @@ impl VehicleTilt {
             st.covariance[(DB + i, DB + i)] += walk * walk * dt;
         }
         if use_f {
-            // v̇ = f_x + v ω_z ψ − g u_x; u is the third row of C.
-            st.speed_m_s += (f.x + st.speed_m_s * w.z * psi - G * c[(2, 0)]) * dt;
+            // u is the third row of C.
+            st.speed_m_s +=
+                (f.x + st.speed_m_s * w.z * psi + st.lever_arm_m * yaw_sq - G * c[(2, 0)]) * dt;
             let n = p.longitudinal_noise_m_s2_rt_hz;
             st.covariance[(DV, DV)] += n * n * dt;
         } else {
@@ -372,51 +577,161 @@ impl VehicleTilt {
             st.covariance[(DV, DV)] += n * n;
         }
         st.q *= quaternion_from_rotation_vector(&(w * dt));
+        let k = (dt / YAW_RATE_TAU_S).min(1.0);
+        let lp = &mut st.yaw_rate_lp;
+        lp[0] += (w.z - lp[0]) * k;
+        lp[1] = w.z;
     }
 
     /// The rest detector, and the early end of a rest when the specific force leaves its mean
     /// over the rest (`rest_exit_m_s2`).
     fn update_rest(&mut self, sample: &ImuSample, dt_s: f64) -> bool {
-        let f = sample.accel_m_s2;
-        let at_rest = self.rest.update(&sample.gyro_rad_s, &f, dt_s);
+        let at_rest = self
+            .rest
+            .update(&sample.gyro_rad_s, &sample.accel_m_s2, dt_s);
+        // (The first sample starts the low-pass.)
+        let k = if dt_s == 0.0 {
+            1.0
+        } else {
+            (dt_s / REST_EXIT_TAU_S).min(1.0)
+        };
+        self.exit_lp.0 += (sample.accel_m_s2 - self.exit_lp.0) * k;
+        self.exit_lp.1 += (sample.gyro_rad_s - self.exit_lp.1) * k;
+        let (f, gyro) = self.exit_lp;
         // The scatter of the accelerometer about its mean while steady (an idling engine's
         // shaking), so that the exit test looks for a departure well beyond it.
         let scatter = &mut self.steady_scatter;
         if self.rest.steady_s() == 0.0 {
-            *scatter = (0.0, 0);
+            *scatter = (0.0, 0.0, 0);
         } else {
             scatter.0 += (f - self.rest.mean_accel_m_s2()).norm_squared();
-            scatter.1 += 1;
+            scatter.1 += (gyro - self.rest.mean_gyro_rad_s()).norm_squared();
+            scatter.2 += 1;
         }
         if !at_rest {
             self.rest_reference = None;
             return false;
         }
-        let (sum, n) = *scatter;
-        let exit_sq = sq(self.params.rest_exit_m_s2);
-        let reference = self.rest_reference.get_or_insert_with(|| RestReference {
-            accel_m_s2: self.rest.mean_accel_m_s2(),
-            exit_sq: exit_sq.max(16.0 * sum / f64::from(n.max(1))),
-        });
-        if (f - reference.accel_m_s2).norm_squared() >= reference.exit_sq {
-            self.rest.restart();
-            self.rest_reference = None;
-            self.steady_scatter = (0.0, 0);
+        let (sum, sum_gyro, n) = *scatter;
+        if self.rest_reference.is_none() && self.aligned && !self.rest_is_plausible() {
+            // Steady, but not standing still: braking smoothly, or cruising on a smooth road.
             return false;
         }
-        // A slow mean (2 s): it follows the sensor's drift at rest, not an acceleration.
-        reference.accel_m_s2 += (f - reference.accel_m_s2) * (dt_s / 2.0).min(1.0);
+        let exit_sq = sq(self.params.rest_exit_m_s2);
+        let gyro_exit_sq = sq(self.params.rest_exit_gyro_deg_s.to_radians());
+        let n = f64::from(n.max(1));
+        let reference = self.rest_reference.get_or_insert_with(|| RestReference {
+            accel_m_s2: self.rest.mean_accel_m_s2(),
+            exit_sq: exit_sq.max((16.0 * sum / n).min(REST_EXIT_MOST * exit_sq)),
+            gyro_rad_s: self.rest.mean_gyro_rad_s(),
+            gyro_exit_sq: gyro_exit_sq
+                .max((16.0 * sum_gyro / n).min(REST_EXIT_MOST * gyro_exit_sq)),
+        });
+        // A speed input that says the vehicle moves ends the rest too.
+        let moving = self
+            .speed_input_m_s
+            .is_some_and(|v| v.abs() > REST_SPEED_MARGIN_M_S);
+        if moving
+            || (f - reference.accel_m_s2).norm_squared() >= reference.exit_sq
+            || (gyro - reference.gyro_rad_s).norm_squared() >= reference.gyro_exit_sq
+        {
+            self.rest.restart();
+            self.rest_reference = None;
+            self.steady_scatter = (0.0, 0.0, 0);
+            return false;
+        }
+        // Slow means (10 s): they follow the sensor's drift at rest, not a motion.
+        let k = (dt_s / 10.0).min(1.0);
+        reference.accel_m_s2 += (f - reference.accel_m_s2) * k;
+        reference.gyro_rad_s += (gyro - reference.gyro_rad_s) * k;
         true
+    }
+
+    /// The vertical channel: `f_z − g u_z = −v ω_y` over the road's crests and dips, band-passed
+    /// (the suspension's fast pitching turns the body, not the path; a constant offset of the
+    /// accelerometer or the gyro is removed), one scalar measurement every [`VERTICAL_STEP_S`].
+    fn measure_vertical(
+        &mut self,
+        dx: &mut Row,
+        f: &Vector3<f64>,
+        w: &Vector3<f64>,
+        c: &Matrix3<f64>,
+        dt_s: f64,
+    ) {
+        let sigma = self.params.vertical_noise_m_s2;
+        if !sigma.is_finite() {
+            return;
+        }
+        let st = &mut self.state;
+        let e = f.z - G * c[(2, 2)];
+        let (kf, ks) = (
+            (dt_s / VERTICAL_BAND_S.0).min(1.0),
+            (dt_s / VERTICAL_BAND_S.1).min(1.0),
+        );
+        let b = &mut st.vertical_band;
+        b[0] += (e - b[0]) * kf;
+        b[1] += (e - b[1]) * ks;
+        b[2] += (w.y - b[2]) * kf;
+        b[3] += (w.y - b[3]) * ks;
+        st.vertical_clock_s += dt_s;
+        if st.vertical_clock_s < VERTICAL_STEP_S {
+            return;
+        }
+        st.vertical_clock_s = 0.0;
+        let (band_e, band_w) = (b[0] - b[1], b[2] - b[3]);
+        let mut h = Row::zeros();
+        h[DV] = -band_w;
+        let r = band_e + st.speed_m_s * band_w;
+        // The body's own pitching in the band (suspension, load transfer) makes the measured
+        // `ω_y` larger than the path's turn rate: a scale error, so part of the model error is
+        // proportional to the signal.
+        let scale = VERTICAL_SCALE_ERROR * st.speed_m_s * band_w;
+        st.vertical_residual_ms += (r * r - st.vertical_residual_ms) * 0.05;
+        self.measure(dx, &h, r, sigma * sigma + scale * scale);
+    }
+
+    /// Whether a rest the detector reports agrees with the state (see `rest_gate_m_s2`): the
+    /// speed estimate near 0, the gyro's mean near the bias (a car at rest does not turn; the
+    /// detector lets a slow 1 °/s through), and the accelerometer's mean near the gravity of the
+    /// attitude.
+    fn rest_is_plausible(&self) -> bool {
+        let p = &self.state.covariance;
+        let v = self.state.speed_m_s;
+        if v.abs() > 3.0 * libm::sqrt(p[(DV, DV)].max(0.0)) + REST_SPEED_MARGIN_M_S {
+            return false;
+        }
+        let turn = self.rest.mean_gyro_rad_s() - self.state.bias_rad_s;
+        let bias_var = p[(DB, DB)]
+            .max(p[(DB + 1, DB + 1)])
+            .max(p[(DB + 2, DB + 2)]);
+        if turn.norm_squared() > 9.0 * bias_var + sq(self.params.rest_exit_gyro_deg_s.to_radians())
+        {
+            return false;
+        }
+        if self.rest.steady_s() >= self.params.rest_min_s + 3.0 {
+            return true;
+        }
+        let c = dcm_from_quaternion(&self.state.q);
+        let gravity = Vector3::new(c[(2, 0)], c[(2, 1)], c[(2, 2)]) * G;
+        let miss_sq = (self.rest.mean_accel_m_s2() - gravity).norm_squared();
+        miss_sq <= 9.0 * G * G * (p[(0, 0)] + p[(1, 1)]) + sq(self.params.rest_gate_m_s2)
     }
 
     fn inject(&mut self, dx: &Row) {
         let st = &mut self.state;
         let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
+        let up_z = dcm_from_quaternion(&st.q)[(2, 2)];
         st.q = quaternion_from_rotation_vector(&dtheta) * st.q;
         st.q.renormalize_fast();
+        // A correction of the attitude is no vertical acceleration: both low-passes of the
+        // vertical residual move with it, so the band does not see it.
+        let shift = -G * (dcm_from_quaternion(&st.q)[(2, 2)] - up_z);
+        st.vertical_band[0] += shift;
+        st.vertical_band[1] += shift;
         st.speed_m_s += dx[DV];
         st.bias_rad_s += Vector3::new(dx[DB], dx[DB + 1], dx[DB + 2]);
         st.mount_yaw_rad += dx[DM];
+        st.lever_arm_m += dx[DL];
         let sym = (st.covariance + st.covariance.transpose()) * 0.5;
         st.covariance = sym;
     }
@@ -440,6 +755,9 @@ impl Filter for VehicleTilt {
         let p = self.params;
         let saturated = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         let at_rest = self.update_rest(sample, dt_s);
+        if !at_rest {
+            self.rest_windows.clear();
+        }
         self.status.at_rest = at_rest;
         self.status.accel_rejected = saturated;
         self.status.accel_weight = if saturated { 0.0 } else { 1.0 };
@@ -449,10 +767,12 @@ impl Filter for VehicleTilt {
                 self.state.q = quaternion_from_dcm(&c);
             }
             self.aligned = done;
-            self.status.initialising = !done;
+            self.status.initialising = true;
             return UpdateOutcome::Applied;
         }
-        self.status.initialising = false;
+        // Initialising until the speed has once been known (its 1σ tells the rest).
+        self.speed_known |= self.state.covariance[(DV, DV)] <= sq(SPEED_KNOWN_SIGMA_M_S);
+        self.status.initialising = !self.speed_known;
         let f = sample.accel_m_s2;
         let c = dcm_from_quaternion(&self.state.q);
         let w = sample.gyro_rad_s - self.state.bias_rad_s;
@@ -463,45 +783,46 @@ impl Filter for VehicleTilt {
         let mut dx = Row::zeros();
         let v = self.state.speed_m_s;
         if at_rest {
-            if !saturated {
-                let var = p.rest_accel_noise_m_s2 * p.rest_accel_noise_m_s2;
-                for j in 0..3 {
-                    let (a, b) = du(j);
-                    let mut h = Row::zeros();
-                    h[0] = G * a;
-                    h[1] = G * b;
-                    self.measure(&mut dx, &h, f[j] - G * c[(2, j)], var);
-                }
-            }
             if self.speed_input_m_s.is_none() {
                 // Zero-velocity update (a speed input, where there is one, knows better).
                 let mut h = Row::zeros();
                 h[DV] = 1.0;
                 self.measure(&mut dx, &h, -v, 1e-4);
             }
-            let var = sq(p.gyro_noise_deg_s_rt_hz.to_radians()) / dt_s.max(1e-6);
-            for j in 0..3 {
-                let mut h = Row::zeros();
-                h[DB + j] = 1.0;
-                self.measure(
-                    &mut dx,
-                    &h,
-                    sample.gyro_rad_s[j] - self.state.bias_rad_s[j],
-                    var,
-                );
+            // Gravity and the bias from the rest's windows, one window late (see `RestWindows`).
+            if let Some(w) = self.rest_windows.add(sample, saturated, dt_s) {
+                let var = sq(p.rest_accel_noise_m_s2) * w.sample_s / w.length_s;
+                if let Some(mean_f) = w.accel_m_s2 {
+                    for j in 0..3 {
+                        let (a, b) = du(j);
+                        let mut h = Row::zeros();
+                        h[0] = G * a;
+                        h[1] = G * b;
+                        self.measure(&mut dx, &h, mean_f[j] - G * c[(2, j)], var);
+                    }
+                }
+                let var = sq(p.gyro_noise_deg_s_rt_hz.to_radians()) / w.length_s;
+                for j in 0..3 {
+                    let mut h = Row::zeros();
+                    h[DB + j] = 1.0;
+                    self.measure(&mut dx, &h, w.gyro_rad_s[j] - self.state.bias_rad_s[j], var);
+                }
             }
         } else if !saturated {
             let (a, b) = du(1);
             let mut h = Row::zeros();
             h[0] = G * a;
             h[1] = G * b;
-            // f_y = v̇ ψ + v ω_z + g u_y, with v̇ = f_x + v ω_z ψ − g u_x.
+            // f_y = v̇ ψ + v ω_z + L ω̇_z + g u_y, with v̇ = f_x + v ω_z ψ + L ω_z² − g u_x.
             let psi = self.state.mount_yaw_rad;
-            let a_x = f.x + v * w.z * psi - G * c[(2, 0)];
+            let lever = self.state.lever_arm_m;
+            let a_x = f.x + v * w.z * psi + lever * sq(self.state.yaw_rate_lp[0]) - G * c[(2, 0)];
+            let yaw_accel = self.state.yaw_accel_rad_s2();
             h[DV] = w.z;
             h[DB + 2] = -v;
             h[DM] = a_x;
-            let r = f.y - G * c[(2, 1)] - v * w.z - a_x * psi;
+            h[DL] = yaw_accel;
+            let r = f.y - G * c[(2, 1)] - v * w.z - a_x * psi - lever * yaw_accel;
             // The model error is what the residuals show, where they show more than the setting
             // (rough ground: bounce and body roll).
             let mut var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
@@ -511,6 +832,10 @@ impl Filter for VehicleTilt {
                 var = var.max(self.state.lateral_residual_ms);
             }
             self.measure(&mut dx, &h, r, var);
+            let me = &mut self.state.model_error;
+            me.0 += (r - me.0) * (dt_s / MODEL_ERROR_TAU_S).min(1.0);
+            me.1 += (me.0 * me.0 - me.1) * (dt_s / 10.0).min(1.0);
+            self.measure_vertical(&mut dx, &f, &w, &c, dt_s);
         }
         if let Some(speed) = self.speed_input_m_s.take() {
             let mut h = Row::zeros();
@@ -523,7 +848,20 @@ impl Filter for VehicleTilt {
             } else {
                 v
             };
-            let r = self.time_sign * speed - then;
+            // An unsigned input takes the sign of the estimate it is compared with; while the
+            // speed is unknown (a start in motion) and its sign with it, forward.
+            // Below a walking pace an unsigned input says only that: the sign is left to the
+            // accelerometer, which tells a departure forward from one in reverse.
+            let sigma_v = libm::sqrt(self.state.covariance[(DV, DV)].max(0.0));
+            let unsigned = !(p.speed_signed || speed < 0.0);
+            let (signed, var) = if unsigned && speed < UNSIGNED_SPEED_FLOOR_M_S {
+                (0.0, var.max(sq(UNSIGNED_SPEED_FLOOR_M_S) / 3.0))
+            } else if !unsigned || (sigma_v > SPEED_KNOWN_SIGMA_M_S && then.abs() < sigma_v) {
+                (self.time_sign * speed, var)
+            } else {
+                (libm::copysign(speed, then), var)
+            };
+            let r = signed - then;
             self.state.speed_residuals.0 += r * r;
             self.state.speed_residuals.1 += 1;
             self.measure(&mut dx, &h, r, var);
@@ -546,8 +884,9 @@ impl Filter for VehicleTilt {
         let (s, co) = (libm::sin(psi), libm::cos(psi));
         let p = &self.state.covariance;
         let (xx, xy, yy) = (p[(0, 0)], p[(0, 1)], p[(1, 1)]);
-        let roll = co * co * xx + 2.0 * co * s * xy + s * s * yy;
-        let pitch = s * s * xx - 2.0 * co * s * xy + co * co * yy;
+        let model = MODEL_ERROR_SCALE_SQ * self.state.model_error.1 / (G * G);
+        let roll = co * co * xx + 2.0 * co * s * xy + s * s * yy + model;
+        let pitch = s * s * xx - 2.0 * co * s * xy + co * co * yy + model;
         FilterStatus {
             roll_sigma_rad: libm::sqrt(roll.max(0.0)),
             pitch_sigma_rad: libm::sqrt(pitch.max(0.0)),
@@ -592,6 +931,7 @@ impl Filter for VehicleTilt {
             self.state.mount_yaw_rad,
         );
         let yaw_var = self.state.covariance[(DM, DM)];
+        let (lever, lever_var) = (self.state.lever_arm_m, self.state.covariance[(DL, DL)]);
         let bias_var = self.state.covariance[(DB, DB)]
             .max(self.state.covariance[(DB + 1, DB + 1)])
             .max(self.state.covariance[(DB + 2, DB + 2)]);
@@ -605,6 +945,8 @@ impl Filter for VehicleTilt {
         // So does the mount's misalignment: it belongs to the installation.
         self.state.mount_yaw_rad = yaw;
         self.state.covariance[(DM, DM)] = yaw_var;
+        self.state.lever_arm_m = lever;
+        self.state.covariance[(DL, DL)] = lever_var;
         self.time_sign = sign;
     }
 }
@@ -648,6 +990,190 @@ mod tests {
             v += v_dot * DT;
             out
         })
+    }
+
+    /// A drive on a road tilted by `tilt` (roll, pitch) with the speed `v(t)` and yaw rate
+    /// `r(t)` given as functions (value, derivative), the sensor `lever_m` ahead of the rear
+    /// axle: `f = [v̇ − L r², v r + L ṙ, 0] + g u` plus the road's vertical vibration.
+    fn road_drive(
+        n: usize,
+        tilt: (f64, f64),
+        lever_m: f64,
+        v: impl Fn(f64) -> (f64, f64),
+        r: impl Fn(f64) -> (f64, f64),
+    ) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
+        let mut c = EulerZyx::new(tilt.0, tilt.1, 0.0).to_dcm();
+        (0..n).map(move |i| {
+            let t = i as f64 * DT;
+            let ((speed, accel), (yaw, yaw_dot)) = (v(t), r(t));
+            let w = c.transpose() * Vector3::z() * yaw;
+            let road = 1.5 * speed.abs() / (speed.abs() + 2.0)
+                * (2.0 * core::f64::consts::PI * 9.0 * t).sin();
+            let f = Vector3::new(
+                accel - lever_m * w.z * w.z,
+                speed * w.z + lever_m * yaw_dot * (c.transpose() * Vector3::z()).z,
+                -speed * w.y,
+            ) + up_in_body(&c) * (G + road);
+            let out = (t, ImuSample::new(w, f), c, speed);
+            c *= dcm_from_rotation_vector(&(w * DT));
+            out
+        })
+    }
+
+    /// A smooth pulse of `peak` over `[t0, t0 + len]` (value, derivative).
+    fn pulse(t: f64, t0: f64, len: f64, peak: f64) -> (f64, f64) {
+        let x = (t - t0) / len;
+        if !(0.0..1.0).contains(&x) {
+            return (0.0, 0.0);
+        }
+        let s = libm::sin(core::f64::consts::PI * x);
+        let c = libm::cos(core::f64::consts::PI * x);
+        (
+            peak * s * s,
+            peak * 2.0 * s * c * core::f64::consts::PI / len,
+        )
+    }
+
+    #[test]
+    fn switched_on_at_speed_it_finds_the_speed_in_the_turns_and_says_so_until_then() {
+        // The log starts at 10 m/s on a road pitched 3° (no rest to align on), turns left and
+        // right from 20 s; the speed is unknown at first and `initialising` says so.
+        let turns = |t: f64| {
+            let (a, da) = pulse(t, 20.0, 8.0, 0.25);
+            let (b, db) = pulse(t, 35.0, 8.0, -0.25);
+            (a + b, da + db)
+        };
+        let mut f = VehicleTilt::default();
+        let (mut init_before, mut init_after, mut worst_late) = (0, 0, 0.0f64);
+        for (t, s, c, v) in road_drive(6000, (0.0, 3f64.to_radians()), 0.0, |_| (10.0, 0.0), turns)
+        {
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if t > 1.0 && t < 15.0 {
+                init_before += usize::from(f.status().initialising);
+            }
+            if t > 50.0 {
+                init_after += usize::from(f.status().initialising);
+                worst_late = worst_late.max(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+                assert!(
+                    (f.state().speed_m_s - v).abs() < 0.5,
+                    "speed {} at {t}",
+                    f.state().speed_m_s
+                );
+            }
+        }
+        assert!(
+            init_before > 1300,
+            "initialising for {init_before} samples before the turns"
+        );
+        assert_eq!(init_after, 0, "still initialising after the turns");
+        assert!(
+            worst_late.to_degrees() < 0.5,
+            "tilt error after the turns {}°",
+            worst_late.to_degrees()
+        );
+    }
+
+    #[test]
+    fn braking_steadily_to_a_stop_is_not_taken_for_a_rest_on_a_slope() {
+        // 10 m/s, then 2 m/s² of steady braking from 20 s to a standstill at 25 s (smooth, no
+        // vibration at low speed to speak of): the detector sees a steady sensor for seconds;
+        // taken for rest, the deceleration would read as 11.5° of pitch.
+        let speed = |t: f64| match t {
+            t if t < 20.0 => (10.0, 0.0),
+            t if t < 25.0 => (10.0 - 2.0 * (t - 20.0), -2.0),
+            _ => (0.0, 0.0),
+        };
+        let mut f = VehicleTilt::default();
+        let mut worst = 0.0f64;
+        let turns = |t: f64| pulse(t, 5.0, 8.0, 0.2);
+        for (t, s, c, _) in road_drive(3500, (0.0, 0.0), 0.0, speed, turns) {
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if t > 15.0 {
+                worst = worst.max(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+        }
+        assert!(
+            worst.to_degrees() < 0.5,
+            "tilt error while stopping {}°",
+            worst.to_degrees()
+        );
+        assert!(f.status().at_rest, "the standstill is a rest");
+    }
+
+    #[test]
+    fn an_unsigned_speed_while_reversing_takes_the_sign_of_the_estimate() {
+        // At rest, then reversing at 2 m/s for 20 s with a turn, then forward: the speed input
+        // is the magnitude only, as GNSS and OBD-II give it.
+        let speed = |t: f64| {
+            let (a, da) = pulse(t, 10.0, 30.0, -2.0);
+            let (b, db) = pulse(t, 45.0, 30.0, 4.0);
+            (a + b, da + db)
+        };
+        let turns = |t: f64| pulse(t, 18.0, 10.0, 0.15);
+        let mut f = VehicleTilt::default();
+        let (mut worst, mut sign_ok) = (0.0f64, true);
+        for (t, s, c, v) in road_drive(8000, (0.02, -0.03), 0.0, speed, turns) {
+            if t > 0.0 && (t * 5.0).fract() < 1e-6 {
+                f.set_speed(v.abs());
+            }
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if v.abs() > 0.5 {
+                sign_ok &= f.state().speed_m_s.signum() == v.signum();
+            }
+            if t > 5.0 {
+                worst = worst.max(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+        }
+        assert!(sign_ok, "the speed estimate took the wrong sign");
+        assert!(
+            worst.to_degrees() < 0.5,
+            "tilt error {}°",
+            worst.to_degrees()
+        );
+    }
+
+    #[test]
+    fn a_sensor_ahead_of_the_rear_axle_is_found_in_the_turns() {
+        // 1.5 m ahead of the rear axle, 6 m/s through three sharp turns (0.5 rad/s).
+        let turns = |t: f64| {
+            let (a, da) = pulse(t, 15.0, 6.0, 0.5);
+            let (b, db) = pulse(t, 30.0, 6.0, -0.5);
+            let (c, dc) = pulse(t, 45.0, 6.0, 0.5);
+            (a + b + c, da + db + dc)
+        };
+        let speed = |t: f64| pulse(t, 8.0, 60.0, 6.0);
+        let run = |sigma_m: f64| {
+            let mut f = VehicleTilt::new(VehicleTiltParams {
+                lever_arm_sigma_m: sigma_m,
+                ..VehicleTiltParams::default()
+            });
+            let mut err = crate::metrics::ErrorStats::default();
+            for (t, s, c, _) in road_drive(7500, (0.0, 0.0), 1.5, speed, turns) {
+                f.update(&s, if t == 0.0 { 0.0 } else { DT });
+                if t > 10.0 {
+                    err.add(inclination_error_rad(
+                        &quaternion_from_dcm(&c),
+                        &f.attitude(),
+                    ));
+                }
+            }
+            (err.rms().to_degrees(), f.state().lever_arm_m)
+        };
+        let ((estimated, lever), (ignored, _)) = (run(1.5), run(0.0));
+        assert!((lever - 1.5).abs() < 0.3, "lever arm {lever} m");
+        assert!(
+            estimated < 0.5 * ignored,
+            "{estimated}° estimated, {ignored}° ignored"
+        );
     }
 
     #[test]
@@ -714,9 +1240,11 @@ mod tests {
             "the detector alone left rest after {late} s"
         );
         assert!(with_exit < 0.1, "tilt error {with_exit}°");
+        // Without the exit test the rest goes on while the vehicle accelerates (the detector
+        // alone never ends it here), and the error is several times larger.
         assert!(
-            detector_only > 1.0,
-            "tilt error without the exit {detector_only}°"
+            detector_only > 3.0 * with_exit,
+            "tilt error {with_exit}° with the exit, {detector_only}° without"
         );
     }
 

@@ -13,12 +13,15 @@ use inclino_core::{Filter, ImuSample};
 use inclino_io::plot::{LineChart, Series};
 use inclino_sim::scenario::{build, simulate, ScenarioOptions, SimSample};
 use inclino_sim::sensor::{Sensor, SensorProfile};
-use inclino_sim::speed_sensor::SpeedSensor;
+use inclino_sim::speed_sensor::{SpeedSensor, SPEED_SOURCE_NAMES};
 use inclino_sim::trajectory::VEHICLE_VARIANTS;
 use serde_json::json;
 
 use crate::drift_fit::slope_with_ci;
-use crate::filter_choice::{gnss_experiment_filters, vehicle_experiment_filters, FilterOptions};
+use crate::filter_choice::{
+    gnss_experiment_filters, speed_source_experiment_filters, vehicle_experiment_filters,
+    FilterOptions,
+};
 use crate::progress;
 
 /// `inclino experiment` subcommands.
@@ -38,7 +41,7 @@ pub struct ExperimentArgs {
 }
 
 /// Options common to both experiments.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct Common {
     /// Seed of the simulation.
     #[arg(long, default_value_t = 1)]
@@ -138,14 +141,42 @@ pub struct StaticArgs {
 /// Arguments of `inclino experiment vehicle`.
 #[derive(Debug, Args)]
 pub struct VehicleArgs {
-    /// Drive: vehicle, vehicle-gentle, vehicle-rough.
+    /// Drive: vehicle, vehicle-gentle, vehicle-rough (off-road), town, highway (roads: stops,
+    /// reversing, side slip, the sensor ahead of the rear axle; highway starts at speed).
     #[arg(long, default_value = "vehicle", value_name = "NAME")]
     pub variant: String,
     /// Length of the drive, s (default 300).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
+    /// Drives to run, `A-B` or `N` (default: --seed): the table then gives the mean RMSE over
+    /// the drives, the worst drive's RMSE and the worst error of any.
+    #[arg(long, value_name = "A-B")]
+    pub seeds: Option<String>,
+    /// Road drives: the speed at the start, m/s (a log that begins while driving).
+    #[arg(long, value_name = "M_S", allow_negative_numbers = true)]
+    pub start_speed_m_s: Option<f64>,
+    /// Road drives: the sensor turned in the car, `ROLL,PITCH[,YAW]` degrees (windscreen:
+    /// pitched; floor box: yawed). The truth is the sensor's attitude, which the filters
+    /// estimate.
+    #[arg(long, value_name = "R,P[,Y]", allow_negative_numbers = true)]
+    pub mount_deg: Option<String>,
     #[command(flatten)]
     pub common: Common,
+}
+
+/// `A-B` or `N` → the seeds.
+fn parse_seeds(text: &str) -> Result<Vec<u64>> {
+    let bad =
+        || format!("--seeds wants `A-B` or `N` (whole numbers, at most 1000 drives), got `{text}`");
+    let (a, b) = match text.split_once('-') {
+        Some((a, b)) => (a.trim().parse::<u64>(), b.trim().parse::<u64>()),
+        None => (text.trim().parse::<u64>(), text.trim().parse::<u64>()),
+    };
+    let (a, b) = (a.with_context(bad)?, b.with_context(bad)?);
+    if b < a || b - a >= 1000 {
+        bail!(bad());
+    }
+    Ok((a..=b).collect())
 }
 
 /// Simulated samples in SI units with their truth.
@@ -199,7 +230,12 @@ enum SpeedFeed<'a> {
     Fixes(&'a [f64]),
 }
 
-fn run_filter(f: &mut dyn Filter, run: &Run, speed: SpeedFeed) -> Vec<UnitQuaternion<f64>> {
+/// The filter's attitude and its 1σ roll and pitch (rad) at every sample.
+fn run_filter(
+    f: &mut dyn Filter,
+    run: &Run,
+    speed: SpeedFeed,
+) -> Vec<(UnitQuaternion<f64>, (f64, f64))> {
     let mut prev_t: Option<f64> = None;
     run.samples
         .iter()
@@ -217,7 +253,8 @@ fn run_filter(f: &mut dyn Filter, run: &Run, speed: SpeedFeed) -> Vec<UnitQuater
                 f.set_speed(v);
             }
             f.update(x, dt);
-            f.attitude()
+            let st = f.status();
+            (f.attitude(), (st.roll_sigma_rad, st.pitch_sigma_rad))
         })
         .collect()
 }
@@ -304,7 +341,10 @@ fn run_static(a: &StaticArgs) -> Result<()> {
     for (label, opts) in &settings {
         let mut f = opts.build()?;
         let att = run_filter(f.as_mut(), &run, SpeedFeed::None);
-        let angles: Vec<EulerZyx> = att.iter().map(EulerZyx::from_quaternion).collect();
+        let angles: Vec<EulerZyx> = att
+            .iter()
+            .map(|(q, _)| EulerZyx::from_quaternion(q))
+            .collect();
         let t: Vec<f64> = idx.iter().map(|&i| times[i]).collect();
         let pitch: Vec<f64> = idx
             .iter()
@@ -431,137 +471,314 @@ fn run_static(a: &StaticArgs) -> Result<()> {
     Ok(())
 }
 
-fn run_vehicle(a: &VehicleArgs) -> Result<()> {
-    let c = &a.common;
-    if !VEHICLE_VARIANTS.contains(&a.variant.as_str()) {
-        bail!(
-            "unknown variant `{}`; valid variants: {}",
-            a.variant,
-            VEHICLE_VARIANTS.join(", ")
-        );
-    }
-    let o = ScenarioOptions {
-        duration_s: a.duration,
-        seed: c.seed,
-        ..Default::default()
-    };
-    let run = simulate_run(
-        &a.variant,
-        &o,
-        c,
-        None,
-        inclino_core::Calibration::default(),
-    )?;
-    // The speed-aided rows read the drive's speed (the marker value NaN asks for it); the last
-    // ones a GNSS receiver's fixes of it.
-    let gnss = SpeedSensor::gnss();
-    let drive_speed: Vec<(f64, f64)> = run
+/// Where a row's speed input comes from.
+#[derive(Clone, Copy)]
+enum Feed {
+    None,
+    /// The drive's exact, signed speed at every sample.
+    Exact,
+    /// The fixes of the `i`-th speed source.
+    Source(usize),
+}
+
+/// One row's figures summed over the drives.
+#[derive(Default)]
+struct RowStats {
+    drives: usize,
+    pitch_rms_sum: f64,
+    roll_rms_sum: f64,
+    incl_rms_sum: f64,
+    worst_incl_rms: f64,
+    pitch_max: f64,
+    roll_max: f64,
+    incl_max: f64,
+    /// Scored samples whose roll and pitch errors are both within 2σ, and those with a 1σ.
+    within_2sigma: (u64, u64),
+    /// The longest time after the first turn until the error stays below 0.5°, s (drives that
+    /// start in motion).
+    settle_after_turn_s: Option<f64>,
+}
+
+/// How long after the first turn (true yaw rate above 0.03 rad/s) the inclination error of a
+/// drive that starts in motion first falls below 0.5° and stays there for 10 s, s (the end of
+/// the drive where it never does).
+fn settle_after_first_turn(run: &Run, incl_deg: &[f64]) -> Option<f64> {
+    let turn = run
         .samples
         .iter()
-        .map(|s| (s.t_s, s.speed_m_s.unwrap_or(0.0)))
+        .find(|s| s.true_gyro_rad_s.z.abs() > 0.03)?
+        .t_s;
+    let mut since: Option<f64> = None;
+    for (s, e) in run.samples.iter().zip(incl_deg) {
+        if s.t_s < turn {
+            continue;
+        }
+        match (since, *e < 0.5) {
+            (None, true) => since = Some(s.t_s),
+            (Some(_), false) => since = None,
+            (Some(t0), true) if s.t_s - t0 >= 10.0 => return Some(t0 - turn),
+            _ => {}
+        }
+    }
+    run.samples.last().map(|s| s.t_s - turn)
+}
+
+fn run_vehicle(a: &VehicleArgs) -> Result<()> {
+    let c = &a.common;
+    let road = inclino_sim::road::ROAD_VARIANTS.contains(&a.variant.as_str());
+    if !(VEHICLE_VARIANTS.contains(&a.variant.as_str()) || road) {
+        bail!(
+            "unknown variant `{}`; valid variants: {}, {}",
+            a.variant,
+            VEHICLE_VARIANTS.join(", "),
+            inclino_sim::road::ROAD_VARIANTS.join(", ")
+        );
+    }
+    if !road && (a.start_speed_m_s.is_some() || a.mount_deg.is_some()) {
+        bail!("--start-speed-m-s and --mount-deg are options of the road drives (town, highway)");
+    }
+    let mount_deg = match &a.mount_deg {
+        Some(m) => {
+            let e = crate::commands::simulate::parse_mount_deg(m)?.angles();
+            [e.roll_rad, e.pitch_rad, e.yaw_rad].map(f64::to_degrees)
+        }
+        None => [0.0; 3],
+    };
+    let seeds = match &a.seeds {
+        Some(t) => parse_seeds(t)?,
+        None => vec![c.seed],
+    };
+    // The speed sources, and the rows: the baselines, the profiles with the exact speed, the
+    // vehicle profile fed by each source (told its age), and the GNSS rows of a source not
+    // told its age and of the general profile.
+    let sources: Vec<(&str, SpeedSensor)> = SPEED_SOURCE_NAMES
+        .iter()
+        .filter_map(|n| SpeedSensor::named(n).map(|s| (*n, s)))
         .collect();
-    let fixes = gnss.fixes(&drive_speed, c.seed);
-    let mut settings: Vec<(String, FilterOptions, SpeedFeed)> = vehicle_experiment_filters()
+    let gnss_index = sources.iter().position(|(n, _)| *n == "gnss").unwrap_or(0);
+    let mut settings: Vec<(String, FilterOptions, Feed)> = vehicle_experiment_filters()
         .into_iter()
         .map(|(label, o)| {
             let feed = if o.speed_m_s.is_some_and(f64::is_nan) {
-                SpeedFeed::Exact
+                Feed::Exact
             } else {
-                SpeedFeed::None
+                Feed::None
             };
             (label, o, feed)
         })
         .collect();
-    for (label, o) in gnss_experiment_filters(&gnss) {
-        settings.push((label, o, SpeedFeed::Fixes(&fixes)));
+    for (i, (label, o)) in speed_source_experiment_filters(&sources)
+        .into_iter()
+        .enumerate()
+    {
+        settings.push((label, o, Feed::Source(i)));
+    }
+    for (label, o) in gnss_experiment_filters(&sources[gnss_index].1)
+        .into_iter()
+        .skip(1)
+    {
+        settings.push((label, o, Feed::Source(gnss_index)));
     }
     settings.extend(
         c.extra_settings()?
             .into_iter()
-            .map(|(label, o)| (label, o, SpeedFeed::None)),
+            .map(|(label, o)| (label, o, Feed::None)),
     );
     let settle = 10.0;
-    let mut rows = Vec::new();
+    let mut stats: Vec<RowStats> = settings.iter().map(|_| RowStats::default()).collect();
     let mut traces = Vec::new();
-    for (label, opts, feed) in &settings {
-        let mut f = opts.build()?;
-        let att = run_filter(f.as_mut(), &run, *feed);
-        let (mut ep, mut er, mut ei) = (
-            ErrorStats::default(),
-            ErrorStats::default(),
-            ErrorStats::default(),
-        );
-        let mut trace = Vec::new();
-        for (s, q) in run.samples.iter().zip(&att) {
-            let e = EulerZyx::from_quaternion(q);
-            trace.push((s.t_s, e.pitch_rad.to_degrees(), e.roll_rad.to_degrees()));
-            if s.t_s < settle {
-                continue;
+    let mut starts_in_motion = false;
+    for &seed in &seeds {
+        let o = ScenarioOptions {
+            duration_s: a.duration,
+            seed,
+            start_speed_m_s: a.start_speed_m_s,
+            road_mount_deg: mount_deg,
+            ..Default::default()
+        };
+        let common = Common { seed, ..c.clone() };
+        let run = simulate_run(
+            &a.variant,
+            &o,
+            &common,
+            None,
+            inclino_core::Calibration::default(),
+        )?;
+        starts_in_motion = run
+            .samples
+            .first()
+            .and_then(|s| s.speed_m_s)
+            .is_some_and(|v| v.abs() > 0.5);
+        let drive_speed: Vec<(f64, f64)> = run
+            .samples
+            .iter()
+            .map(|s| (s.t_s, s.speed_m_s.unwrap_or(0.0)))
+            .collect();
+        let fixes: Vec<Vec<f64>> = sources
+            .iter()
+            .map(|(_, src)| src.fixes(&drive_speed, seed))
+            .collect();
+        traces.clear();
+        for ((label, opts, feed), st) in settings.iter().zip(stats.iter_mut()) {
+            let mut f = opts.build()?;
+            let feed = match *feed {
+                Feed::None => SpeedFeed::None,
+                Feed::Exact => SpeedFeed::Exact,
+                Feed::Source(i) => SpeedFeed::Fixes(&fixes[i]),
+            };
+            let out = run_filter(f.as_mut(), &run, feed);
+            let (mut ep, mut er, mut ei) = (
+                ErrorStats::default(),
+                ErrorStats::default(),
+                ErrorStats::default(),
+            );
+            let mut trace = Vec::new();
+            let mut incl = Vec::with_capacity(out.len());
+            for (s, (q, sigma)) in run.samples.iter().zip(&out) {
+                let e = EulerZyx::from_quaternion(q);
+                trace.push((s.t_s, e.pitch_rad.to_degrees(), e.roll_rad.to_degrees()));
+                let inclination = inclination_error_rad(&s.truth, q).to_degrees();
+                incl.push(if s.t_s < settle { 0.0 } else { inclination });
+                if s.t_s < settle {
+                    continue;
+                }
+                let t = EulerZyx::from_quaternion(&s.truth);
+                let (dp, dr) = (
+                    wrap_pi(e.pitch_rad - t.pitch_rad),
+                    wrap_pi(e.roll_rad - t.roll_rad),
+                );
+                ep.add(dp.to_degrees());
+                er.add(dr.to_degrees());
+                ei.add(inclination);
+                if sigma.0 > 0.0 && sigma.1 > 0.0 {
+                    st.within_2sigma.1 += 1;
+                    if dr.abs() <= 2.0 * sigma.0 && dp.abs() <= 2.0 * sigma.1 {
+                        st.within_2sigma.0 += 1;
+                    }
+                }
             }
-            let t = EulerZyx::from_quaternion(&s.truth);
-            ep.add(wrap_pi(e.pitch_rad - t.pitch_rad).to_degrees());
-            er.add(wrap_pi(e.roll_rad - t.roll_rad).to_degrees());
-            ei.add(inclination_error_rad(&s.truth, q).to_degrees());
+            st.drives += 1;
+            st.pitch_rms_sum += ep.rms();
+            st.roll_rms_sum += er.rms();
+            st.incl_rms_sum += ei.rms();
+            st.worst_incl_rms = st.worst_incl_rms.max(ei.rms());
+            st.pitch_max = st.pitch_max.max(ep.max_abs());
+            st.roll_max = st.roll_max.max(er.max_abs());
+            st.incl_max = st.incl_max.max(ei.max_abs());
+            if starts_in_motion {
+                if let Some(t) = settle_after_first_turn(&run, &incl) {
+                    st.settle_after_turn_s = Some(st.settle_after_turn_s.map_or(t, |w| w.max(t)));
+                }
+            }
+            traces.push((label.clone(), trace));
         }
-        rows.push(json!({"filter": label, "pitch_rmse_deg": ep.rms(), "pitch_max_deg": ep.max_abs(), "roll_rmse_deg": er.rms(), "roll_max_deg": er.max_abs(), "inclination_rmse_deg": ei.rms(), "inclination_max_deg": ei.max_abs()}));
-        traces.push((label.clone(), trace));
-    }
-    if let Some(dir) = &c.plot {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        for (which, k) in [("pitch", 1usize), ("roll", 2usize)] {
-            let mut series = vec![Series {
-                name: "truth".into(),
-                points: downsample(
-                    run.samples
-                        .iter()
-                        .map(|s| {
-                            let e = EulerZyx::from_quaternion(&s.truth);
-                            (
-                                s.t_s,
-                                if k == 1 { e.pitch_rad } else { e.roll_rad }.to_degrees(),
-                            )
-                        })
-                        .collect(),
-                    5000,
-                ),
-            }];
-            series.extend(filter_angle_series(&traces, k == 1, 5000));
-            chart(
-                &dir.join(format!("vehicle_{which}.svg")),
-                &format!(
-                    "Moving vehicle ({}): true vs estimated {which} (seed fig. 1)",
-                    a.variant
-                ),
-                &format!("{which} (°)"),
-                series,
-            )?;
+        if let (Some(dir), true) = (&c.plot, seed == *seeds.last().unwrap_or(&seed)) {
+            plot_vehicle(dir, &a.variant, &run, &traces)?;
         }
     }
+    let rows: Vec<serde_json::Value> = settings
+        .iter()
+        .zip(&stats)
+        .map(|((label, _, _), st)| {
+            let n = st.drives.max(1) as f64;
+            let within = (st.within_2sigma.1 > 0)
+                .then(|| st.within_2sigma.0 as f64 / st.within_2sigma.1 as f64);
+            json!({"filter": label, "pitch_rmse_deg": st.pitch_rms_sum / n, "pitch_max_deg": st.pitch_max,
+                "roll_rmse_deg": st.roll_rms_sum / n, "roll_max_deg": st.roll_max,
+                "inclination_rmse_deg": st.incl_rms_sum / n, "worst_drive_inclination_rmse_deg": st.worst_incl_rms,
+                "inclination_max_deg": st.incl_max, "within_2sigma": within,
+                "settle_after_first_turn_s": st.settle_after_turn_s})
+        })
+        .collect();
+    let seeds_text = match (seeds.first(), seeds.last()) {
+        (Some(a), Some(b)) if a != b => format!("seeds {a}–{b}"),
+        _ => format!("seed {}", seeds.first().copied().unwrap_or(c.seed)),
+    };
     if c.json {
         println!(
             "{}",
             serde_json::to_string_pretty(
-                &json!({"variant": a.variant, "seed": c.seed, "rate_hz": c.rate, "sensor": c.sensor, "filters": rows})
+                &json!({"variant": a.variant, "seeds": seeds, "rate_hz": c.rate, "sensor": c.sensor,
+                    "start_speed_m_s": a.start_speed_m_s, "mount_deg": mount_deg, "filters": rows})
             )?
         );
+        return Ok(());
+    }
+    let mount_text = if mount_deg == [0.0; 3] {
+        String::new()
     } else {
-        println!(
-            "Moving vehicle: `{}` drive, sensor {}, {} Hz, seed {}; errors from t = {settle} s.\n",
-            a.variant, c.sensor, c.rate, c.seed
+        format!(", sensor mount {mount_deg:?}°")
+    };
+    println!(
+        "Moving vehicle: `{}` drive{mount_text}, sensor {}, {} Hz, {seeds_text}; errors from t = {settle} s.\n",
+        a.variant, c.sensor, c.rate
+    );
+    let many = seeds.len() > 1;
+    let mut header = String::from("| filter | pitch RMSE (°) | pitch max (°) | roll RMSE (°) | roll max (°) | inclination RMSE (°) |");
+    let mut rule = String::from("|---|---:|---:|---:|---:|---:|");
+    if many {
+        header.push_str(" worst drive (°) |");
+        rule.push_str("---:|");
+    }
+    header.push_str(" within 2σ |");
+    rule.push_str("---:|");
+    if starts_in_motion {
+        header.push_str(" below 0.5° after first turn (s) |");
+        rule.push_str("---:|");
+    }
+    println!("{header}\n{rule}");
+    for r in &rows {
+        let g = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+        let mut line = format!(
+            "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            r["filter"].as_str().unwrap_or(""),
+            g("pitch_rmse_deg"),
+            g("pitch_max_deg"),
+            g("roll_rmse_deg"),
+            g("roll_max_deg"),
+            g("inclination_rmse_deg")
         );
-        println!("| filter | pitch RMSE (°) | pitch max (°) | roll RMSE (°) | roll max (°) | inclination RMSE (°) |\n|---|---:|---:|---:|---:|---:|");
-        for r in &rows {
-            let g = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
-            println!(
-                "| {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-                r["filter"].as_str().unwrap_or(""),
-                g("pitch_rmse_deg"),
-                g("pitch_max_deg"),
-                g("roll_rmse_deg"),
-                g("roll_max_deg"),
-                g("inclination_rmse_deg")
-            );
+        if many {
+            line.push_str(&format!(" {:.3} |", g("worst_drive_inclination_rmse_deg")));
         }
+        match r["within_2sigma"].as_f64() {
+            Some(w) => line.push_str(&format!(" {:.1} % |", 100.0 * w)),
+            None => line.push_str(" – |"),
+        }
+        if starts_in_motion {
+            line.push_str(&format!(" {:.1} |", g("settle_after_first_turn_s")));
+        }
+        println!("{line}");
+    }
+    Ok(())
+}
+
+fn plot_vehicle(dir: &Path, variant: &str, run: &Run, traces: &[AngleTrace]) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    for (which, k) in [("pitch", 1usize), ("roll", 2usize)] {
+        let mut series = vec![Series {
+            name: "truth".into(),
+            points: downsample(
+                run.samples
+                    .iter()
+                    .map(|s| {
+                        let e = EulerZyx::from_quaternion(&s.truth);
+                        (
+                            s.t_s,
+                            if k == 1 { e.pitch_rad } else { e.roll_rad }.to_degrees(),
+                        )
+                    })
+                    .collect(),
+                5000,
+            ),
+        }];
+        series.extend(filter_angle_series(traces, k == 1, 5000));
+        chart(
+            &dir.join(format!("vehicle_{which}.svg")),
+            &format!("Moving vehicle ({variant}): true vs estimated {which} (seed fig. 1)"),
+            &format!("{which} (°)"),
+            series,
+        )?;
     }
     Ok(())
 }
