@@ -14,31 +14,38 @@
 //! * laterally, `f_y − g u_y = v ω_z`: in every turn the lateral accelerometer measures the
 //!   speed, which exposes the pitch error that made the speed drift, and out of turns it measures
 //!   the roll directly;
+//! * vertically, `f_z − g u_z = −v ω_y` over crests and dips, band-passed (0.5–5 s): the
+//!   suspension's fast pitching turns the body and not the path, and a constant offset drops out;
 //! * at rest `v = 0`, `f = g u` and `ω = b` (zero-velocity update, gravity, gyro bias).
 //!
-//! The vertical channel `f_z = −v ω_y + g u_z` is not used: body pitching on the suspension does
-//! not turn the velocity, so the model would be wrong there, and `u_z` carries little tilt
-//! information near level.
+//! A car turns about a point on its rear axle; a sensor `L` ahead of it moves sideways in a turn
+//! and sees `L ω̇_z` sideways and `−L ω_z²` along X (with the car's yaw rate, low-passed: the
+//! sensor's own vibration is no turn of the car).
 //!
 //! ## The estimator
-//! An error-state Kalman filter (nominal attitude `q` body → level, forward speed `v`, gyro bias
-//! `b`, and the mount's yaw misalignment `ψ`: the velocity in sensor axes is `v [1, ψ, 0]` to
-//! first order; error state `x = [δθ (3, level frame), δv, δb (3, body), δψ]`, with
-//! `C_true = exp([δθ×]) Ĉ`):
-//! * propagation: `q ← q ⊗ exp((ω − b) h)`, `v ← v + (f_x + v ω_z ψ − g u_x) h`;
-//!   `δθ̇ = −Ĉ δb`, `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ`, `δḃ` a random walk, where
-//!   `∂u/∂δθ = Ĉᵀ[e_z×]`;
-//! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂` (`a_x` the
-//!   longitudinal acceleration: a misaligned mount sees part of it sideways), with
-//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x]` and noise `lateral_noise_m_s2` (side slip, lever
-//!   arm, vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough
-//!   ground; braking and accelerating make `ψ` observable;
-//! * at rest: `f − g û` (3 measurements), `v = 0`, `ω − b̂ = 0`;
-//! * with a speed input (see [`Filter::set_speed`]): `v` measured directly.
+//! An error-state Kalman filter (nominal attitude `q` body → level, signed forward speed `v`, gyro
+//! bias `b`, the mount's yaw misalignment `ψ` — the velocity in sensor axes is `v [1, ψ, 0]` to
+//! first order — and the lever arm `L`; error state
+//! `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL]`, with `C_true = exp([δθ×]) Ĉ`):
+//! * propagation: `q ← q ⊗ exp((ω − b) h)`, `v ← v + (f_x + v ω_z ψ + L ω_z² − g u_x) h`;
+//!   `δθ̇ = −Ĉ δb`, `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ + ω_z² δL`, `δḃ` a random
+//!   walk, where `∂u/∂δθ = Ĉᵀ[e_z×]`;
+//! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂ − L̂ ω̇_z`
+//!   (`a_x` the longitudinal acceleration: a misaligned mount sees part of it sideways), with
+//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z]` and noise `lateral_noise_m_s2` (side slip,
+//!   vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough ground;
+//!   and every [`VERTICAL_STEP_S`] the band-passed vertical residual, `H[δv] = −ω_y` (band);
+//! * at rest: `v = 0` at every sample; gravity `f − g û` (3 measurements) and the bias `ω − b̂ = 0`
+//!   from the means of 0.5 s windows, each used one window late ([`REST_WINDOW_S`]);
+//! * with a speed input (see [`Filter::set_speed`]): `v` measured directly, against the estimate
+//!   of the input's own time where it is late, signed by the estimate where it is unsigned.
 //!
-//! Measurements are processed one scalar at a time (no matrix inverse). Health flags:
-//! `initialising` while aligning, `at_rest`, `accel_rejected` for a saturated sample (the speed
-//! then coasts and its variance grows). The 1σ roll and pitch come from the covariance.
+//! The filter does not assume it starts at rest: the speed starts unknown and `initialising`
+//! stays set until it has been known ([`SPEED_KNOWN_SIGMA_M_S`]). A rest is taken only where the
+//! state agrees with standing still (see `rest_gate_m_s2`). Measurements are processed one scalar
+//! at a time (no matrix inverse). Health flags: `initialising`, `at_rest`, `accel_rejected` for a
+//! saturated sample (the speed then coasts and its variance grows). The 1σ roll and pitch are the
+//! covariance's plus the model's own error (see [`MODEL_ERROR_TAU_S`]).
 //!
 //! [`InertialTilt`]: crate::inertial_tilt::InertialTilt
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
@@ -74,9 +81,7 @@ pub struct VehicleTiltParams {
     pub speed_noise_m_s: f64,
     /// Age of a speed input when it arrives, s (default 0: current). A GNSS receiver's speed is
     /// 0.1–0.5 s old when it is read; compared with the filter's speed of now it reads every
-    /// acceleration as a speed error (the simulated drive with 5 Hz fixes 0.2 s late: 0.176°
-    /// inclination RMSE with 0 here, 0.140° with 0.2). Up to [`SPEED_HISTORY_S`]; ignored in a
-    /// time-reversed pass.
+    /// acceleration as a speed error. Up to [`SPEED_HISTORY_S`]; ignored in a time-reversed pass.
     pub speed_delay_s: f64,
     /// Rest detection: largest deviation of the gyro from its 0.5 s mean, °/s (default 2).
     pub rest_gyro_deg_s: f64,
@@ -84,12 +89,13 @@ pub struct VehicleTiltParams {
     pub rest_accel_m_s2: f64,
     /// Rest detection: how long both must hold, s (default 1.5).
     pub rest_min_s: f64,
-    /// Rest ends as soon as the accelerometer departs by this much from its mean over the rest,
-    /// m/s², or by 4σ of its scatter at rest where a running engine shakes it more (default 0.2;
-    /// infinite: only the detector decides). A vehicle pulling away accelerates smoothly, and the
+    /// Rest ends as soon as the accelerometer, low-passed over [`REST_EXIT_TAU_S`], departs by
+    /// this much from its mean over the rest, m/s², or by 4σ of its scatter at rest where a
+    /// running engine shakes it more, at most twice this (default 0.2; infinite: only the
+    /// detector decides). A vehicle pulling away accelerates smoothly, and the
     /// detector, which compares each sample with a 0.5 s mean, notices it late or not at all:
     /// meanwhile the zero-velocity update holds the speed at 0 and the rest measurement takes the
-    /// acceleration for tilt (0.3° on the simulated drive).
+    /// acceleration for tilt.
     pub rest_exit_m_s2: f64,
     /// Initial alignment window (mean accelerometer), s (default 0.5).
     pub alignment_s: f64,
