@@ -65,6 +65,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "lever_arm_m" = 0.0, "the sensor's distance ahead of the rear axle, m (the estimate's start)";
         "lever_arm_sigma_m" = 1.5, "initial 1σ of that distance, m (0: known)";
         "rest_exit_gyro_deg_s" = 0.3, "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)";
+        "accel_offset_sigma_m_s2" = 0.05, "the accelerometer offset its calibration left, 1σ, m/s²: part of the reported tilt 1σ";
         "speed_signed" = 0.0, "1: a speed input carries its sign; 0: unsigned (GNSS, OBD), signed by the estimate";
         "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
         "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
@@ -471,6 +472,7 @@ impl FilterSpec {
             lever_arm_m: p("lever_arm_m"),
             lever_arm_sigma_m: p("lever_arm_sigma_m"),
             rest_exit_gyro_deg_s: p("rest_exit_gyro_deg_s"),
+            accel_offset_sigma_m_s2: p("accel_offset_sigma_m_s2"),
         }
     }
 

@@ -729,6 +729,67 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
 }
 
+/// The vehicle profile's 1σ is honest on the real drive: roll and pitch errors within the reported
+/// 2σ for at least 90 % of the scored samples (from 10 s), with and without the CAN speed; and
+/// without a speed, on a highway with hardly a turn, it says it is still initialising.
+#[test]
+fn the_vehicle_profiles_sigma_is_honest_on_the_real_drive() {
+    use inclino_core::angles::EulerZyx;
+    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
+    let truth: Vec<_> = inclino_io::LogReader::open(&drive)
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    for speed in [true, false] {
+        let out = dir.path().join("out.csv");
+        let mut cmd = inclino();
+        cmd.arg("replay")
+            .arg(&drive)
+            .args(["--motion-profile", "vehicle", "--with-status", "-o"])
+            .arg(&out);
+        if !speed {
+            cmd.arg("--no-speed");
+        }
+        cmd.assert().success();
+        let text = std::fs::read_to_string(&out).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (roll, pitch, sr, sp, init) = (
+            col("roll_deg"),
+            col("pitch_deg"),
+            col("roll_sigma_deg"),
+            col("pitch_sigma_deg"),
+            col("initialising"),
+        );
+        let rows = csv_rows(&text);
+        assert_eq!(rows.len(), truth.len());
+        let (mut within, mut scored, mut initialising) = (0, 0, 0);
+        for (row, rec) in rows.iter().zip(&truth) {
+            if rec.t_s < 10.0 {
+                continue;
+            }
+            let t = EulerZyx::from_quaternion(&rec.truth.unwrap());
+            let dr = (row[roll] - t.roll_rad.to_degrees()).abs();
+            let dp = (row[pitch] - t.pitch_rad.to_degrees()).abs();
+            scored += 1;
+            within += usize::from(dr <= 2.0 * row[sr] && dp <= 2.0 * row[sp]);
+            initialising += usize::from(row[init] > 0.5);
+        }
+        let share = within as f64 / scored as f64;
+        assert!(share >= 0.9, "speed {speed}: {share} within 2σ");
+        if speed {
+            assert_eq!(initialising, 0, "initialising with the CAN speed");
+        } else {
+            assert_eq!(
+                initialising, scored,
+                "the speed is never known without a speed here"
+            );
+        }
+    }
+}
+
 /// Each filter's behaviour pinned on the vendored BROAD trials: inclination RMSE measured with
 /// the shipped defaults (one parameter set for every file), tolerance 1 % (f64 arithmetic is the
 /// same on every x86-64 / aarch64 machine; the slack covers libm differences).

@@ -150,6 +150,10 @@ pub struct VehicleTiltParams {
     /// car pulling away squats before it has moved far; the rest's bias measurement would take
     /// that pitch rate for gyro bias.
     pub rest_exit_gyro_deg_s: f64,
+    /// The accelerometer's offset that its calibration left, 1σ per axis, m/s² (default 0.05:
+    /// an MPU6050's zero-g drift of 0.5 mg/°C over 10 °C). At one heading no filter can tell it
+    /// from a tilt, so it is part of the reported 1σ (it does not change the estimate).
+    pub accel_offset_sigma_m_s2: f64,
 }
 
 /// An unsigned speed input below this is taken as "slower than this", not as a speed, m/s: its
@@ -205,6 +209,7 @@ impl Default for VehicleTiltParams {
             lever_arm_m: 0.0,
             lever_arm_sigma_m: 1.5,
             rest_exit_gyro_deg_s: 0.3,
+            accel_offset_sigma_m_s2: 0.05,
         }
     }
 }
@@ -890,7 +895,9 @@ impl Filter for VehicleTilt {
         let (s, co) = (libm::sin(psi), libm::cos(psi));
         let p = &self.state.covariance;
         let (xx, xy, yy) = (p[(0, 0)], p[(0, 1)], p[(1, 1)]);
-        let model = MODEL_ERROR_SCALE_SQ * self.state.model_error.1 / (G * G);
+        let model = (MODEL_ERROR_SCALE_SQ * self.state.model_error.1
+            + sq(self.params.accel_offset_sigma_m_s2))
+            / (G * G);
         let roll = co * co * xx + 2.0 * co * s * xy + s * s * yy + model;
         let pitch = s * s * xx - 2.0 * co * s * xy + co * co * yy + model;
         FilterStatus {
