@@ -680,16 +680,14 @@ fn simulator_refuses_bad_input() {
 fn every_filter_is_pinned_on_the_vendored_real_drive() {
     let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
-    let out = inclino()
-        .arg("compare")
-        .arg(&drive)
-        .arg("--json")
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let v = json_of(
+        &inclino()
+            .arg("compare")
+            .arg(&drive)
+            .arg("--json")
+            .assert()
+            .success(),
+    );
     // `compare` feeds the log's CAN speed to the filters that take one (default, vehicle).
     let pins = [
         ("vehicle", 0.6657),
@@ -712,16 +710,14 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     }
     // Without a speed, switched on at 8 m/s: the speed comes from the turns and the road's
     // crests; the vehicle profile still beats every free-platform filter.
-    let out = inclino()
-        .arg("evaluate")
-        .arg(&drive)
-        .args(["--motion-profile", "vehicle", "--no-speed", "--json"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let v = json_of(
+        &inclino()
+            .arg("evaluate")
+            .arg(&drive)
+            .args(["--motion-profile", "vehicle", "--no-speed", "--json"])
+            .assert()
+            .success(),
+    );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
     assert!(
         (got - 1.4854).abs() <= 0.01 * 1.4854,

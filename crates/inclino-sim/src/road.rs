@@ -103,6 +103,13 @@ impl RoadParams {
 pub struct RoadDrive {
     params: RoadParams,
     seed: u64,
+    route: Route,
+    mount: Mount,
+}
+
+/// The drive's channels, as the generator schedules them.
+#[derive(Debug, Clone)]
+struct Route {
     /// Signed speed of the rear axle, m/s.
     speed: Channel,
     heading: Channel,
@@ -113,9 +120,6 @@ pub struct RoadDrive {
     /// transitions, so the body follows the load).
     dive: Vec<(f64, f64, f64)>,
     sway: Vec<(f64, f64, f64)>,
-    mount: Mount,
-    /// Whether the engine runs (it does all drive long; kept for the metadata).
-    engine: bool,
 }
 
 /// The peak of a smoothstep's derivative, relative to its mean: `S'(½) = 15/8`.
@@ -123,54 +127,51 @@ const PEAK: f64 = 1.875;
 /// A car's smallest turning radius at full lock, m.
 const FULL_LOCK_RADIUS_M: f64 = 5.5;
 
-/// What a generator schedules, in order.
+/// A generator's state: its random numbers, its clock and the route so far.
 struct Plan {
     rng: ChaCha8Rng,
     t: f64,
-    speed: Channel,
-    heading: Channel,
-    grade: Channel,
-    bank: Channel,
-    dive: Vec<(f64, f64, f64)>,
-    sway: Vec<(f64, f64, f64)>,
+    route: Route,
 }
 
 impl Plan {
     /// Change the speed to `to` with a peak acceleration of `accel` (m/s²), starting now.
     fn speed_to(&mut self, to: f64, accel: f64) {
-        let dv = to - self.speed.last();
+        let dv = to - self.route.speed.last();
         if dv == 0.0 {
             return;
         }
         let dur = PEAK * dv.abs() / accel;
-        self.speed.go_to(self.t, dur, to);
-        self.dive.push((self.t, dur, PEAK * dv / dur));
+        self.route.speed.go_to(self.t, dur, to);
+        self.route.dive.push((self.t, dur, PEAK * dv / dur));
         self.t += dur;
     }
 
     /// Brake to a standstill from the current speed: a steady deceleration of about `decel`
     /// down to a walking pace, then the last 0.6 m/s in 0.4 s (the jerk of a car that stops).
     fn stop(&mut self, decel: f64) {
-        let v = self.speed.last();
+        let v = self.route.speed.last();
         let crawl = 0.6f64.copysign(v);
         if v.abs() > 0.7 {
             self.speed_to(crawl, decel);
         }
-        self.speed.go_to(self.t, 0.4, 0.0);
-        self.dive.push((self.t, 0.4, -PEAK * crawl / 0.4));
+        self.route.speed.go_to(self.t, 0.4, 0.0);
+        self.route.dive.push((self.t, 0.4, -PEAK * crawl / 0.4));
         self.t += 0.4;
     }
 
     /// Turn the heading by `turn` (rad) at the current speed, at radius `radius_m`; the
     /// heading turns the other way when reversing with the same lock (`turn` is the change).
     fn turn(&mut self, turn: f64, radius_m: f64) {
-        let v = self.speed.last().abs().max(0.5);
+        let v = self.route.speed.last().abs().max(0.5);
         let rate = v / radius_m;
         let dur = PEAK * turn.abs() / rate;
-        self.heading.go_to(self.t, dur, self.heading.last() + turn);
+        self.route
+            .heading
+            .go_to(self.t, dur, self.route.heading.last() + turn);
         // Lateral acceleration v ψ̇ (signed speed: reversing swaps its sign).
-        let lat = self.speed.last() * PEAK * turn / dur;
-        self.sway.push((self.t, dur, lat));
+        let lat = self.route.speed.last() * PEAK * turn / dur;
+        self.route.sway.push((self.t, dur, lat));
         self.t += dur;
     }
 
@@ -180,8 +181,8 @@ impl Plan {
 
     /// Change grade and bank (rad) over the next `dur_s`, without advancing the clock.
     fn road(&mut self, grade: f64, bank: f64, dur_s: f64) {
-        self.grade.go_to(self.t, dur_s, grade);
-        self.bank.go_to(self.t, dur_s, bank);
+        self.route.grade.go_to(self.t, dur_s, grade);
+        self.route.bank.go_to(self.t, dur_s, bank);
     }
 }
 
@@ -192,12 +193,14 @@ impl RoadDrive {
         let mut plan = Plan {
             rng,
             t: 0.0,
-            speed: Channel::new(params.start_speed_m_s),
-            heading: Channel::new(0.0),
-            grade: Channel::new(0.0),
-            bank: Channel::new(0.0),
-            dive: Vec::new(),
-            sway: Vec::new(),
+            route: Route {
+                speed: Channel::new(params.start_speed_m_s),
+                heading: Channel::new(0.0),
+                grade: Channel::new(0.0),
+                bank: Channel::new(0.0),
+                dive: Vec::new(),
+                sway: Vec::new(),
+            },
         };
         if params.variant == "highway" {
             Self::plan_highway(&mut plan, &params);
@@ -208,13 +211,7 @@ impl RoadDrive {
         Self {
             mount: Mount::from_degrees(r, p, y),
             seed,
-            speed: plan.speed,
-            heading: plan.heading,
-            grade: plan.grade,
-            bank: plan.bank,
-            dive: plan.dive,
-            sway: plan.sway,
-            engine: true,
+            route: plan.route,
             params,
         }
     }
@@ -265,7 +262,7 @@ impl RoadDrive {
                 // Pull away, creep at full lock, stop, reverse, stop (parking) or a three-point
                 // turn: forward at full lock, reverse with the opposite lock, forward again.
                 let sign = if p.rng.gen_bool(0.5) { 1.0 } else { -1.0 };
-                if p.speed.last() != 0.0 {
+                if p.route.speed.last() != 0.0 {
                     p.stop(2.0);
                     p.hold(2.0);
                 }
@@ -289,7 +286,7 @@ impl RoadDrive {
                 p.hold(1.0);
             }
         }
-        if p.speed.last() != 0.0 {
+        if p.route.speed.last() != 0.0 {
             p.stop(2.0);
         }
         p.road(0.0, 0.0, 5.0);
@@ -319,14 +316,18 @@ impl RoadDrive {
                 _ => {
                     // A lane change: 3.5 m sideways over 4 s, as two small heading changes.
                     let sign = if p.rng.gen_bool(0.5) { 1.0 } else { -1.0 };
-                    let v = p.speed.last().max(5.0);
+                    let v = p.route.speed.last().max(5.0);
                     let angle = (2.0 * 3.5 / (v * 4.0)).atan() * sign;
                     let dur = 2.0;
-                    p.heading.go_to(p.t, dur, p.heading.last() + angle);
-                    p.sway.push((p.t, dur, v * PEAK * angle / dur));
+                    p.route
+                        .heading
+                        .go_to(p.t, dur, p.route.heading.last() + angle);
+                    p.route.sway.push((p.t, dur, v * PEAK * angle / dur));
                     p.t += dur;
-                    p.heading.go_to(p.t, dur, p.heading.last() - angle);
-                    p.sway.push((p.t, dur, -v * PEAK * angle / dur));
+                    p.route
+                        .heading
+                        .go_to(p.t, dur, p.route.heading.last() - angle);
+                    p.route.sway.push((p.t, dur, -v * PEAK * angle / dur));
                     p.t += dur;
                 }
             }
@@ -365,7 +366,7 @@ impl RoadDrive {
     /// The sensor's own vibration on its mount (roll and pitch, small and fast: it turns the
     /// sensor, not the car, so it has no lever arm).
     fn vibration(&self, t: f64) -> Matrix3<f64> {
-        let (v, _) = self.speed.eval(t);
+        let (v, _) = self.route.speed.eval(t);
         let a = self.params.vibration_deg.to_radians() * Self::envelope(v);
         EulerZyx::new(
             a * (2.0 * PI * 11.3 * t).sin(),
@@ -377,12 +378,12 @@ impl RoadDrive {
 
     /// The car body without the sensor's vibration, and the rear axle's velocity.
     fn rigid_body(&self, t: f64) -> (Matrix3<f64>, Vector3<f64>) {
-        let (v, _) = self.speed.eval(t);
-        let (psi, _) = self.heading.eval(t);
-        let (grade, _) = self.grade.eval(t);
-        let (bank, _) = self.bank.eval(t);
-        let (a_x, _) = Self::pulses(&self.dive, t);
-        let (a_y, _) = Self::pulses(&self.sway, t);
+        let (v, _) = self.route.speed.eval(t);
+        let (psi, _) = self.route.heading.eval(t);
+        let (grade, _) = self.route.grade.eval(t);
+        let (bank, _) = self.route.bank.eval(t);
+        let (a_x, _) = Self::pulses(&self.route.dive, t);
+        let (a_y, _) = Self::pulses(&self.route.sway, t);
         let p = &self.params;
         let c_road = EulerZyx::new(bank, grade, psi).to_dcm();
         let c_susp = EulerZyx::new(
@@ -440,7 +441,7 @@ impl Trajectory for RoadDrive {
         let acc = (self.sensor_position(t + ha, t) - 2.0 * self.sensor_position(t, t)
             + self.sensor_position(t - ha, t))
             / (ha * ha);
-        let (v, _) = self.speed.eval(t);
+        let (v, _) = self.route.speed.eval(t);
         let env = Self::envelope(v);
         let bounce = p.bounce_m_s2 * env * (2.0 * PI * 1.6 * t).sin();
         // The road's shaking, translational, in body axes (three tones per axis).
@@ -451,16 +452,13 @@ impl Trajectory for RoadDrive {
                 (2.0 * PI * 5.3 * t + 1.3).sin() + 0.5 * (2.0 * PI * 19.1 * t + 2.1).sin(),
                 (2.0 * PI * 9.7 * t + 0.7).sin() + 0.5 * (2.0 * PI * 23.9 * t + 1.1).sin(),
             );
-        let engine = if self.engine {
-            p.engine_m_s2
-                * Vector3::new(
-                    (2.0 * PI * 29.0 * t).sin(),
-                    (2.0 * PI * 31.0 * t + 1.0).sin(),
-                    (2.0 * PI * 33.0 * t + 2.0).sin(),
-                )
-        } else {
-            Vector3::zeros()
-        };
+        // The engine runs all drive long.
+        let engine = p.engine_m_s2
+            * Vector3::new(
+                (2.0 * PI * 29.0 * t).sin(),
+                (2.0 * PI * 31.0 * t + 1.0).sin(),
+                (2.0 * PI * 33.0 * t + 2.0).sin(),
+            );
         let f = c.transpose() * (acc + Vector3::new(0.0, 0.0, G + bounce)) + engine + shake;
         TrueState {
             c_level_from_body: c,
@@ -514,7 +512,7 @@ mod tests {
         let mut t = 0.0;
         let mut seen = false;
         while t < 200.0 {
-            let (v, dv) = town.speed.eval(t);
+            let (v, dv) = town.route.speed.eval(t);
             if v > 3.0 && dv < -1.4 {
                 let s = town.state(t);
                 assert!(s.accel_m_s2.x < 0.0, "braking reads as forward force {s:?}");
