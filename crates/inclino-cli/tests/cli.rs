@@ -154,8 +154,12 @@ fn a_non_number_names_line_and_field_and_keeps_the_rows_before_it() {
         err.contains("bad.csv:22") && err.contains("`gy_rad_s`") && err.contains("`abc`"),
         "{err}"
     );
-    // Header + the 20 good rows before line 22 are on disk.
-    assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), 21);
+    // Header + the 20 good rows before line 22 are on disk, beside the output that a complete
+    // run would have written.
+    let partial = dir.path().join("o.csv.partial");
+    assert_eq!(std::fs::read_to_string(&partial).unwrap().lines().count(), 21);
+    assert!(err.contains("o.csv.partial"), "{err}");
+    assert!(!out.exists());
 }
 
 #[test]
@@ -1921,4 +1925,165 @@ fn calibrate_speed_delay_finds_the_age_of_gnss_fixes() {
         .failure();
     let e = String::from_utf8_lossy(&e.get_output().stderr).to_string();
     assert!(e.contains("01_undisturbed") && e.contains("--gnss"), "{e}");
+}
+
+/// An output that names an input is refused before anything is written, whatever the path
+/// looks like (`./`, `..`, a link): every such command once destroyed the recording (`replay`,
+/// `run --log`, `compare --plot` on a BROAD trial; `level` on a rest log; `calibrate accel` on
+/// its pose log, exiting 0).
+#[test]
+fn an_output_that_is_an_input_is_refused_and_the_input_survives() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n);
+    std::fs::copy(
+        data("01_undisturbed_slow_rotation_A.csv.gz"),
+        p("in.csv.gz"),
+    )
+    .unwrap();
+    for (scenario, extra, out) in [
+        ("static", vec!["--duration", "20"], "rest.csv"),
+        ("positions", vec!["--poses", "12"], "pos.csv"),
+    ] {
+        inclino()
+            .args(["simulate", scenario])
+            .args(extra)
+            .arg("-o")
+            .arg(p(out))
+            .assert()
+            .success();
+    }
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(p("in.csv.gz"), p("link.csv.gz")).unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                "replay".into(),
+                "in.csv.gz".into(),
+                "-o".into(),
+                "in.csv.gz".into(),
+            ],
+            "in.csv.gz",
+        ),
+        (
+            vec![
+                "replay".into(),
+                "in.csv.gz".into(),
+                "-o".into(),
+                "./x/../in.csv.gz".into(),
+            ],
+            "in.csv.gz",
+        ),
+        (
+            vec![
+                "run",
+                "--replay",
+                "in.csv.gz",
+                "--log",
+                "in.csv.gz",
+                "--no-tui",
+                "--speed",
+                "0",
+            ]
+            .into_iter()
+            .map(String::from)
+            .collect(),
+            "in.csv.gz",
+        ),
+        (
+            vec![
+                "compare".into(),
+                "in.csv.gz".into(),
+                "--plot".into(),
+                "in.csv.gz".into(),
+            ],
+            "in.csv.gz",
+        ),
+        (
+            vec![
+                "level".into(),
+                "rest.csv".into(),
+                "-o".into(),
+                "rest.csv".into(),
+            ],
+            "rest.csv",
+        ),
+        (
+            vec![
+                "calibrate".into(),
+                "accel".into(),
+                "pos.csv".into(),
+                "-o".into(),
+                "pos.csv".into(),
+            ],
+            "pos.csv",
+        ),
+        #[cfg(unix)]
+        (
+            vec![
+                "replay".into(),
+                "in.csv.gz".into(),
+                "-o".into(),
+                "link.csv.gz".into(),
+            ],
+            "in.csv.gz",
+        ),
+    ];
+    std::fs::create_dir(p("x")).unwrap();
+    for (args, input) in cases {
+        let before = std::fs::read(p(input)).unwrap();
+        let a = inclino()
+            .current_dir(dir.path())
+            .args(&args)
+            .assert()
+            .failure()
+            .code(1);
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(
+            e.contains("also an input") && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+        assert_eq!(
+            std::fs::read(p(input)).unwrap(),
+            before,
+            "{args:?} changed {input}"
+        );
+    }
+}
+
+/// Outputs appear only when complete: a run that fails part-way leaves an older output as it
+/// was and keeps what it computed as OUT.partial (it once left half a file in its place).
+#[test]
+fn a_failed_replay_leaves_the_old_output_and_keeps_its_part_aside() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("out.csv");
+    std::fs::write(&good, "an older output\n").unwrap();
+    let mut text = String::from("t_s,gx_rad_s,gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2\n");
+    for i in 0..300 {
+        text += &format!("{},0,0,0,0,0,9.81\n", i as f64 * 0.01);
+    }
+    text += "3.0,zz,0,0,0,0,9.81\n";
+    let bad = write_tmp(&dir, "bad.csv", &text);
+    let a = inclino()
+        .arg("replay")
+        .arg(&bad)
+        .arg("-o")
+        .arg(&good)
+        .assert()
+        .failure();
+    let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(e.contains("out.csv.partial") && e.contains(":302:"), "{e}");
+    assert_eq!(std::fs::read_to_string(&good).unwrap(), "an older output\n");
+    let part = std::fs::read_to_string(dir.path().join("out.csv.partial")).unwrap();
+    assert_eq!(part.lines().count(), 301, "header and the 300 good rows");
+    // No temporary file is left behind.
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(
+        names
+            .iter()
+            .all(|n| !n.ends_with(".partial") || n == "out.csv.partial"),
+        "{names:?}"
+    );
 }

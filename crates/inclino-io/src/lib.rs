@@ -15,6 +15,7 @@ pub mod log_csv;
 pub mod log_writer;
 pub mod mpu6050;
 pub mod nmea;
+pub mod output_file;
 pub mod plain_decimal;
 pub mod plot;
 pub mod profile;

@@ -23,7 +23,19 @@ impl LogWriter {
         truth: bool,
         extra_columns: &[&str],
     ) -> io::Result<Self> {
-        let file = BufWriter::with_capacity(1 << 16, File::create(path)?);
+        Self::on_file(File::create(path)?, path, units, truth, extra_columns)
+    }
+
+    /// A writer on an open `file` that will be called `path` (gzipped when that ends in `.gz`):
+    /// a temporary file renamed into place when done, say.
+    pub fn on_file(
+        file: File,
+        path: &Path,
+        units: LogUnits,
+        truth: bool,
+        extra_columns: &[&str],
+    ) -> io::Result<Self> {
+        let file = BufWriter::with_capacity(1 << 16, file);
         let out: Box<dyn Write + Send> = if path.extension().is_some_and(|e| e == "gz") {
             Box::new(flate2::write::GzEncoder::new(
                 file,

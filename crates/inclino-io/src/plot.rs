@@ -295,7 +295,7 @@ fn save(path: &Path, svg: &str, width: u32, height: u32) -> Result<(), PlotError
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if !png {
-        return std::fs::write(path, svg).map_err(|e| err(path, e));
+        return crate::output_file::write_file(path, svg).map_err(|e| err(path, e));
     }
     let mut opt = resvg::usvg::Options::default();
     {
@@ -314,7 +314,7 @@ fn save(path: &Path, svg: &str, width: u32, height: u32) -> Result<(), PlotError
         &mut pixmap.as_mut(),
     );
     let bytes = pixmap.encode_png().map_err(|e| err(path, e))?;
-    std::fs::write(path, bytes).map_err(|e| err(path, e))
+    crate::output_file::write_file(path, bytes).map_err(|e| err(path, e))
 }
 
 #[cfg(test)]

@@ -51,6 +51,46 @@ pub struct CalibrateArgs {
     pub command: CalibrateCommand,
 }
 
+/// Refuse a profile output that is one of the command's inputs (a log, a turntable run, a base
+/// or calibration profile), before any work.
+fn refuse_overwriting_inputs(command: &CalibrateCommand) -> Result<()> {
+    let turntable = |g: &GyroOptions| -> Vec<PathBuf> {
+        g.turntable
+            .iter()
+            .map(|t| PathBuf::from(t.split(':').next().unwrap_or(t)))
+            .chain(g.rotations.iter().cloned())
+            .collect()
+    };
+    let (out, mut inputs): (&Output, Vec<PathBuf>) = match command {
+        CalibrateCommand::SpeedDelay(_) => return Ok(()),
+        CalibrateCommand::Accel(a) => (
+            &a.out,
+            a.accel
+                .files
+                .iter()
+                .chain(&a.accel.poses)
+                .cloned()
+                .collect(),
+        ),
+        CalibrateCommand::Gyro(g) => {
+            let mut v = turntable(&g.gyro);
+            v.extend(g.calibration.iter().cloned());
+            (&g.out, v)
+        }
+        CalibrateCommand::Gsens(a) => (&a.out, a.files.clone()),
+        CalibrateCommand::All(a) => {
+            let mut v: Vec<PathBuf> = a.accel_files.iter().chain(&a.poses).cloned().collect();
+            v.extend(turntable(&a.gyro));
+            (&a.out, v)
+        }
+    };
+    inputs.extend(out.base.iter().cloned());
+    if let Some(p) = &out.output {
+        inclino_io::output_file::refuse_if_input(p, inputs.iter().map(PathBuf::as_path))?;
+    }
+    Ok(())
+}
+
 /// Output options.
 #[derive(Debug, Args)]
 pub struct Output {
@@ -335,7 +375,8 @@ fn finish(
     }
     text += &ProfileFile::from_calibration(&cal).to_toml();
     if let Some(p) = &out.output {
-        std::fs::write(p, &text).with_context(|| format!("cannot write {}", p.display()))?;
+        inclino_io::output_file::write_file(p, &text)
+            .with_context(|| format!("cannot write {}", p.display()))?;
     }
     if out.json {
         println!(
@@ -398,6 +439,7 @@ fn gsens(a: &GSensArgs) -> Result<()> {
 
 /// Run `inclino calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<()> {
+    refuse_overwriting_inputs(&args.command)?;
     match &args.command {
         CalibrateCommand::SpeedDelay(a) => super::speed_delay::run(a),
         CalibrateCommand::Accel(a) => {

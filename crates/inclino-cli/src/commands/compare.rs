@@ -41,6 +41,14 @@ fn short(name: &str) -> String {
 
 /// Run `inclino compare`.
 pub fn run(args: &CompareArgs) -> Result<()> {
+    if let Some(p) = &args.plot {
+        let inputs = args
+            .inputs
+            .iter()
+            .map(PathBuf::as_path)
+            .chain(args.calibration.calibration.as_deref());
+        inclino_io::output_file::refuse_if_input(p, inputs)?;
+    }
     let names: Vec<String> = if args.filters.is_empty() {
         filter_names()
             .into_iter()

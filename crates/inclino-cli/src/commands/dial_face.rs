@@ -118,7 +118,7 @@ pub fn run(a: &DialFaceArgs) -> Result<()> {
         Axis::Pitch => "PITCH",
         Axis::Roll => "ROLL",
     };
-    std::fs::write(&a.output, dial_face_svg(label, &params, a.diameter_mm))
+    inclino_io::output_file::write_file(&a.output, dial_face_svg(label, &params, a.diameter_mm))
         .with_context(|| format!("cannot write {}", a.output.display()))?;
     Ok(())
 }

@@ -203,6 +203,13 @@ fn drive_yaw_pass(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
 
 /// Run `inclino level`.
 pub fn run(args: &LevelArgs) -> Result<()> {
+    if let Some(out) = &args.output {
+        let inputs = std::iter::once(args.first.as_path())
+            .chain(args.second.as_deref())
+            .chain(args.drive.as_deref())
+            .chain(args.calibration.calibration.as_deref());
+        inclino_io::output_file::refuse_if_input(out, inputs)?;
+    }
     let profile_cal = args.calibration.load()?;
     // Measure in sensor axes: the profile's own [mount], if any, is what is being replaced.
     let sensor_cal = Calibration {
@@ -260,7 +267,8 @@ pub fn run(args: &LevelArgs) -> Result<()> {
                 .unwrap_or_default(),
             ProfileFile::from_calibration(&out_cal).to_toml()
         );
-        std::fs::write(out, body).with_context(|| format!("cannot write {}", out.display()))?;
+        inclino_io::output_file::write_file(out, body)
+            .with_context(|| format!("cannot write {}", out.display()))?;
     }
     if args.json {
         println!(

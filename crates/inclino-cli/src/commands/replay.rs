@@ -1,11 +1,11 @@
 //! `inclino replay`: a log through a filter, the attitude to CSV.
-use std::fs::File;
 use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
 use inclino_io::attitude_csv::{AttitudeRow, AttitudeThread};
+use inclino_io::output_file::{refuse_if_input, PendingOutput};
 use inclino_io::{LogReader, LogUnits};
 
 use super::CalibrationOption;
@@ -51,13 +51,19 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
             args.input.display()
         );
     }
+    // The output appears only when complete, and never over an input.
+    let mut pending = None;
     let sink: Box<dyn Write + Send> = if args.output.as_os_str() == "-" {
         Box::new(std::io::stdout())
     } else {
-        Box::new(
-            File::create(&args.output)
-                .with_context(|| format!("cannot create {}", args.output.display()))?,
-        )
+        let inputs = std::iter::once(args.input.as_path())
+            .chain(args.calibration.calibration.as_deref())
+            .chain(args.filter.filter_config.as_deref());
+        refuse_if_input(&args.output, inputs)?;
+        let (file, p) = PendingOutput::create(&args.output)
+            .with_context(|| format!("cannot create {}", args.output.display()))?;
+        pending = Some(p);
+        Box::new(file)
     };
     let extra: &[&str] = if args.with_status {
         &STATUS_COLUMNS
@@ -95,10 +101,30 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
             Ok(())
         },
     );
-    // Whatever happened, what was computed is written out.
+    // Whatever happened, what was computed is flushed.
     out.finish()
         .with_context(|| format!("cannot write {}", args.output.display()))?;
-    let summary = result.with_context(|| format!("{}", args.input.display()))?;
+    // A run that failed part-way keeps what it computed as OUT.partial; the output, if there
+    // was one, stays as it was.
+    let summary = match (result, pending) {
+        (Ok(summary), Some(p)) => {
+            p.commit()
+                .with_context(|| format!("cannot write {}", args.output.display()))?;
+            summary
+        }
+        (Ok(summary), None) => summary,
+        (Err(e), p) => {
+            let kept = p.and_then(|p| p.keep_as_partial().ok());
+            let e = e.context(format!("{}", args.input.display()));
+            return Err(match kept {
+                Some(partial) => e.context(format!(
+                    "what was computed before the error is in {}",
+                    partial.display()
+                )),
+                None => e,
+            });
+        }
+    };
     eprint!("{}", summary.report(&args.input.display().to_string()));
     Ok(())
 }

@@ -576,6 +576,17 @@ fn servo_out<'a>(
 
 /// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
+    // The live log is written in place (what a power cut leaves must be readable), but never
+    // over an input.
+    if let Some(log) = &args.log {
+        let inputs = args
+            .replay
+            .iter()
+            .map(PathBuf::as_path)
+            .chain(args.calibration.calibration.as_deref())
+            .chain(args.filter.filter_config.as_deref());
+        inclino_io::output_file::refuse_if_input(log, inputs)?;
+    }
     if args.filter.offline {
         bail!(
             "--offline needs the whole log: use it with `inclino replay` or `evaluate`, not `run`"

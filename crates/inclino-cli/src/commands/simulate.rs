@@ -1,5 +1,5 @@
 //! `inclino simulate`: a scenario through the sensor model into a canonical log.
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
@@ -214,7 +214,16 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if coning {
         extra.extend(["dthx_rad", "dthy_rad", "dthz_rad"]);
     }
-    let mut w = LogWriter::create(&args.output, units, true, &extra)
+    // The log appears only when complete, and never over an input.
+    let inputs = o
+        .calibration_truth
+        .iter()
+        .map(PathBuf::as_path)
+        .chain(Some(Path::new(&o.sensor)).filter(|p| p.exists()));
+    inclino_io::output_file::refuse_if_input(&args.output, inputs)?;
+    let (file, pending) = inclino_io::output_file::PendingOutput::create(&args.output)
+        .with_context(|| format!("cannot create {}", args.output.display()))?;
+    let mut w = LogWriter::on_file(file, &args.output, units, true, &extra)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
     let n_total = (scenario.duration_s() * o.rate) as u64 + 1;
     let pb = progress::bar(n_total, "simulating");
@@ -249,6 +258,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     .with_context(|| format!("cannot write {}", args.output.display()))?;
     pb.finish_and_clear();
     w.finish()
+        .and_then(|()| pending.commit())
         .with_context(|| format!("cannot write {}", args.output.display()))?;
     let mut meta = json!({
         "simulated": true,
@@ -281,7 +291,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         }
     }
     let side = Sidecar::path_for(&args.output);
-    std::fs::write(&side, serde_json::to_string_pretty(&meta)?)
+    inclino_io::output_file::write_file(&side, serde_json::to_string_pretty(&meta)?)
         .with_context(|| format!("cannot write {}", side.display()))?;
     eprintln!(
         "{}: {n} samples at {} Hz ({} s of {}), sidecar {}",
