@@ -157,7 +157,10 @@ fn a_non_number_names_line_and_field_and_keeps_the_rows_before_it() {
     // Header + the 20 good rows before line 22 are on disk, beside the output that a complete
     // run would have written.
     let partial = dir.path().join("o.csv.partial");
-    assert_eq!(std::fs::read_to_string(&partial).unwrap().lines().count(), 21);
+    assert_eq!(
+        std::fs::read_to_string(&partial).unwrap().lines().count(),
+        21
+    );
     assert!(err.contains("o.csv.partial"), "{err}");
     assert!(!out.exists());
 }
