@@ -53,10 +53,7 @@ impl LoadedLog {
             &spec,
             calibration,
             filter.mode(),
-            |s| {
-                scorer.add(s);
-                Ok(())
-            },
+            |s| scorer.add(s),
         )
         .with_context(|| self.name.clone())?;
         scorer

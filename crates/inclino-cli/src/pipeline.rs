@@ -34,6 +34,10 @@ pub struct Summary {
     pub non_finite: u64,
     /// First line of such a row.
     pub non_finite_first_line: Option<u64>,
+    /// Rows with a value beyond any MEMS IMU's range (state held).
+    pub implausible: u64,
+    /// First line of such a row.
+    pub implausible_first_line: Option<u64>,
     /// Rows whose time did not increase (skipped).
     pub bad_time: u64,
     /// First line of such a row.
@@ -52,6 +56,16 @@ impl Summary {
                 "{file}: {} rows with NaN/infinite sensor values skipped, state held (first at line {})",
                 self.non_finite,
                 self.non_finite_first_line.unwrap_or(0)
+            );
+        }
+        if self.implausible > 0 {
+            let _ = writeln!(
+                s,
+                "{file}: {} rows with sensor values beyond any MEMS IMU's range (over {:.0} °/s or {:.0} m/s²) skipped, state held (first at line {})",
+                self.implausible,
+                inclino_core::sample::PLAUSIBLE_GYRO_RAD_S.to_degrees(),
+                inclino_core::sample::PLAUSIBLE_ACCEL_M_S2,
+                self.implausible_first_line.unwrap_or(0)
             );
         }
         if self.bad_time > 0 {
@@ -137,9 +151,16 @@ fn run_causal(
             if let Some(v) = speed_of(&record, &mode) {
                 filter.set_speed(v);
             }
-            if filter.update(&sample, dt_s) == UpdateOutcome::SkippedNonFinite {
-                summary.non_finite += 1;
-                summary.non_finite_first_line.get_or_insert(record.line);
+            match filter.update(&sample, dt_s) {
+                UpdateOutcome::SkippedNonFinite => {
+                    summary.non_finite += 1;
+                    summary.non_finite_first_line.get_or_insert(record.line);
+                }
+                UpdateOutcome::SkippedImplausible => {
+                    summary.implausible += 1;
+                    summary.implausible_first_line.get_or_insert(record.line);
+                }
+                _ => {}
             }
         }
         consume(&Step {
@@ -201,6 +222,11 @@ fn run_offline(
         if !s.is_finite() {
             summary.non_finite += 1;
             summary.non_finite_first_line.get_or_insert(r.line);
+            continue;
+        }
+        if !s.is_plausible() {
+            summary.implausible += 1;
+            summary.implausible_first_line.get_or_insert(r.line);
             continue;
         }
         if dt == 0.0 && !segments.last().is_some_and(|s| s.is_empty()) {

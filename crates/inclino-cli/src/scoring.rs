@@ -55,18 +55,25 @@ impl Scorer {
         }
     }
 
-    /// Score one processed row.
-    pub fn add(&mut self, step: &Step) {
+    /// Score one processed row; an estimate that is not a number, where a row is scored, is an
+    /// error (a score that skipped it would look better than the filter is).
+    pub fn add(&mut self, step: &Step) -> anyhow::Result<()> {
         let r = step.record;
         let t0 = *self.t0_s.get_or_insert(r.t_s);
-        let Some(truth) = r.truth else { return };
+        let Some(truth) = r.truth else { return Ok(()) };
         if r.t_s - t0 < SETTLE_S || r.t_s.is_nan() {
-            return;
+            return Ok(());
         }
         if let Some(s) = &self.sidecar {
             if !s.in_movement(r.index) {
-                return;
+                return Ok(());
             }
+        }
+        if !step.attitude.coords.iter().all(|v| v.is_finite()) {
+            anyhow::bail!(
+                "line {}: the filter's estimate is not a number; refusing to score without it",
+                r.line
+            );
         }
         let e = inclination_error_rad(&truth, &step.attitude).to_degrees();
         self.incl.add(e);
@@ -74,6 +81,7 @@ impl Scorer {
         let (er, ep) = roll_pitch_errors_rad(&truth, &step.attitude);
         self.roll.add(er.to_degrees());
         self.pitch.add(ep.to_degrees());
+        Ok(())
     }
 
     /// The scores; `None` when no row could be scored.

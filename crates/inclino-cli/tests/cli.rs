@@ -2090,3 +2090,49 @@ fn a_failed_replay_leaves_the_old_output_and_keeps_its_part_aside() {
         "{names:?}"
     );
 }
+
+/// One finite but impossible sample (gyro or accelerometer 1e200) is skipped like a NaN and
+/// reported with its line; the score is the clean file's (it once turned the estimate NaN for
+/// the rest of the file, and `evaluate` scored only the rows before it).
+#[test]
+fn an_impossible_sample_is_skipped_and_reported_not_spread() {
+    let dir = tempfile::tempdir().unwrap();
+    let clean = static_log(3000, |_, _| None);
+    let clean_path = write_tmp(&dir, "clean.csv", &clean);
+    let score = |path: &std::path::Path| {
+        let a = inclino()
+            .arg("evaluate")
+            .arg(path)
+            .args(["--filter", "default", "--json"])
+            .assert()
+            .success();
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        (
+            json_of(&a)["files"][0]["scored_samples"].as_u64().unwrap(),
+            e,
+        )
+    };
+    let (n_clean, _) = score(&clean_path);
+    for col in [1usize, 4] {
+        let text: String = clean
+            .lines()
+            .enumerate()
+            .map(|(i, l)| {
+                if i == 1500 {
+                    let mut f: Vec<String> = l.split(',').map(String::from).collect();
+                    f[col] = "1e200".into();
+                    f.join(",") + "\n"
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect();
+        let p = write_tmp(&dir, "huge.csv", &text);
+        let (n, e) = score(&p);
+        assert_eq!(n, n_clean, "column {col}: every row scored");
+        assert!(
+            e.contains("beyond any MEMS IMU's range") && e.contains("line 1501"),
+            "{e}"
+        );
+    }
+}

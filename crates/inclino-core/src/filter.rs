@@ -12,6 +12,9 @@ pub enum UpdateOutcome {
     SkippedNonFinite,
     /// `dt_s` was negative or not finite; the state was held.
     SkippedBadDt,
+    /// A finite value beyond any MEMS IMU's range (see [`ImuSample::is_plausible`]); the state
+    /// was held.
+    SkippedImplausible,
 }
 
 /// Health of a filter after its last update (the flags a user of an AHRS expects, after Fusion).
@@ -93,6 +96,8 @@ pub fn accel_saturated(accel_m_s2: &nalgebra::Vector3<f64>, full_scale_m_s2: f64
 pub fn reject_sample(sample: &ImuSample, dt_s: f64) -> Option<UpdateOutcome> {
     if !sample.is_finite() {
         Some(UpdateOutcome::SkippedNonFinite)
+    } else if !sample.is_plausible() {
+        Some(UpdateOutcome::SkippedImplausible)
     } else if !dt_s.is_finite() || dt_s < 0.0 {
         Some(UpdateOutcome::SkippedBadDt)
     } else {

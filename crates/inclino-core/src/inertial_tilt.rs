@@ -189,7 +189,7 @@ impl InertialTilt {
     /// specific force before it is used. (Played backwards, in the offline smoother's second
     /// pass, the body moves along −X: the input is negated, as in the vehicle filter.)
     pub fn set_speed(&mut self, speed_m_s: f64) {
-        if speed_m_s.is_finite() && self.params.use_speed {
+        if crate::sample::plausible_speed(speed_m_s) && self.params.use_speed {
             let speed_m_s = self.time_sign * speed_m_s;
             let prev = self.speed_m_s.map_or(speed_m_s, |(v, _)| v);
             self.speed_m_s = Some((speed_m_s, prev));

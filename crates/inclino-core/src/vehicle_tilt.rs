@@ -923,7 +923,7 @@ impl Filter for VehicleTilt {
     }
 
     fn set_speed(&mut self, speed_m_s: f64) {
-        if speed_m_s.is_finite() {
+        if crate::sample::plausible_speed(speed_m_s) {
             self.speed_input_m_s = Some(speed_m_s);
         }
     }

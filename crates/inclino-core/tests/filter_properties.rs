@@ -117,3 +117,47 @@ fn saturated_samples_are_flagged_and_not_used() {
         assert!(!f.status().accel_rejected, "{}: still flagged", f.name());
     }
 }
+
+/// Adversarial values: huge, subnormal, zero, infinite, NaN, in any field, with any step
+/// (including 0, 1e-300 and 1e6 s). No filter's attitude or status ever becomes NaN (a single
+/// finite `1e200` once turned most of them NaN for the rest of the run).
+fn adversarial() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        3 => -30.0f64..30.0,
+        1 => prop::sample::select(vec![
+            1e300, -1e300, 1e200, 1e20, f64::MAX, f64::MIN_POSITIVE, 5e-324, -5e-324, 0.0, -0.0,
+            f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 349.0, 350.0, 1569.0, 1570.0,
+        ]),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+    #[test]
+    fn no_input_makes_any_filter_nan(
+        samples in prop::collection::vec(
+            (prop::array::uniform6(adversarial()),
+             prop::sample::select(vec![0.0f64, 1e-300, 0.001, 0.01, 0.5, 1e6, -0.01, f64::NAN])),
+            1..120,
+        ),
+    ) {
+        for mut f in filters() {
+            // A sane start, so that the adversarial part meets an aligned filter too.
+            for i in 0..60 {
+                f.update(&ImuSample::new(Vector3::zeros(), Vector3::new(0.0, 0.0, 9.81)),
+                    if i == 0 { 0.0 } else { 0.01 });
+            }
+            for (i, (v, dt)) in samples.iter().enumerate() {
+                let s = ImuSample::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]));
+                f.set_speed(v[0]);
+                f.update(&s, *dt);
+                let q = f.attitude();
+                prop_assert!(q.coords.iter().all(|x| x.is_finite()), "{} at {i}: {s:?} dt {dt}", f.name());
+                let st = f.status();
+                prop_assert!(st.accel_weight.is_finite(), "{}", f.name());
+                prop_assert!(st.roll_sigma_rad.is_nan() || st.roll_sigma_rad >= 0.0, "{}", f.name());
+                prop_assert!(st.pitch_sigma_rad.is_nan() || st.pitch_sigma_rad >= 0.0, "{}", f.name());
+            }
+        }
+    }
+}

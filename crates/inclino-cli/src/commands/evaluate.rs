@@ -43,8 +43,7 @@ pub fn evaluate_reader(
     let spec = filter.spec()?;
     let mut scorer = Scorer::new(sidecar);
     let summary = run_log(reader, &spec, calibration, filter.mode(), |step| {
-        scorer.add(step);
-        Ok(())
+        scorer.add(step)
     })
     .with_context(|| name.to_string())?;
     let score = scorer.finish(name.to_string()).with_context(|| {
