@@ -185,13 +185,18 @@ pub struct FilterOptions {
     #[arg(long, value_name = "FILE.toml")]
     pub filter_config: Option<PathBuf>,
     /// Complementary gain per step (= --param k=K).
-    #[arg(long, value_name = "K", conflicts_with = "tau")]
+    #[arg(
+        long,
+        value_name = "K",
+        conflicts_with = "tau",
+        allow_negative_numbers = true
+    )]
     pub k: Option<f64>,
     /// Complementary time constant, s (= --param tau_s=S).
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub tau: Option<f64>,
     /// Madgwick gain β, rad/s (= --param beta=B).
-    #[arg(long, value_name = "RAD_S")]
+    #[arg(long, value_name = "RAD_S", allow_negative_numbers = true)]
     pub beta: Option<f64>,
     /// Poisson integrator of the complementary filter: rectangle, trapezoid or exponential.
     #[arg(long, default_value = "exponential", value_name = "NAME")]

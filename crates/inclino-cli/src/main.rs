@@ -86,9 +86,51 @@ fn error_text(e: &anyhow::Error) -> String {
     msg
 }
 
+/// Help and version as clap prints them; an argument error on one line, as every other error,
+/// with status 1.
+fn exit_on_arguments(e: clap::Error) -> ! {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = e.print();
+        std::process::exit(
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                1
+            } else {
+                0
+            },
+        );
+    }
+    let text = e.render().to_string();
+    // The first paragraph (a message, and the list it introduces), on one line.
+    let first: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .skip_while(|l| l.is_empty())
+        .take_while(|l| !l.is_empty())
+        .collect();
+    let first = first.join(" ");
+    let first = first.trim_start_matches("error: ");
+    let tip = text
+        .lines()
+        .map(str::trim)
+        .find_map(|l| l.strip_prefix("tip: "))
+        .map(|t| format!(" ({t})"))
+        .unwrap_or_default();
+    eprintln!("inclino: error: {first}{tip}; see `inclino --help` or `inclino COMMAND --help`");
+    std::process::exit(1);
+}
+
 fn main() {
     quiet_on_broken_pipe();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => exit_on_arguments(e),
+    };
     let result = match &cli.command {
         Command::Demo(a) => commands::demo::run(a),
         Command::Replay(a) => commands::replay::run(a),

@@ -2136,3 +2136,77 @@ fn an_impossible_sample_is_skipped_and_reported_not_spread() {
         );
     }
 }
+
+/// `run --replay` on hostile time stamps: one before the first row, `NaN`, `inf`, a jump of
+/// 990 s; and speeds that cannot be played. No panic (they once ended with status 101, "cannot
+/// convert float seconds to Duration"), no wait on a jump (it once slept for it), a clear
+/// refusal of the speed.
+#[test]
+fn run_replay_survives_hostile_time_stamps_and_refuses_impossible_speeds() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, stamp) in [
+        ("back", "-5"),
+        ("nan", "NaN"),
+        ("inf", "inf"),
+        ("jump", "990"),
+    ] {
+        let text = static_log(300, |i, t| {
+            let t = if i == 100 {
+                stamp.to_string()
+            } else {
+                t.to_string()
+            };
+            Some(format!("{t},0,0,0,0,0,9.81,1,0,0,0"))
+        });
+        let log = write_tmp(&dir, &format!("{name}.csv"), &text);
+        let started = std::time::Instant::now();
+        inclino()
+            .args(["run", "--no-tui", "--speed", "1", "--replay"])
+            .arg(&log)
+            .timeout(std::time::Duration::from_secs(60))
+            .assert()
+            .success();
+        // 3 s of samples at real time, not 990 s.
+        assert!(
+            started.elapsed().as_secs() < 30,
+            "{name}: {:?}",
+            started.elapsed()
+        );
+    }
+    let log = write_tmp(&dir, "ok.csv", &static_log(50, |_, _| None));
+    for speed in ["1e-22", "-1", "NaN", "inf"] {
+        let a = inclino()
+            .args(["run", "--no-tui", "--speed", speed, "--replay"])
+            .arg(&log)
+            .assert()
+            .failure()
+            .code(1);
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(
+            e.contains("--speed must be") && e.lines().count() == 1,
+            "{speed}: {e}"
+        );
+    }
+}
+
+/// Argument errors are on one line as `inclino: error: …`, status 1, like every other error
+/// (clap printed several lines and exited 2); help still goes to stdout with status 0.
+#[test]
+fn argument_errors_are_one_line_with_status_1() {
+    for args in [
+        vec!["replay"],
+        vec!["replay", "--bogus"],
+        vec!["simulate", "vehicle", "-o", "x.csv", "--seed", "abc"],
+        vec!["experiment", "vehicle", "--variant"],
+        vec!["frobnicate"],
+    ] {
+        let a = inclino().args(&args).assert().failure().code(1);
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(
+            e.starts_with("inclino: error: ") && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+    }
+    inclino().arg("--help").assert().success();
+    inclino().args(["replay", "--help"]).assert().success();
+}

@@ -41,7 +41,12 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE")]
     pub replay: Option<PathBuf>,
     /// Playback speed for --sim/--replay (1 = real time, 0 = as fast as possible).
-    #[arg(long, default_value_t = 1.0, value_name = "X")]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "X",
+        allow_negative_numbers = true
+    )]
     pub speed: f64,
     /// Sample rate, Hz (Firmata: sampling interval = 1000/rate ms; StandardFirmata 2.4 allows ≤ 100).
     #[arg(long, default_value_t = 100.0, value_name = "HZ")]
@@ -183,20 +188,58 @@ impl TruthScore {
     }
 }
 
-fn pace(start: Instant, t_s: f64, speed: f64) {
-    if speed > 0.0 {
-        let due = start + Duration::from_secs_f64(t_s / speed);
+/// Plays samples at `speed` times their time stamps' pace (0: as fast as possible). Every wait
+/// is bounded by one step: a stamp that goes back, jumps ahead by more than
+/// [`Pacer::MAX_STEP_S`] or is not a number is not waited for — the clock starts again from it
+/// (the filter's own clock reports the gap).
+struct Pacer {
+    speed: f64,
+    /// When the anchor stamp was played, and the anchor and last stamps, s.
+    anchor: Option<(Instant, f64, f64)>,
+}
+
+impl Pacer {
+    /// The longest step between stamps that is waited for, s.
+    const MAX_STEP_S: f64 = 1.0;
+
+    fn new(speed: f64) -> Self {
+        Self {
+            speed,
+            anchor: None,
+        }
+    }
+
+    fn wait(&mut self, t_s: f64) {
+        if !(self.speed > 0.0 && t_s.is_finite()) {
+            return;
+        }
         let now = Instant::now();
-        if due > now {
-            std::thread::sleep(due - now);
+        let Some((at, t0, last)) = self.anchor else {
+            self.anchor = Some((now, t_s, t_s));
+            return;
+        };
+        let step = t_s - last;
+        if !(0.0..=Self::MAX_STEP_S).contains(&step) {
+            self.anchor = Some((now, t_s, t_s));
+            return;
+        }
+        self.anchor = Some((at, t0, t_s));
+        let due_s = (t_s - t0) / self.speed;
+        let Ok(due) = Duration::try_from_secs_f64(due_s) else {
+            return;
+        };
+        if let Some(wait) = (at + due).checked_duration_since(now) {
+            // (At most one step late: never more than a step's wait at a time.)
+            let most = Duration::try_from_secs_f64(Self::MAX_STEP_S / self.speed)
+                .unwrap_or(Duration::from_secs(1));
+            std::thread::sleep(wait.min(most));
         }
     }
 }
 
 struct SimSource {
     samples: std::vec::IntoIter<SimSample>,
-    start: Instant,
-    speed: f64,
+    pacer: Pacer,
     name: String,
 }
 
@@ -209,7 +252,7 @@ impl Source for SimSource {
         let Some(s) = self.samples.next() else {
             return Ok(None);
         };
-        pace(self.start, s.t_s, self.speed);
+        self.pacer.wait(s.t_s);
         Ok(Some(Reading {
             t_s: s.t_s,
             gyro: s.output.gyro,
@@ -227,9 +270,7 @@ impl Source for SimSource {
 
 struct ReplaySource {
     reader: LogReader,
-    start: Instant,
-    t0: Option<f64>,
-    speed: f64,
+    pacer: Pacer,
     name: String,
 }
 
@@ -239,8 +280,7 @@ impl Source for ReplaySource {
             return Ok(None);
         };
         let r = r?;
-        let t0 = *self.t0.get_or_insert(r.t_s);
-        pace(self.start, r.t_s - t0, self.speed);
+        self.pacer.wait(r.t_s);
         Ok(Some(Reading {
             t_s: r.t_s,
             gyro: r.gyro,
@@ -455,7 +495,7 @@ impl ServoOut for FirmataSource {
 #[cfg(target_os = "linux")]
 struct LinuxI2cSource {
     dev: Mpu6050<linux_i2c::I2cdev>,
-    start: Instant,
+    pacer: Pacer,
     dt: f64,
     n: u64,
 }
@@ -477,7 +517,7 @@ impl Source for LinuxI2cSource {
             return Ok(None);
         }
         self.n += 1;
-        pace(self.start, self.n as f64 * self.dt, 1.0);
+        self.pacer.wait(self.n as f64 * self.dt);
         let s = self.dev.read().map_err(|e| anyhow::anyhow!("{e}"))?;
         Ok(Some(Reading {
             t_s: self.n as f64 * self.dt,
@@ -517,7 +557,7 @@ fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
             }
             return Ok(Box::new(LinuxI2cSource {
                 dev: m,
-                start: Instant::now(),
+                pacer: Pacer::new(1.0),
                 dt: 1.0 / args.rate,
                 n: 0,
             }));
@@ -529,9 +569,7 @@ fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
         let reader = LogReader::open(f)?;
         return Ok(Box::new(ReplaySource {
             reader,
-            start: Instant::now(),
-            t0: None,
-            speed: args.speed,
+            pacer: Pacer::new(args.speed),
             name: f.display().to_string(),
         }));
     }
@@ -556,8 +594,7 @@ fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
     .ok();
     Ok(Box::new(SimSource {
         samples: samples.into_iter(),
-        start: Instant::now(),
-        speed: args.speed,
+        pacer: Pacer::new(args.speed),
         name: format!("simulated {scenario}"),
     }))
 }
@@ -586,6 +623,17 @@ pub fn run(args: &RunArgs) -> Result<()> {
             .chain(args.calibration.calibration.as_deref())
             .chain(args.filter.filter_config.as_deref());
         inclino_io::output_file::refuse_if_input(log, inputs)?;
+    }
+    if !(args.speed == 0.0 || (0.01..=1e6).contains(&args.speed)) {
+        bail!(
+            "--speed must be 0 (as fast as possible) or between 0.01 and 1e6 times real time, got {}",
+            args.speed
+        );
+    }
+    if let Some(d) = args.duration {
+        if !(d.is_finite() && d > 0.0) {
+            bail!("--duration must be a positive number of seconds, got {d}");
+        }
     }
     if args.filter.offline {
         bail!(
