@@ -2210,3 +2210,61 @@ fn argument_errors_are_one_line_with_status_1() {
     inclino().arg("--help").assert().success();
     inclino().args(["replay", "--help"]).assert().success();
 }
+
+/// Strict parsing, each a finding that once passed silently: a row with more fields than the
+/// header (a decimal comma `0,001` shifts every column), a column named twice (the first was
+/// taken), a truth quaternion with one NaN component or an infinite one ("no truth" without a
+/// word); a UTF-8 byte-order mark (every CSV a spreadsheet saves) is no part of `t_s`; a binary
+/// "header" is echoed at most 200 characters.
+#[test]
+fn strict_parsing_names_the_line_and_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = |name: &str, text: &str| {
+        let p = write_tmp(&dir, name, text);
+        let a = inclino().arg("evaluate").arg(&p).assert().failure().code(1);
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    let extra = static_log(30, |i, t| {
+        (i == 12).then(|| format!("{t},0,0,0,0,0,9,81,1,0,0,0"))
+    });
+    let e = err("comma.csv", &extra);
+    assert!(
+        e.contains("comma.csv:14") && e.contains("12 fields, the header has 11"),
+        "{e}"
+    );
+    let twice = "t_s,gx_rad_s,gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2,qw,qx,qy,qz,gx_rad_s\n0,0,0,0,0,0,9.81,1,0,0,0,5\n";
+    let e = err("twice.csv", twice);
+    assert!(e.contains("`gx_rad_s` appears twice"), "{e}");
+    for q in ["NaN,0,0,0", "1e308,0,0,0", "1,NaN,0,0"] {
+        let log = static_log(30, |i, t| {
+            (i == 7).then(|| format!("{t},0,0,0,0,0,9.81,{q}"))
+        });
+        let e = err("partial.csv", &log);
+        assert!(
+            e.contains("partial.csv:9") && e.contains("only partly a number"),
+            "{q}: {e}"
+        );
+    }
+    // All four NaN: no truth on that row, as documented.
+    let none = static_log(1500, |i, t| {
+        (i == 7).then(|| format!("{t},0,0,0,0,0,9.81,NaN,NaN,NaN,NaN"))
+    });
+    inclino()
+        .arg("evaluate")
+        .arg(write_tmp(&dir, "none.csv", &none))
+        .assert()
+        .success();
+    let bom = format!("\u{feff}{}", static_log(1500, |_, _| None));
+    inclino()
+        .arg("evaluate")
+        .arg(write_tmp(&dir, "bom.csv", &bom))
+        .assert()
+        .success();
+    let binary = "\u{1}\u{2}garbage".repeat(100_000);
+    let e = err("binary.csv", &format!("{binary}\n1,2,3\n"));
+    assert!(
+        e.len() < 1500 && e.contains("missing column `t_s`"),
+        "{} bytes",
+        e.len()
+    );
+}

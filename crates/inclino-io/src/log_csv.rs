@@ -91,9 +91,9 @@ pub enum LogError {
         /// The text found.
         text: String,
     },
-    /// A row has fewer fields than the header.
+    /// A row has another number of fields than the header (a decimal comma, a field left out).
     #[error("{path}:{line}: row has {found} fields, the header has {expected}")]
-    ShortRow {
+    FieldCount {
         /// The file.
         path: PathBuf,
         /// 1-based line.
@@ -102,6 +102,22 @@ pub enum LogError {
         found: usize,
         /// Fields in the header.
         expected: usize,
+    },
+    /// A truth quaternion with some but not all components NaN, or an infinite one.
+    #[error("{path}:{line}: truth quaternion is only partly a number; write NaN in all four of qw,qx,qy,qz for \"no truth here\"")]
+    PartialTruth {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+    },
+    /// Two columns of the header have the same name.
+    #[error("{path}: column `{column}` appears twice in the header")]
+    DuplicateColumn {
+        /// The file.
+        path: PathBuf,
+        /// The name.
+        column: String,
     },
     /// The truth quaternion is far from unit length.
     #[error(
@@ -259,19 +275,33 @@ impl LogReader {
         if !r.next_line()? {
             return Err(LogError::Empty { path });
         }
-        let names: Vec<String> = r
+        let mut names: Vec<String> = r
             .fields
             .iter()
             .map(|&(a, b)| String::from_utf8_lossy(unquote(&r.line[a..b])).to_string())
             .collect();
+        // A spreadsheet saves CSV with a byte-order mark.
+        if let Some(first) = names.first_mut() {
+            if let Some(rest) = first.strip_prefix('\u{feff}') {
+                *first = unquote_str(rest).to_string();
+            }
+        }
         if names.iter().all(|n| n.is_empty()) {
             return Err(LogError::Empty { path });
+        }
+        for (i, n) in names.iter().enumerate() {
+            if !n.is_empty() && names[..i].contains(n) {
+                return Err(LogError::DuplicateColumn {
+                    path,
+                    column: n.clone(),
+                });
+            }
         }
         let find = |name: &str| names.iter().position(|n| n == name);
         let missing = |column: &str| LogError::MissingColumn {
             path: path.clone(),
             column: column.to_string(),
-            header: names.join(","),
+            header: header_excerpt(&names.join(",")),
         };
         let t = find("t_s").ok_or_else(|| missing("t_s"))?;
         let (units, wanted) = if find(RAW_COLUMNS[0]).is_some() && find(SI_COLUMNS[0]).is_none() {
@@ -423,8 +453,8 @@ impl LogReader {
 
     /// The general path: the current line, split by [`Self::next_line`], into a record.
     fn parse_record(&self, line: u64) -> Result<LogRecord, LogError> {
-        if self.fields.len() < self.columns.count {
-            return Err(LogError::ShortRow {
+        if self.fields.len() != self.columns.count {
+            return Err(LogError::FieldCount {
                 path: self.path.clone(),
                 line,
                 found: self.fields.len(),
@@ -489,7 +519,7 @@ impl LogReader {
                 }
             }
         }
-        if column < self.columns.count {
+        if column != self.columns.count {
             return None;
         }
         self.input.consume(end + 1);
@@ -510,8 +540,14 @@ impl LogReader {
                 let q = SLOT_TRUTH;
                 let raw = Quaternion::new(v(q), v(q + 1), v(q + 2), v(q + 3));
                 let norm = raw.norm();
-                if !norm.is_finite() {
+                let parts = [raw.w, raw.i, raw.j, raw.k];
+                if parts.iter().all(|v| v.is_nan()) {
                     None
+                } else if !norm.is_finite() {
+                    return Err(LogError::PartialTruth {
+                        path: self.path.clone(),
+                        line,
+                    });
                 } else if (norm - 1.0).abs() > 0.01 {
                     return Err(LogError::NotUnitQuaternion {
                         path: self.path.clone(),
@@ -603,6 +639,33 @@ impl Iterator for LogReader {
     }
 }
 
+/// A header as an error message shows it: at most 200 characters, control characters escaped
+/// (a binary file's "header" can be a megabyte of bytes).
+fn header_excerpt(header: &str) -> String {
+    let mut out: String = header
+        .chars()
+        .take(200)
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_default().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect();
+    if header.chars().count() > 200 {
+        out.push('…');
+    }
+    out
+}
+
+/// A field name without surrounding quotes.
+fn unquote_str(s: &str) -> &str {
+    s.strip_prefix('"')
+        .and_then(|t| t.strip_suffix('"'))
+        .unwrap_or(s)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -645,7 +708,7 @@ mod tests {
             reader("t_s,gx_rad_s,gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2\n0,0,0\n").unwrap();
         assert!(matches!(
             r.next(),
-            Some(Err(LogError::ShortRow { line: 2, .. }))
+            Some(Err(LogError::FieldCount { line: 2, .. }))
         ));
     }
 
