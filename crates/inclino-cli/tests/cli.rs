@@ -1389,8 +1389,17 @@ mod instrument {
     }
 }
 
+/// Ctrl-C, SIGTERM (a system shutting down) and SIGHUP (the terminal gone) all close the log
+/// cleanly (SIGTERM and SIGHUP once killed the process with the last 0.3 s unwritten and the
+/// gzip stream unfinished).
 #[test]
-fn ctrl_c_flushes_and_closes_the_log() {
+fn ctrl_c_sigterm_and_sighup_flush_and_close_the_log() {
+    for signal in ["-INT", "-TERM", "-HUP"] {
+        closes_the_log_on(signal);
+    }
+}
+
+fn closes_the_log_on(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("run.csv.gz");
     let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("inclino"))
@@ -1402,12 +1411,12 @@ fn ctrl_c_flushes_and_closes_the_log() {
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(2500));
     let ok = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .unwrap();
     assert!(ok.success());
     let status = child.wait().unwrap();
-    assert!(status.success(), "exit status {status:?}");
+    assert!(status.success(), "{signal}: exit status {status:?}");
     // A gzip stream that was finished properly reads back to the end, every row complete.
     let rows: Vec<_> = inclino_io::LogReader::open(&log)
         .unwrap()
@@ -2267,4 +2276,81 @@ fn strict_parsing_names_the_line_and_what_is_wrong() {
         "{} bytes",
         e.len()
     );
+}
+
+/// A gzip log cut off mid-stream (a power cut: the writer flushes every 0.5 s) is read up to
+/// what decodes, with one warning line that says so and where it ended; every command that
+/// reads logs takes it (they refused the whole file: "incomplete deflate stream").
+#[test]
+fn a_log_cut_by_a_power_cut_is_read_to_where_it_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = dir.path().join("full.csv.gz");
+    inclino()
+        .args([
+            "simulate",
+            "vehicle",
+            "--duration",
+            "60",
+            "--sensor",
+            "mpu6050-calibrated",
+            "-o",
+        ])
+        .arg(&full)
+        .assert()
+        .success();
+    let bytes = std::fs::read(&full).unwrap();
+    let cut = dir.path().join("cut.csv.gz");
+    std::fs::write(&cut, &bytes[..bytes.len() * 7 / 10]).unwrap();
+    for args in [
+        vec!["evaluate"],
+        vec!["allan"],
+        vec!["replay", "-o", "out.csv"],
+        vec!["compare", "--filters", "default"],
+    ] {
+        let a = inclino()
+            .current_dir(dir.path())
+            .arg(args[0])
+            .arg(&cut)
+            .args(&args[1..])
+            .assert()
+            .success();
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        let warnings: Vec<&str> = e.lines().filter(|l| l.contains("ends early")).collect();
+        assert_eq!(warnings.len(), 1, "{args:?}: {e}");
+        assert!(warnings[0].contains("up to t = "), "{e}");
+    }
+    let rows = std::fs::read_to_string(dir.path().join("out.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert!(rows > 3000 && rows < 6001, "{rows} rows");
+}
+
+/// `run … | head -1`: the reader going away ends the run as Ctrl-C does, the log closed (it was
+/// left empty).
+#[test]
+fn a_closed_pipe_ends_run_with_its_log_closed() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("run.csv.gz");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("inclino"))
+        .args(["run", "--no-tui", "--speed", "0", "--log"])
+        .arg(&log)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    {
+        use std::io::BufRead as _;
+        let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+        let mut first = String::new();
+        out.read_line(&mut first).unwrap();
+        assert!(first.starts_with("t="), "{first}");
+    }
+    let status = child.wait().unwrap();
+    assert!(status.success(), "exit status {status:?}");
+    let rows: Vec<_> = inclino_io::LogReader::open(&log)
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert!(!rows.is_empty());
 }

@@ -11,6 +11,8 @@
 use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use inclino_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
@@ -211,21 +213,59 @@ pub struct LogReader {
     index: u64,
     names: Vec<String>,
     finished: bool,
+    /// Set when a compressed stream ended early (see [`decompress_if_gz`]).
+    cut: Arc<AtomicBool>,
+    /// The last record's time stamp, s.
+    last_t_s: f64,
+    /// Where warnings go.
+    warn: fn(&str),
 }
 
-/// Wrap a buffered stream in a gzip decoder when it starts with the gzip magic bytes.
+/// Wrap a buffered stream in a gzip decoder when it starts with the gzip magic bytes. A stream
+/// that ends early (a log cut by a power cut or a killed writer: everything up to its last
+/// flush decodes) or is damaged ends there instead of failing, and sets `cut`.
 pub fn decompress_if_gz<R: BufRead + Send + 'static>(
     mut inner: R,
+    cut: Arc<AtomicBool>,
 ) -> std::io::Result<Box<dyn BufRead + Send>> {
     let buf = inner.fill_buf()?;
     if buf.len() >= 2 && buf[0] == 0x1f && buf[1] == 0x8b {
         Ok(Box::new(BufReader::with_capacity(
             1 << 16,
-            flate2::bufread::MultiGzDecoder::new(inner),
+            CutTolerant {
+                inner: flate2::bufread::MultiGzDecoder::new(inner),
+                cut,
+            },
         )))
     } else {
         Ok(Box::new(inner))
     }
+}
+
+/// A gzip decoder whose stream may end early: the end of what decodes is the end of the input.
+struct CutTolerant<R> {
+    inner: flate2::bufread::MultiGzDecoder<R>,
+    cut: Arc<AtomicBool>,
+}
+
+impl<R: BufRead> std::io::Read for CutTolerant<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.cut.load(Ordering::Relaxed) {
+            return Ok(0);
+        }
+        match self.inner.read(buf) {
+            Err(e) if e.kind() != std::io::ErrorKind::Interrupted => {
+                self.cut.store(true, Ordering::Relaxed);
+                Ok(0)
+            }
+            other => other,
+        }
+    }
+}
+
+/// Where a reader's warnings go (a log that ends early): standard error.
+fn warn_on_stderr(message: &str) {
+    eprintln!("{message}");
 }
 
 impl LogReader {
@@ -247,7 +287,8 @@ impl LogReader {
         inner: R,
     ) -> Result<Self, LogError> {
         let path = path.as_ref().to_path_buf();
-        let inner = decompress_if_gz(inner).map_err(|source| LogError::Io {
+        let cut = Arc::new(AtomicBool::new(false));
+        let inner = decompress_if_gz(inner, cut.clone()).map_err(|source| LogError::Io {
             path: path.clone(),
             source,
         })?;
@@ -270,6 +311,9 @@ impl LogReader {
             index: 0,
             names: Vec::new(),
             finished: false,
+            cut,
+            last_t_s: f64::NAN,
+            warn: warn_on_stderr,
         };
         let path = r.path.clone();
         if !r.next_line()? {
@@ -372,6 +416,11 @@ impl LogReader {
             if self.line.is_empty() {
                 return Ok(false);
             }
+            if !complete && self.cut.load(Ordering::Relaxed) {
+                // The last line of a cut stream is whatever the writer had flushed of it.
+                self.line.clear();
+                return Ok(false);
+            }
             while matches!(self.line.last(), Some(b'\n' | b'\r')) {
                 self.line.pop();
             }
@@ -411,6 +460,17 @@ impl LogReader {
     /// Whether the log has a `speed_m_s` column.
     pub fn has_speed(&self) -> bool {
         self.columns.speed.is_some()
+    }
+
+    /// Send warnings (a log that ends early) to `warn` instead of standard error.
+    pub fn on_warning(mut self, warn: fn(&str)) -> Self {
+        self.warn = warn;
+        self
+    }
+
+    /// Whether a compressed stream ended early (so far).
+    pub fn was_cut(&self) -> bool {
+        self.cut.load(Ordering::Relaxed)
     }
 
     /// The file this reader reads.
@@ -613,21 +673,32 @@ impl Iterator for LogReader {
         }
         if let Some(out) = self.fast_record() {
             self.index += 1;
-            if out.is_err() {
-                self.finished = true;
+            match &out {
+                Ok(r) => self.last_t_s = r.t_s,
+                Err(_) => self.finished = true,
             }
             return Some(out);
         }
         match self.next_line() {
             Ok(false) => {
                 self.finished = true;
+                if self.cut.load(Ordering::Relaxed) {
+                    (self.warn)(&format!(
+                        "{}: the compressed log ends early (cut off by a power cut or a killed \
+                         writer, or damaged): read {} rows, up to t = {} s",
+                        self.path.display(),
+                        self.index,
+                        self.last_t_s
+                    ));
+                }
                 None
             }
             Ok(true) => {
                 let out = self.parse_record(self.line_no);
                 self.index += 1;
-                if out.is_err() {
-                    self.finished = true;
+                match &out {
+                    Ok(r) => self.last_t_s = r.t_s,
+                    Err(_) => self.finished = true,
                 }
                 Some(out)
             }

@@ -840,7 +840,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 }
             }
             if lines {
-                println!(
+                use std::io::Write as _;
+                // A reader that goes away (`| head`) ends the run as Ctrl-C does: the log is
+                // closed, not cut.
+                let written = writeln!(
+                    std::io::stdout(),
                     "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}{}",
                     r.t_s,
                     e.roll_rad.to_degrees(),
@@ -858,6 +862,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
                         .map(|v| format!(" speed≈{v:.1}m/s"))
                         .unwrap_or_default()
                 );
+                if written.is_err() {
+                    break;
+                }
             }
             if let Some(d) = args.duration {
                 if r.t_s - t_first.unwrap_or(r.t_s) >= d {
