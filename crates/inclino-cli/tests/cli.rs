@@ -2354,3 +2354,58 @@ fn a_closed_pipe_ends_run_with_its_log_closed() {
         .unwrap();
     assert!(!rows.is_empty());
 }
+
+/// Work bounded by what the machine can do: each of these once aborted on allocation (status
+/// 134), ate memory until it did, ran for minutes, or filled the disk; now each is refused at
+/// once, on one line, naming the limit.
+#[test]
+fn impossible_amounts_of_work_are_refused_naming_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("x.csv");
+    for (args, says) in [
+        (vec!["experiment", "static", "--duration", "1e9"], "at most"),
+        (vec!["experiment", "static", "--rate", "1e9"], "between 1 and"),
+        (
+            vec!["experiment", "static", "--rate", "1e-3"],
+            "between 1 and",
+        ),
+        (vec!["experiment", "vehicle", "--duration", "1e9"], "36000"),
+        (
+            vec![
+                "coning",
+                "drift",
+                "--alg",
+                "rv1",
+                "--amplitude-deg",
+                "1",
+                "--freq-hz",
+                "1",
+            ]
+            .into_iter()
+            .chain(["--rate-hz", "1e9", "--duration", "10"])
+            .collect(),
+            "at most",
+        ),
+        (
+            vec![
+                "simulate",
+                "static",
+                "--duration",
+                "1e9",
+                "-o",
+                log.to_str().unwrap(),
+            ],
+            "at most",
+        ),
+    ] {
+        let a = inclino()
+            .args(&args)
+            .timeout(std::time::Duration::from_secs(20))
+            .assert()
+            .failure()
+            .code(1);
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(e.contains(says) && e.lines().count() == 1, "{args:?}: {e}");
+    }
+    assert!(!log.exists(), "nothing written");
+}

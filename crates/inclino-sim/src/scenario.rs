@@ -93,9 +93,9 @@ pub fn build(name: &str, o: &ScenarioOptions) -> Result<Box<dyn Trajectory>, Sce
             let mut p =
                 VehicleParams::variant(v).ok_or_else(|| ScenarioError::Unknown(v.into()))?;
             if let Some(d) = o.duration_s {
-                if d < 60.0 {
+                if !(60.0..=36_000.0).contains(&d) {
                     return Err(ScenarioError::Bad(format!(
-                        "a vehicle drive needs --duration ≥ 60 s, got {d}"
+                        "a vehicle drive needs 60 s ≤ --duration ≤ 36000 s, got {d}"
                     )));
                 }
                 p.duration_s = d;

@@ -88,6 +88,14 @@ fn run_drift(a: &DriftArgs) -> Result<()> {
     positive("--freq-hz", a.freq_hz)?;
     positive("--rate-hz", a.rate_hz)?;
     positive("--duration", a.duration)?;
+    // rv1 runs about 6 M steps a second on a 2-core machine: well under a minute of work.
+    const MOST_STEPS: f64 = 1e8;
+    if a.rate_hz * a.duration > MOST_STEPS {
+        bail!(
+            "--rate-hz × --duration is {:.3e} steps: at most {MOST_STEPS:.0e}; lower the rate or shorten the run",
+            a.rate_hz * a.duration
+        );
+    }
     let coning = Coning::new(a.amplitude_deg.to_radians(), a.freq_hz);
     let r = drift_run(alg, &coning, a.rate_hz, a.duration, !a.no_normalise);
     if a.json {

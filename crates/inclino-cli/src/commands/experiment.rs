@@ -192,10 +192,20 @@ fn simulate_run(
     truth_cal: Option<inclino_core::Calibration>,
     apply_cal: inclino_core::Calibration,
 ) -> Result<Run> {
-    if !(c.rate.is_finite() && c.rate > 0.0) {
-        bail!("--rate must be a positive number of Hz, got {}", c.rate);
+    if !(1.0..=100_000.0).contains(&c.rate) {
+        bail!("--rate must be between 1 and 100000 Hz, got {}", c.rate);
     }
     let tr = build(scenario, o)?;
+    // The experiment holds the drive in memory (about 250 bytes a sample).
+    const MOST_SAMPLES: f64 = 4e6;
+    let samples = tr.duration_s() * c.rate;
+    if samples > MOST_SAMPLES {
+        bail!(
+            "{} s at {} Hz is {samples:.3e} samples: an experiment holds at most {MOST_SAMPLES:.0e} in memory; shorten --duration or lower --rate",
+            tr.duration_s(),
+            c.rate
+        );
+    }
     let profile = SensorProfile::load(&c.sensor)?;
     let mut sensor = Sensor::new(profile, c.rate, c.seed, truth_cal, false);
     let mut samples = Vec::with_capacity((tr.duration_s() * c.rate) as usize + 1);

@@ -179,6 +179,16 @@ impl SimOptions {
 pub fn run(args: &SimulateArgs) -> Result<()> {
     let o = &args.sim;
     let mut scenario = build(&args.scenario, &o.scenario_options()?)?;
+    // About 200 bytes a row: 10 GB at the most.
+    const MOST_SAMPLES: f64 = 5e7;
+    let samples = scenario.duration_s() * o.rate;
+    if samples > MOST_SAMPLES {
+        bail!(
+            "{} s at {} Hz is {samples:.3e} samples: at most {MOST_SAMPLES:.0e} (about 10 GB of log); shorten --duration or lower --rate",
+            scenario.duration_s(),
+            o.rate
+        );
+    }
     let profile = o.sensor_profile()?;
     let calibration = match &o.calibration_truth {
         Some(p) => Some(inclino_io::load_profile(p).context("cannot use the calibration truth")?),

@@ -112,6 +112,15 @@ pub fn run(args: &SpeedDelayArgs) -> Result<()> {
             args.max_s
         );
     }
+    // Each candidate age runs the filter over every drive once.
+    const MOST_AGES: f64 = 1000.0;
+    if args.max_s / args.step_s > MOST_AGES {
+        bail!(
+            "--max-s / --step-s is {:.0} candidate ages: at most {MOST_AGES} (a step of at least {} s here)",
+            args.max_s / args.step_s,
+            args.max_s / MOST_AGES
+        );
+    }
     let spec = FilterOptions {
         params: args.params.clone(),
         ..FilterOptions::named("vehicle")
