@@ -171,9 +171,9 @@ impl MotionProfile {
 pub struct FilterOptions {
     /// Attitude filter: default (the project's), vehicle (the project's, for a sensor fixed in a
     /// wheeled vehicle), complementary (the seed's), madgwick, mahony, kalman, accel-only,
-    /// gyro-only.
-    #[arg(long, default_value = "default", value_name = "NAME")]
-    pub filter: String,
+    /// gyro-only. Default: `default`, or the `--filter-config` file's `filter`.
+    #[arg(long, value_name = "NAME")]
+    pub filter: Option<String>,
     /// What the sensor is fixed to, for `default`: general (any motion) or vehicle (fixed in a
     /// wheeled vehicle, X forward; = `--filter vehicle`). Default: general.
     #[arg(long, value_enum, value_name = "PROFILE")]
@@ -239,7 +239,7 @@ impl Default for FilterOptions {
     /// The project's default filter, as `--filter default` with no other option.
     fn default() -> Self {
         Self {
-            filter: "default".into(),
+            filter: None,
             motion_profile: None,
             params: Vec::new(),
             filter_config: None,
@@ -258,7 +258,7 @@ impl FilterOptions {
     /// The named filter at its defaults.
     pub fn named(name: &str) -> Self {
         Self {
-            filter: name.to_string(),
+            filter: Some(name.to_string()),
             ..Self::default()
         }
     }
@@ -283,7 +283,8 @@ impl FilterOptions {
 
     /// Resolve names, the config file, the flags and the defaults into a checked spec.
     pub fn spec(&self) -> Result<FilterSpec> {
-        let mut name = self.filter.clone();
+        // A flag overrides the file, as for every other setting.
+        let mut name = self.filter.clone().unwrap_or_else(|| "default".into());
         let mut profile = self.motion_profile;
         let mut given: BTreeMap<String, f64> = BTreeMap::new();
         if let Some(p) = &self.filter_config {
@@ -291,7 +292,7 @@ impl FilterOptions {
                 .with_context(|| format!("cannot read {}", p.display()))?;
             let cfg: ConfigFile =
                 toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
-            if let Some(n) = cfg.filter {
+            if let (Some(n), None) = (cfg.filter, &self.filter) {
                 name = n;
             }
             profile = profile.or(cfg.motion_profile);
@@ -406,14 +407,14 @@ impl FilterOptions {
                 "params": s.params,
                 "integrator": s.integrator.name()
             }),
-            Err(_) => json!({"filter": self.filter}),
+            Err(_) => json!({"filter": self.filter.as_deref().unwrap_or("default")}),
         }
     }
 
     /// A short human label of the setting.
     pub fn label(&self) -> String {
         let Ok(s) = self.spec() else {
-            return self.filter.clone();
+            return self.filter.clone().unwrap_or_else(|| "default".into());
         };
         let defaults = info(&s.name)
             .map(|i| {

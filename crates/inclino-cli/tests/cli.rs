@@ -2364,7 +2364,10 @@ fn impossible_amounts_of_work_are_refused_naming_the_limit() {
     let log = dir.path().join("x.csv");
     for (args, says) in [
         (vec!["experiment", "static", "--duration", "1e9"], "at most"),
-        (vec!["experiment", "static", "--rate", "1e9"], "between 1 and"),
+        (
+            vec!["experiment", "static", "--rate", "1e9"],
+            "between 1 and",
+        ),
         (
             vec!["experiment", "static", "--rate", "1e-3"],
             "between 1 and",
@@ -2408,4 +2411,30 @@ fn impossible_amounts_of_work_are_refused_naming_the_limit() {
         assert!(e.contains(says) && e.lines().count() == 1, "{args:?}: {e}");
     }
     assert!(!log.exists(), "nothing written");
+}
+
+/// Flags override the filter config, the filter's name too (`--filter-config madgwick.toml
+/// --filter kalman` ran madgwick).
+#[test]
+fn the_filter_flag_overrides_the_filter_config() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = write_tmp(&dir, "m.toml", "filter = \"madgwick\"\n[params]\n");
+    let log = data("01_undisturbed_slow_rotation_A.csv.gz");
+    let name = |extra: &[&str]| {
+        let a = inclino()
+            .arg("evaluate")
+            .arg(&log)
+            .arg("--filter-config")
+            .arg(&cfg)
+            .args(extra)
+            .arg("--json")
+            .assert()
+            .success();
+        json_of(&a)["filter"]["filter"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(name(&[]), "madgwick");
+    assert_eq!(name(&["--filter", "kalman"]), "kalman");
 }

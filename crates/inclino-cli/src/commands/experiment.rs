@@ -93,7 +93,7 @@ impl Common {
         }
         if self.filter.is_some() || self.filter_config.is_some() {
             let opts = FilterOptions {
-                filter: self.filter.clone().unwrap_or_else(|| "default".into()),
+                filter: self.filter.clone(),
                 params: self.params.clone(),
                 filter_config: self.filter_config.clone(),
                 ..FilterOptions::default()
