@@ -2438,3 +2438,33 @@ fn the_filter_flag_overrides_the_filter_config() {
     assert_eq!(name(&[]), "madgwick");
     assert_eq!(name(&["--filter", "kalman"]), "kalman");
 }
+
+/// Calibration profiles read strictly, each error on one line naming the key: a misspelt key
+/// (a typo dropped the g-sensitivity without a word), a 4×4 matrix (cut to 3×3), a vector of
+/// four, an entry of 1e200 (its SVD overflowed and skipped the condition check).
+#[test]
+fn a_profile_is_read_strictly_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let accel = "[accelerometer]\nscale = [[1,0,0],[0,1,0],[0,0,1]]\noffset = [0,0,0]\n";
+    for (gyro, says) in [
+        (
+            "scale = [[1,0,0],[0,1,0],[0,0,1]]\noffset = [0,0,0]\ng_sensitvity_deg_s_per_g = [[0.1,0,0],[0,0.1,0],[0,0,0.1]]\n",
+            "unknown field `g_sensitvity_deg_s_per_g`",
+        ),
+        ("scale = [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]\noffset = [0,0,0]\n", "[gyroscope] scale"),
+        ("scale = [[1,0,0],[0,1,0],[0,0,1]]\noffset = [0,0,0,0]\n", "[gyroscope] offset"),
+        ("scale = [[1e200,0,0],[0,1,0],[0,0,1]]\noffset = [0,0,0]\n", "[gyroscope] scale"),
+    ] {
+        let p = write_tmp(&dir, "p.toml", &format!("{accel}[gyroscope]\n{gyro}"));
+        let a = inclino()
+            .arg("evaluate")
+            .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+            .arg("--calibration")
+            .arg(&p)
+            .assert()
+            .failure()
+            .code(1);
+        let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(e.contains(says) && e.lines().count() == 1, "{gyro}: {e}");
+    }
+}

@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 /// One `[accelerometer]` or `[gyroscope]` table.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct SensorSection {
     /// Scale/misalignment matrix (K or R), rows.
     pub scale: [[f64; 3]; 3],
@@ -90,6 +91,7 @@ impl MountSection {
 
 /// The profile file.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct ProfileFile {
     /// Eq. (1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -253,16 +255,83 @@ impl ProfileFile {
 
     /// Parse a profile from TOML text; `path` is only used in messages.
     pub fn parse(text: &str, path: &Path) -> Result<Self, ProfileError> {
-        toml::from_str(text).map_err(|e| ProfileError::Toml {
+        let toml_error = |message: String| ProfileError::Toml {
             path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+            message,
+        };
+        let value: toml::Table =
+            toml::from_str(text).map_err(|e| toml_error(one_line_toml_error(text, &e)))?;
+        check_shapes(&value).map_err(toml_error)?;
+        toml::from_str(text).map_err(|e| toml_error(one_line_toml_error(text, &e)))
     }
 
     /// The TOML text of this profile.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
     }
+}
+
+/// A TOML error on one line: `line L, column C: message`.
+fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
+    }
+}
+
+/// Every matrix of a sensor table exactly 3×3 and every vector 3 long, of numbers of a sane
+/// size (a fourth column was silently dropped; `1e200` in K passed the condition check).
+fn check_shapes(value: &toml::Table) -> Result<(), String> {
+    for table in ["accelerometer", "gyroscope"] {
+        let Some(t) = value.get(table).and_then(toml::Value::as_table) else {
+            continue;
+        };
+        for (key, rows, most) in [
+            ("scale", true, 1e6),
+            ("g_sensitivity_deg_s_per_g", true, 1e6),
+            ("offset", false, 1e9),
+        ] {
+            let Some(v) = t.get(key) else { continue };
+            let numbers = |v: &toml::Value| -> Option<Vec<f64>> {
+                let a = v.as_array()?;
+                (a.len() == 3)
+                    .then(|| {
+                        a.iter()
+                            .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+                            .collect::<Option<Vec<f64>>>()
+                    })
+                    .flatten()
+            };
+            let ok = if rows {
+                v.as_array().is_some_and(|r| {
+                    r.len() == 3
+                        && r.iter().all(|row| {
+                            numbers(row)
+                                .is_some_and(|n| n.iter().all(|x| x.is_finite() && x.abs() <= most))
+                        })
+                })
+            } else {
+                numbers(v).is_some_and(|n| n.iter().all(|x| x.is_finite() && x.abs() <= most))
+            };
+            if !ok {
+                let shape = if rows {
+                    "3 rows of 3 numbers"
+                } else {
+                    "3 numbers"
+                };
+                return Err(format!(
+                    "[{table}] {key}: needs {shape}, each finite and at most {most:e} in size"
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Load and check a calibration profile.
