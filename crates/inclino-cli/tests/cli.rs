@@ -2468,3 +2468,32 @@ fn a_profile_is_read_strictly_naming_the_key() {
         assert!(e.contains(says) && e.lines().count() == 1, "{gyro}: {e}");
     }
 }
+
+/// The output's name says its format: `replay -o x.csv.gz` is gzipped (it was plain CSV under a
+/// `.gz` name), a chart is `.svg` or `.png` and nothing else (`--plot x.pdf` wrote SVG).
+#[test]
+fn the_output_format_follows_the_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let gz = dir.path().join("o.csv.gz");
+    inclino()
+        .arg("replay")
+        .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+        .arg("-o")
+        .arg(&gz)
+        .assert()
+        .success();
+    let bytes = std::fs::read(&gz).unwrap();
+    assert_eq!(&bytes[..2], &[0x1f, 0x8b], "gzip magic");
+    let pdf = dir.path().join("x.pdf");
+    let a = inclino()
+        .arg("compare")
+        .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+        .args(["--filters", "default", "--plot"])
+        .arg(&pdf)
+        .assert()
+        .failure()
+        .code(1);
+    let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(e.contains(".svg or .png"), "{e}");
+    assert!(!pdf.exists());
+}

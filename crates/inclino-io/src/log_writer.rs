@@ -2,7 +2,7 @@
 //! columns (SI or raw names), optional truth `qw,qx,qy,qz`, then any extra columns. Numbers in
 //! shortest round-trip form; `.gz` file names are gzipped.
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, Write};
 use std::path::Path;
 
 use crate::log_csv::LogUnits;
@@ -35,15 +35,7 @@ impl LogWriter {
         truth: bool,
         extra_columns: &[&str],
     ) -> io::Result<Self> {
-        let file = BufWriter::with_capacity(1 << 16, file);
-        let out: Box<dyn Write + Send> = if path.extension().is_some_and(|e| e == "gz") {
-            Box::new(flate2::write::GzEncoder::new(
-                file,
-                flate2::Compression::default(),
-            ))
-        } else {
-            Box::new(file)
-        };
+        let out = crate::output_file::compressed_if_gz(file, path);
         Self::new(out, units, truth, extra_columns)
     }
 

@@ -127,6 +127,19 @@ impl Drop for PendingOutput {
     }
 }
 
+/// A writer on `file` that gzips when `name` ends in `.gz` (the name says the format), buffered.
+pub fn compressed_if_gz(file: File, name: &Path) -> Box<dyn Write + Send> {
+    let file = io::BufWriter::with_capacity(1 << 16, file);
+    if name.extension().is_some_and(|e| e == "gz") {
+        Box::new(flate2::write::GzEncoder::new(
+            file,
+            flate2::Compression::default(),
+        ))
+    } else {
+        Box::new(file)
+    }
+}
+
 /// Write `bytes` to `target` through a temporary file (see [`PendingOutput`]).
 pub fn write_file(target: &Path, bytes: impl AsRef<[u8]>) -> io::Result<()> {
     let (mut file, pending) = PendingOutput::create(target)?;

@@ -291,9 +291,19 @@ const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// Write the chart's SVG text to `path`, or render it to PNG when the name ends in `.png`.
 fn save(path: &Path, svg: &str, width: u32, height: u32) -> Result<(), PlotError> {
-    let png = path
+    let ext = path
         .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let png = match ext.as_deref() {
+        Some("png") => true,
+        Some("svg") => false,
+        _ => {
+            return Err(err(
+                path,
+                "a chart is written as .svg or .png: name the file so (nothing else is drawn)",
+            ))
+        }
+    };
     if !png {
         return crate::output_file::write_file(path, svg).map_err(|e| err(path, e));
     }

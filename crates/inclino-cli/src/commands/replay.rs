@@ -63,7 +63,8 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         let (file, p) = PendingOutput::create(&args.output)
             .with_context(|| format!("cannot create {}", args.output.display()))?;
         pending = Some(p);
-        Box::new(file)
+        // The name says the format: `.gz` is gzipped.
+        inclino_io::output_file::compressed_if_gz(file, &args.output)
     };
     let extra: &[&str] = if args.with_status {
         &STATUS_COLUMNS
