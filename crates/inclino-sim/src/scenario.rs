@@ -180,6 +180,24 @@ pub fn build(name: &str, o: &ScenarioOptions) -> Result<Box<dyn Trajectory>, Sce
     })
 }
 
+/// Refuse a run of `tr` at `rate_hz` beyond `most` samples; `holds` says what the limit protects
+/// (memory, the disk), for the message.
+pub fn refuse_more_samples_than(
+    tr: &dyn Trajectory,
+    rate_hz: f64,
+    most: f64,
+    holds: &str,
+) -> Result<(), ScenarioError> {
+    let samples = tr.duration_s() * rate_hz;
+    if samples > most {
+        return Err(ScenarioError::Bad(format!(
+            "{} s at {rate_hz} Hz is {samples:.3e} samples: at most {most:.0e} ({holds}); shorten --duration or lower --rate",
+            tr.duration_s()
+        )));
+    }
+    Ok(())
+}
+
 /// One simulated sample.
 #[derive(Debug, Clone, Copy)]
 pub struct SimSample {

@@ -11,7 +11,9 @@ use inclino_core::metrics::{inclination_error_rad, ErrorStats};
 use inclino_core::nalgebra::UnitQuaternion;
 use inclino_core::{Filter, ImuSample};
 use inclino_io::plot::{LineChart, Series};
-use inclino_sim::scenario::{build, simulate, ScenarioOptions, SimSample};
+use inclino_sim::scenario::{
+    build, refuse_more_samples_than, simulate, ScenarioOptions, SimSample,
+};
 use inclino_sim::sensor::{Sensor, SensorProfile};
 use inclino_sim::speed_sensor::{SpeedSensor, SPEED_SOURCE_NAMES};
 use inclino_sim::trajectory::VEHICLE_VARIANTS;
@@ -197,15 +199,12 @@ fn simulate_run(
     }
     let tr = build(scenario, o)?;
     // The experiment holds the drive in memory (about 250 bytes a sample).
-    const MOST_SAMPLES: f64 = 4e6;
-    let samples = tr.duration_s() * c.rate;
-    if samples > MOST_SAMPLES {
-        bail!(
-            "{} s at {} Hz is {samples:.3e} samples: an experiment holds at most {MOST_SAMPLES:.0e} in memory; shorten --duration or lower --rate",
-            tr.duration_s(),
-            c.rate
-        );
-    }
+    refuse_more_samples_than(
+        tr.as_ref(),
+        c.rate,
+        4e6,
+        "an experiment holds them in memory",
+    )?;
     let profile = SensorProfile::load(&c.sensor)?;
     let mut sensor = Sensor::new(profile, c.rate, c.seed, truth_cal, false);
     let mut samples = Vec::with_capacity((tr.duration_s() * c.rate) as usize + 1);

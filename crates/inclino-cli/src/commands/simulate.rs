@@ -6,7 +6,7 @@ use clap::{Args, ValueEnum};
 use inclino_core::mount::Mount;
 use inclino_io::profile::MountSection;
 use inclino_io::{LogUnits, LogWriter, Sidecar};
-use inclino_sim::scenario::{build, simulate, ScenarioOptions};
+use inclino_sim::scenario::{build, refuse_more_samples_than, simulate, ScenarioOptions};
 use inclino_sim::sensor::{Sensor, SensorProfile};
 use inclino_sim::trajectory::Mounted;
 use serde_json::json;
@@ -180,15 +180,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     let o = &args.sim;
     let mut scenario = build(&args.scenario, &o.scenario_options()?)?;
     // About 200 bytes a row: 10 GB at the most.
-    const MOST_SAMPLES: f64 = 5e7;
-    let samples = scenario.duration_s() * o.rate;
-    if samples > MOST_SAMPLES {
-        bail!(
-            "{} s at {} Hz is {samples:.3e} samples: at most {MOST_SAMPLES:.0e} (about 10 GB of log); shorten --duration or lower --rate",
-            scenario.duration_s(),
-            o.rate
-        );
-    }
+    refuse_more_samples_than(scenario.as_ref(), o.rate, 5e7, "about 10 GB of log")?;
     let profile = o.sensor_profile()?;
     let calibration = match &o.calibration_truth {
         Some(p) => Some(inclino_io::load_profile(p).context("cannot use the calibration truth")?),
