@@ -616,9 +616,10 @@ pub fn speed_source_experiment_filters(
         .collect()
 }
 
-/// The moving-vehicle experiment's rows fed by a GNSS receiver's speed fixes (`gnss`): the
-/// vehicle profile told the fixes' age (`speed_delay_s`) and not told, and the general profile
-/// (which takes each fix as the speed of now and holds it until the next).
+/// The moving-vehicle experiment's rows fed by a GNSS receiver's speed fixes (`gnss`) beside
+/// [`speed_source_experiment_filters`]' (which tell the vehicle profile their age): the vehicle
+/// profile not told, and the general profile (which takes each fix as the speed of now and
+/// holds it until the next).
 pub fn gnss_experiment_filters(
     gnss: &inclino_sim::speed_sensor::SpeedSensor,
 ) -> Vec<(String, FilterOptions)> {
@@ -626,17 +627,6 @@ pub fn gnss_experiment_filters(
     let vehicle = FilterOptions::project_default_for(MotionProfile::Vehicle);
     let general = FilterOptions::project_default_for(MotionProfile::General);
     vec![
-        (
-            format!(
-                "{} + {source}, speed_delay_s = {}",
-                vehicle.label(),
-                gnss.delay_s
-            ),
-            FilterOptions {
-                params: vec![format!("speed_delay_s={}", gnss.delay_s)],
-                ..vehicle.clone()
-            },
-        ),
         (
             format!("{} + {source}, taken as current", vehicle.label()),
             vehicle,

@@ -47,6 +47,21 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// Count a sample the filter skipped (`outcome`), at `line`.
+    fn count(&mut self, outcome: UpdateOutcome, line: u64) {
+        let (n, first) = match outcome {
+            UpdateOutcome::SkippedNonFinite => {
+                (&mut self.non_finite, &mut self.non_finite_first_line)
+            }
+            UpdateOutcome::SkippedImplausible => {
+                (&mut self.implausible, &mut self.implausible_first_line)
+            }
+            UpdateOutcome::Applied | UpdateOutcome::SkippedBadDt => return,
+        };
+        *n += 1;
+        first.get_or_insert(line);
+    }
+
     /// A one-paragraph report for stderr, empty when nothing happened.
     pub fn report(&self, file: &str) -> String {
         let mut s = String::new();
@@ -151,17 +166,7 @@ fn run_causal(
             if let Some(v) = speed_of(&record, &mode) {
                 filter.set_speed(v);
             }
-            match filter.update(&sample, dt_s) {
-                UpdateOutcome::SkippedNonFinite => {
-                    summary.non_finite += 1;
-                    summary.non_finite_first_line.get_or_insert(record.line);
-                }
-                UpdateOutcome::SkippedImplausible => {
-                    summary.implausible += 1;
-                    summary.implausible_first_line.get_or_insert(record.line);
-                }
-                _ => {}
-            }
+            summary.count(filter.update(&sample, dt_s), record.line);
         }
         consume(&Step {
             record: &record,
@@ -219,14 +224,9 @@ fn run_offline(
             continue;
         };
         let s = calibration.apply(&r.gyro, &r.accel);
-        if !s.is_finite() {
-            summary.non_finite += 1;
-            summary.non_finite_first_line.get_or_insert(r.line);
-            continue;
-        }
-        if !s.is_plausible() {
-            summary.implausible += 1;
-            summary.implausible_first_line.get_or_insert(r.line);
+        // The filters' own guard, so that both passes skip what a causal run skips.
+        if let Some(skip) = inclino_core::filter::reject_sample(&s, dt) {
+            summary.count(skip, r.line);
             continue;
         }
         if dt == 0.0 && !segments.last().is_some_and(|s| s.is_empty()) {

@@ -248,8 +248,6 @@ pub struct VehicleTiltState {
     pub vertical_band: [f64; 4],
     /// Time since the last vertical measurement, s.
     pub vertical_clock_s: f64,
-    /// Mean square of the vertical residual, (m/s²)².
-    pub vertical_residual_ms: f64,
     /// The lateral residual low-passed over [`MODEL_ERROR_TAU_S`] (vibration averaged out),
     /// m/s², and the mean square of that over 10 s, (m/s²)²: the model's own error, which the
     /// reported 1σ of roll and pitch include (the covariance alone knows only the noise the
@@ -477,7 +475,6 @@ impl VehicleTilt {
                 speed_residuals: (0.0, 0),
                 vertical_band: [0.0; 4],
                 vertical_clock_s: 0.0,
-                vertical_residual_ms: 0.0,
                 model_error: (0.0, 0.0),
                 lever_arm_m: params.lever_arm_m,
                 yaw_rate_lp: [0.0; 2],
@@ -697,7 +694,6 @@ impl VehicleTilt {
         // `ω_y` larger than the path's turn rate: a scale error, so part of the model error is
         // proportional to the signal.
         let scale = VERTICAL_SCALE_ERROR * st.speed_m_s * band_w;
-        st.vertical_residual_ms += (r * r - st.vertical_residual_ms) * 0.05;
         self.measure(dx, &h, r, sigma * sigma + scale * scale);
     }
 

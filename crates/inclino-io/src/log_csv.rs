@@ -319,17 +319,17 @@ impl LogReader {
         if !r.next_line()? {
             return Err(LogError::Empty { path });
         }
-        let mut names: Vec<String> = r
+        // A spreadsheet saves CSV with a byte-order mark: no part of the first name.
+        if r.line.starts_with(b"\xef\xbb\xbf") {
+            if let Some(first) = r.fields.first_mut() {
+                first.0 += 3;
+            }
+        }
+        let names: Vec<String> = r
             .fields
             .iter()
             .map(|&(a, b)| String::from_utf8_lossy(unquote(&r.line[a..b])).to_string())
             .collect();
-        // A spreadsheet saves CSV with a byte-order mark.
-        if let Some(first) = names.first_mut() {
-            if let Some(rest) = first.strip_prefix('\u{feff}') {
-                *first = unquote_str(rest).to_string();
-            }
-        }
         if names.iter().all(|n| n.is_empty()) {
             return Err(LogError::Empty { path });
         }
@@ -728,13 +728,6 @@ fn header_excerpt(header: &str) -> String {
         out.push('…');
     }
     out
-}
-
-/// A field name without surrounding quotes.
-fn unquote_str(s: &str) -> &str {
-    s.strip_prefix('"')
-        .and_then(|t| t.strip_suffix('"'))
-        .unwrap_or(s)
 }
 
 #[cfg(test)]

@@ -230,20 +230,23 @@ fn simulate_run(
 
 /// Where a filter's speed input comes from in an experiment.
 #[derive(Clone, Copy)]
-enum SpeedFeed<'a> {
+enum SpeedFeed {
     /// No speed input.
     None,
-    /// The drive's exact speed at every sample.
+    /// The drive's exact, signed speed at every sample.
     Exact,
-    /// One value per sample, NaN where nothing arrives (a [`SpeedSensor`]'s fixes).
-    Fixes(&'a [f64]),
+    /// The fixes of the `i`-th speed source: one value per sample, NaN where nothing arrives
+    /// (a [`SpeedSensor`]'s).
+    Source(usize),
 }
 
-/// The filter's attitude and its 1σ roll and pitch (rad) at every sample.
+/// The filter's attitude and its 1σ roll and pitch (rad) at every sample; `fixes` holds each
+/// speed source's fixes of this drive.
 fn run_filter(
     f: &mut dyn Filter,
     run: &Run,
     speed: SpeedFeed,
+    fixes: &[Vec<f64>],
 ) -> Vec<(UnitQuaternion<f64>, (f64, f64))> {
     let mut prev_t: Option<f64> = None;
     run.samples
@@ -256,7 +259,11 @@ fn run_filter(
             let v = match speed {
                 SpeedFeed::None => None,
                 SpeedFeed::Exact => s.speed_m_s,
-                SpeedFeed::Fixes(v) => v.get(i).copied().filter(|v| v.is_finite()),
+                SpeedFeed::Source(k) => fixes
+                    .get(k)
+                    .and_then(|v| v.get(i))
+                    .copied()
+                    .filter(|v| v.is_finite()),
             };
             if let Some(v) = v {
                 f.set_speed(v);
@@ -349,7 +356,7 @@ fn run_static(a: &StaticArgs) -> Result<()> {
     let mut angle_series = Vec::new();
     for (label, opts) in &settings {
         let mut f = opts.build()?;
-        let att = run_filter(f.as_mut(), &run, SpeedFeed::None);
+        let att = run_filter(f.as_mut(), &run, SpeedFeed::None, &[]);
         let angles: Vec<EulerZyx> = att
             .iter()
             .map(|(q, _)| EulerZyx::from_quaternion(q))
@@ -480,16 +487,6 @@ fn run_static(a: &StaticArgs) -> Result<()> {
     Ok(())
 }
 
-/// Where a row's speed input comes from.
-#[derive(Clone, Copy)]
-enum Feed {
-    None,
-    /// The drive's exact, signed speed at every sample.
-    Exact,
-    /// The fixes of the `i`-th speed source.
-    Source(usize),
-}
-
 /// One row's figures summed over the drives.
 #[derive(Default)]
 struct RowStats {
@@ -565,13 +562,13 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         .filter_map(|n| SpeedSensor::named(n).map(|s| (*n, s)))
         .collect();
     let gnss_index = sources.iter().position(|(n, _)| *n == "gnss").unwrap_or(0);
-    let mut settings: Vec<(String, FilterOptions, Feed)> = vehicle_experiment_filters()
+    let mut settings: Vec<(String, FilterOptions, SpeedFeed)> = vehicle_experiment_filters()
         .into_iter()
         .map(|(label, o)| {
             let feed = if o.speed_m_s.is_some_and(f64::is_nan) {
-                Feed::Exact
+                SpeedFeed::Exact
             } else {
-                Feed::None
+                SpeedFeed::None
             };
             (label, o, feed)
         })
@@ -580,18 +577,15 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         .into_iter()
         .enumerate()
     {
-        settings.push((label, o, Feed::Source(i)));
+        settings.push((label, o, SpeedFeed::Source(i)));
     }
-    for (label, o) in gnss_experiment_filters(&sources[gnss_index].1)
-        .into_iter()
-        .skip(1)
-    {
-        settings.push((label, o, Feed::Source(gnss_index)));
+    for (label, o) in gnss_experiment_filters(&sources[gnss_index].1) {
+        settings.push((label, o, SpeedFeed::Source(gnss_index)));
     }
     settings.extend(
         c.extra_settings()?
             .into_iter()
-            .map(|(label, o)| (label, o, Feed::None)),
+            .map(|(label, o)| (label, o, SpeedFeed::None)),
     );
     let settle = 10.0;
     let mut stats: Vec<RowStats> = settings.iter().map(|_| RowStats::default()).collect();
@@ -630,12 +624,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         traces.clear();
         for ((label, opts, feed), st) in settings.iter().zip(stats.iter_mut()) {
             let mut f = opts.build()?;
-            let feed = match *feed {
-                Feed::None => SpeedFeed::None,
-                Feed::Exact => SpeedFeed::Exact,
-                Feed::Source(i) => SpeedFeed::Fixes(&fixes[i]),
-            };
-            let out = run_filter(f.as_mut(), &run, feed);
+            let out = run_filter(f.as_mut(), &run, *feed, &fixes);
             let (mut ep, mut er, mut ei) = (
                 ErrorStats::default(),
                 ErrorStats::default(),

@@ -194,6 +194,8 @@ impl TruthScore {
 /// (the filter's own clock reports the gap).
 struct Pacer {
     speed: f64,
+    /// The longest wait, one step's at this speed.
+    most: Duration,
     /// When the anchor stamp was played, and the anchor and last stamps, s.
     anchor: Option<(Instant, f64, f64)>,
 }
@@ -205,6 +207,8 @@ impl Pacer {
     fn new(speed: f64) -> Self {
         Self {
             speed,
+            most: Duration::try_from_secs_f64(Self::MAX_STEP_S / speed)
+                .unwrap_or(Duration::from_secs(1)),
             anchor: None,
         }
     }
@@ -229,10 +233,8 @@ impl Pacer {
             return;
         };
         if let Some(wait) = (at + due).checked_duration_since(now) {
-            // (At most one step late: never more than a step's wait at a time.)
-            let most = Duration::try_from_secs_f64(Self::MAX_STEP_S / self.speed)
-                .unwrap_or(Duration::from_secs(1));
-            std::thread::sleep(wait.min(most));
+            // (Never more than a step's wait at a time.)
+            std::thread::sleep(wait.min(self.most));
         }
     }
 }
