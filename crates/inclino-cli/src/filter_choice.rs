@@ -20,6 +20,10 @@ use serde::Deserialize;
 use serde_json::json;
 
 /// A parameter of a filter: name, default, meaning.
+/// The largest finite value any filter parameter may take (no gain, time or noise of a
+/// filter comes near it; beyond it the arithmetic overflows).
+pub const PARAM_MOST: f64 = 1e6;
+
 pub struct ParamInfo {
     /// Name used by `--param` and the config file.
     pub name: &'static str,
@@ -60,6 +64,7 @@ pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
         "initial_bias_sigma_deg_s" = 0.1, "initial 1σ of the gyro bias, °/s (calibrated MPU6050; uncalibrated: 3)";
         "initial_speed_sigma_m_s" = 20.0, "initial 1σ of the speed, m/s (switched on while driving; 0: starts at rest)";
         "initial_tilt_sigma_deg" = 10.0, "initial 1σ of roll and pitch after the alignment, °";
+        "level_prior_sigma_deg" = 4.0, "1σ of a vehicle's roll and pitch against the level before the sensor is read (grade, cross-fall, mount), ° (0: not used)";
         "rest_gate_m_s2" = 0.2, "a rest is accepted where the mean accelerometer is within 3σ of the tilt plus this of the predicted gravity, m/s²";
         "vertical_noise_m_s2" = 0.1, "vertical channel's model error (band-passed −v ω_y over crests and dips), 1σ, m/s² (inf: not used)";
         "lever_arm_m" = 0.0, "the sensor's distance ahead of the rear axle, m (the estimate's start)";
@@ -186,6 +191,7 @@ pub struct FilterOptions {
     pub filter_config: Option<PathBuf>,
     /// Complementary gain per step (= --param k=K).
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         value_name = "K",
         conflicts_with = "tau",
@@ -193,20 +199,21 @@ pub struct FilterOptions {
     )]
     pub k: Option<f64>,
     /// Complementary time constant, s (= --param tau_s=S).
-    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub tau: Option<f64>,
     /// Madgwick gain β, rad/s (= --param beta=B).
-    #[arg(long, value_name = "RAD_S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "RAD_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub beta: Option<f64>,
-    /// Poisson integrator of the complementary filter: rectangle, trapezoid or exponential.
-    #[arg(long, default_value = "exponential", value_name = "NAME")]
-    pub integrator: String,
+    /// Poisson integrator of the complementary filter (and gyro-only, accel-only): rectangle,
+    /// trapezoid or exponential (default).
+    #[arg(long, value_name = "NAME")]
+    pub integrator: Option<String>,
     /// Acausal forward–backward smoothing of the whole log (logs only).
     #[arg(long)]
     pub offline: bool,
     /// Constant speed along body X, m/s, where the log has no `speed_m_s` column (vehicle
     /// logs: removes the longitudinal and centripetal accelerations; `default` and `vehicle`).
-    #[arg(long, value_name = "M_S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub speed_m_s: Option<f64>,
     /// Ignore a `speed_m_s` column in the log.
     #[arg(long)]
@@ -246,7 +253,7 @@ impl Default for FilterOptions {
             k: None,
             tau: None,
             beta: None,
-            integrator: "exponential".into(),
+            integrator: None,
             offline: false,
             speed_m_s: None,
             no_speed: false,
@@ -287,6 +294,8 @@ impl FilterOptions {
         let mut name = self.filter.clone().unwrap_or_else(|| "default".into());
         let mut profile = self.motion_profile;
         let mut given: BTreeMap<String, f64> = BTreeMap::new();
+        // The file's values, for messages that name the file they came from.
+        let mut from_file: BTreeMap<String, f64> = BTreeMap::new();
         if let Some(p) = &self.filter_config {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("cannot read {}", p.display()))?;
@@ -296,6 +305,7 @@ impl FilterOptions {
                 name = n;
             }
             profile = profile.or(cfg.motion_profile);
+            from_file.clone_from(&cfg.params);
             given.extend(cfg.params);
         }
         for kv in &self.params {
@@ -331,12 +341,21 @@ impl FilterOptions {
             }
             name = pr.default_filter().to_string();
         }
-        let infos = info(&name)?;
+        let infos = match (&self.filter, &self.filter_config) {
+            // The name came from the file: say which.
+            (None, Some(file)) => info(&name).with_context(|| file.display().to_string())?,
+            _ => info(&name)?,
+        };
+        let file_of = |key: &str| match (&self.filter_config, from_file.get(key)) {
+            (Some(f), Some(v)) if given.get(key) == Some(v) => format!("{}: ", f.display()),
+            _ => String::new(),
+        };
         for key in given.keys() {
             if !infos.iter().any(|i| i.name == key) {
                 let valid: Vec<&str> = infos.iter().map(|i| i.name).collect();
                 bail!(
-                    "filter `{name}` has no parameter `{key}`; its parameters: {}",
+                    "{}filter `{name}` has no parameter `{key}`; its parameters: {}",
+                    file_of(key),
                     if valid.is_empty() {
                         "none".into()
                     } else {
@@ -345,12 +364,39 @@ impl FilterOptions {
                 );
             }
         }
+        // (A NaN speed is the experiments' own "the log's speed", never a user's: the flag's
+        // parser refuses it.)
+        if let Some(v) = self.speed_m_s.filter(|v| !v.is_nan()) {
+            let most = inclino_core::sample::PLAUSIBLE_SPEED_M_S;
+            if v.abs() > most {
+                bail!("--speed-m-s must be within ±{most} m/s, got {v}");
+            }
+            if !matches!(name.as_str(), "default" | "vehicle") {
+                bail!(
+                    "--speed-m-s is used by `default` and `vehicle` only; `{name}` has no speed input (drop it, or use --filter default)"
+                );
+            }
+        }
         let mut params = BTreeMap::new();
         for i in infos {
             let v = given.get(i.name).copied().unwrap_or(i.default);
+            let place = file_of(i.name);
             if v.is_nan() || (v < 0.0) {
                 bail!(
-                    "filter `{name}`: parameter `{}` must be ≥ 0, got {v}",
+                    "{place}filter `{name}`: parameter `{}` must be ≥ 0, got {v}",
+                    i.name
+                );
+            }
+            // Infinite only where the table says what infinite means ("inf: off").
+            if v.is_infinite() && !i.doc.contains("(inf:") {
+                bail!(
+                    "{place}filter `{name}`: parameter `{}` must be a finite number, got {v}",
+                    i.name
+                );
+            }
+            if v.is_finite() && v > PARAM_MOST {
+                bail!(
+                    "{place}filter `{name}`: parameter `{}` must be at most {PARAM_MOST:e}, got {v:e}",
                     i.name
                 );
             }
@@ -368,13 +414,20 @@ impl FilterOptions {
                 bail!("--k must be in [0, 1), got {k}");
             }
         }
-        let integrator = IntegratorKind::from_name(&self.integrator).with_context(|| {
+        let integrator_name = self.integrator.as_deref().unwrap_or("exponential");
+        let integrator = IntegratorKind::from_name(integrator_name).with_context(|| {
             format!(
-                "unknown integrator `{}`; valid integrators: {}",
-                self.integrator,
+                "unknown integrator `{integrator_name}`; valid integrators: {}",
                 INTEGRATOR_NAMES.join(", ")
             )
         })?;
+        if self.integrator.is_some()
+            && !matches!(name.as_str(), "complementary" | "gyro-only" | "accel-only")
+        {
+            bail!(
+                "--integrator chooses the complementary filter's Poisson integrator; `{name}` has none (drop it, or use --filter complementary)"
+            );
+        }
         Ok(FilterSpec {
             name,
             params,
@@ -472,6 +525,7 @@ impl FilterSpec {
             initial_speed_sigma_m_s: p("initial_speed_sigma_m_s"),
             initial_bias_sigma_deg_s: p("initial_bias_sigma_deg_s"),
             initial_tilt_sigma_deg: p("initial_tilt_sigma_deg"),
+            level_prior_sigma_deg: p("level_prior_sigma_deg"),
             rest_gate_m_s2: p("rest_gate_m_s2"),
             speed_signed: p("speed_signed") > 0.0,
             vertical_noise_m_s2: p("vertical_noise_m_s2"),

@@ -5,6 +5,7 @@ mod drift_fit;
 mod filter_choice;
 mod live_view;
 mod loaded;
+mod number_arg;
 mod pipeline;
 mod progress;
 mod scoring;

@@ -44,11 +44,14 @@ pub struct Summary {
     pub bad_time_first_line: Option<u64>,
     /// Gaps longer than the clock's limit (filter re-aligned), as (line, gap in s).
     pub gaps: Vec<(u64, f64)>,
+    /// Lines where the time came back to before the last gap (its stamp was corrupt; filter
+    /// re-aligned).
+    pub resumed: Vec<u64>,
 }
 
 impl Summary {
     /// Count a sample the filter skipped (`outcome`), at `line`.
-    fn count(&mut self, outcome: UpdateOutcome, line: u64) {
+    pub fn count(&mut self, outcome: UpdateOutcome, line: u64) {
         let (n, first) = match outcome {
             UpdateOutcome::SkippedNonFinite => {
                 (&mut self.non_finite, &mut self.non_finite_first_line)
@@ -86,7 +89,7 @@ impl Summary {
         if self.bad_time > 0 {
             let _ = writeln!(
                 s,
-                "{file}: {} rows whose time did not increase skipped (first at line {})",
+                "{file}: {} rows whose time stamp did not increase or is not a number skipped (first at line {})",
                 self.bad_time,
                 self.bad_time_first_line.unwrap_or(0)
             );
@@ -94,8 +97,18 @@ impl Summary {
         for (line, gap) in self.gaps.iter().take(5) {
             let _ = writeln!(
                 s,
-                "{file}:{line}: gap of {gap:.3} s in time stamps; filter re-aligned"
+                "{file}:{line}: gap of {} s in time stamps; filter re-aligned",
+                seconds(*gap)
             );
+        }
+        for line in self.resumed.iter().take(5) {
+            let _ = writeln!(
+                s,
+                "{file}:{line}: the time resumes from before the last gap (that gap's stamp was corrupt); filter re-aligned"
+            );
+        }
+        if self.resumed.len() > 5 {
+            let _ = writeln!(s, "{file}: {} more resumptions", self.resumed.len() - 5);
         }
         if self.gaps.len() > 5 {
             let _ = writeln!(s, "{file}: {} more gaps", self.gaps.len() - 5);
@@ -153,7 +166,7 @@ fn run_causal(
     for row in rows {
         let record = row?;
         summary.rows += 1;
-        let dt_s = classify(&mut clock, &record, &mut summary);
+        let dt_s = classify(&mut clock, record.t_s, record.line, &mut summary);
         if let Some(dt_s) = dt_s {
             if dt_s == 0.0 && summary.rows > 1 {
                 filter.reset();
@@ -185,17 +198,26 @@ fn run_causal(
 }
 
 /// The clock's verdict on a row: `Some(dt)` to feed it (0 after a gap: re-align), `None` to skip.
-fn classify(clock: &mut SampleClock, record: &LogRecord, summary: &mut Summary) -> Option<f64> {
-    match clock.advance(record.t_s) {
+pub fn classify(
+    clock: &mut SampleClock,
+    t_s: f64,
+    line: u64,
+    summary: &mut Summary,
+) -> Option<f64> {
+    match clock.advance(t_s) {
         TimeStep::First => Some(0.0),
         TimeStep::Step { dt_s } => Some(dt_s),
         TimeStep::NotIncreasing { .. } => {
             summary.bad_time += 1;
-            summary.bad_time_first_line.get_or_insert(record.line);
+            summary.bad_time_first_line.get_or_insert(line);
             None
         }
         TimeStep::Gap { dt_s } => {
-            summary.gaps.push((record.line, dt_s));
+            summary.gaps.push((line, dt_s));
+            Some(0.0)
+        }
+        TimeStep::Resumed { .. } => {
+            summary.resumed.push(line);
             Some(0.0)
         }
     }
@@ -220,7 +242,7 @@ fn run_offline(
     // Usable rows (finite, increasing time), split into segments at gaps.
     let mut segments: Vec<Vec<(usize, ImuSample, f64)>> = vec![Vec::new()];
     for (i, r) in records.iter().enumerate() {
-        let Some(dt) = classify(&mut clock, r, &mut summary) else {
+        let Some(dt) = classify(&mut clock, r.t_s, r.line, &mut summary) else {
             continue;
         };
         let s = calibration.apply(&r.gyro, &r.accel);
@@ -276,4 +298,14 @@ fn run_offline(
         })?;
     }
     Ok(summary)
+}
+
+/// A duration for a message: three decimals, or three significant digits where it is huge (a
+/// corrupt stamp of 1e308 is no 309-digit number).
+fn seconds(s: f64) -> String {
+    if s.abs() < 1e6 {
+        format!("{s:.3}")
+    } else {
+        format!("{s:.3e}")
+    }
 }

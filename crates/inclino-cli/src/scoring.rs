@@ -59,9 +59,14 @@ impl Scorer {
     /// error (a score that skipped it would look better than the filter is).
     pub fn add(&mut self, step: &Step) -> anyhow::Result<()> {
         let r = step.record;
+        // A row without a time (skipped by the clock) neither starts the settling time nor is
+        // scored.
+        if !r.t_s.is_finite() {
+            return Ok(());
+        }
         let t0 = *self.t0_s.get_or_insert(r.t_s);
         let Some(truth) = r.truth else { return Ok(()) };
-        if r.t_s - t0 < SETTLE_S || r.t_s.is_nan() {
+        if r.t_s - t0 < SETTLE_S {
             return Ok(());
         }
         if let Some(s) = &self.sidecar {

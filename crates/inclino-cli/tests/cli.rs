@@ -205,7 +205,7 @@ fn time_going_backwards_and_gaps_are_reported_with_their_line() {
         .success();
     let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
     assert!(
-        err.contains("1 rows whose time did not increase") && err.contains("line 32"),
+        err.contains("1 rows whose time stamp did not increase") && err.contains("line 32"),
         "{err}"
     );
     assert!(
@@ -446,7 +446,7 @@ fn coning_refuses_bad_input() {
         "--duration",
         "1",
     ]);
-    assert!(e.contains("--rate-hz must be a positive number"), "{e}");
+    assert!(e.contains("--rate-hz") && e.contains("finite"), "{e}");
 }
 
 fn json_of(a: &assert_cmd::assert::Assert) -> serde_json::Value {
@@ -727,7 +727,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
     assert!(
-        (got - 1.4854).abs() <= 0.01 * 1.4854,
+        (got - 1.2352).abs() <= 0.01 * 1.2352,
         "vehicle without speed: {got}"
     );
 }
@@ -824,7 +824,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.9760, 15.232, 0.9961]),
+        ("vehicle", [0.9454, 13.076, 0.8553]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {
@@ -2192,7 +2192,8 @@ fn run_replay_survives_hostile_time_stamps_and_refuses_impossible_speeds() {
             .code(1);
         let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
         assert!(
-            e.contains("--speed must be") && e.lines().count() == 1,
+            (e.contains("--speed must be") || e.contains("'--speed <X>': must be a finite number"))
+                && e.lines().count() == 1,
             "{speed}: {e}"
         );
     }
@@ -2250,7 +2251,8 @@ fn strict_parsing_names_the_line_and_what_is_wrong() {
         });
         let e = err("partial.csv", &log);
         assert!(
-            e.contains("partial.csv:9") && e.contains("only partly a number"),
+            e.contains("partial.csv:9")
+                && (e.contains("only partly a number") || e.contains("norm inf")),
             "{q}: {e}"
         );
     }
@@ -2496,4 +2498,354 @@ fn the_output_format_follows_the_name() {
     let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
     assert!(e.contains(".svg or .png"), "{e}");
     assert!(!pdf.exists());
+}
+
+fn stderr_of(a: &assert_cmd::assert::Assert) -> String {
+    String::from_utf8_lossy(&a.get_output().stderr).to_string()
+}
+
+/// One corrupt, far-future time stamp froze the rest of a log ("time did not increase" for every
+/// later row) with exit 0; a NaN stamp on the first row disabled `evaluate`'s 10 s settling.
+#[test]
+fn one_corrupt_stamp_costs_a_realignment_and_a_nan_first_stamp_keeps_the_settling() {
+    let dir = tempfile::tempdir().unwrap();
+    let row = |t: &str| Some(format!("{t},0,0,0,0,0,9.81,1,0,0,0"));
+    let clean = write_tmp(&dir, "clean.csv", &static_log(2000, |_, _| None));
+    let jump = write_tmp(
+        &dir,
+        "jump.csv",
+        &static_log(2000, |i, t| {
+            if i == 500 {
+                row("1e9")
+            } else {
+                row(&t.to_string())
+            }
+        }),
+    );
+    let nan_first = write_tmp(
+        &dir,
+        "nan.csv",
+        &static_log(2000, |i, t| {
+            if i == 0 {
+                row("NaN")
+            } else {
+                row(&t.to_string())
+            }
+        }),
+    );
+    let scored = |log: &PathBuf| {
+        let a = inclino()
+            .args(["evaluate", "--json"])
+            .arg(log)
+            .assert()
+            .success();
+        let j = json_of(&a);
+        (
+            j["files"][0]["scored_samples"].as_u64().unwrap(),
+            stderr_of(&a),
+        )
+    };
+    let (n_clean, _) = scored(&clean);
+    let (n_jump, e) = scored(&jump);
+    assert!(e.contains("jump.csv:503: the time resumes"), "{e}");
+    assert!(
+        n_jump + 1 >= n_clean,
+        "the rows after the bad stamp are scored: {n_jump} of {n_clean}"
+    );
+    let (n_nan, e) = scored(&nan_first);
+    assert!(e.contains("not a number"), "{e}");
+    assert!(
+        n_nan <= n_clean,
+        "the first 10 s stay unscored: {n_nan} > {n_clean}"
+    );
+}
+
+/// `run --replay` reported neither skipped rows nor time gaps ("0 gaps" over a 1 h gap), and a
+/// header-only file exited 0.
+#[test]
+fn run_reports_skipped_rows_and_gaps_and_refuses_a_header_only_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = static_log(400, |i, t| match i {
+        100 => Some("NaN,0,0,0,0,0,9.81,1,0,0,0".into()),
+        101 => Some(format!("{t},NaN,0,0,0,0,9.81,1,0,0,0")),
+        200..=399 => Some(format!("{},0,0,0,0,0,9.81,1,0,0,0", t + 3600.0)),
+        _ => None,
+    });
+    let log = write_tmp(&dir, "r.csv", &text);
+    let a = inclino()
+        .args(["run", "--no-tui", "--speed", "0", "--replay"])
+        .arg(&log)
+        .assert()
+        .success();
+    let e = stderr_of(&a);
+    assert!(
+        e.contains("1 rows whose time stamp") && e.contains("line 102"),
+        "{e}"
+    );
+    assert!(
+        e.contains("1 rows with NaN/infinite sensor values") && e.contains("line 103"),
+        "{e}"
+    );
+    assert!(e.contains("r.csv:202: gap of 3600.010 s"), "{e}");
+    let header = write_tmp(&dir, "h.csv", &format!("{HEADER}\n"));
+    let a = inclino()
+        .args(["run", "--no-tui", "--speed", "0", "--replay"])
+        .arg(&header)
+        .assert()
+        .failure()
+        .code(1);
+    assert!(stderr_of(&a).contains("no data rows"), "{}", stderr_of(&a));
+}
+
+/// `allan` took a log with a 1 h gap as one record at 3.2 Hz (noise 5× off) and every row twice
+/// as twice the samples.
+#[test]
+fn allan_uses_one_unbroken_run_and_skips_repeated_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("st.csv");
+    inclino()
+        .args([
+            "simulate",
+            "static",
+            "--duration",
+            "120",
+            "--sensor",
+            "mpu6050-calibrated",
+            "-o",
+        ])
+        .arg(&log)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let rows: Vec<&str> = lines.collect();
+    let shifted = |r: &str, by: f64| {
+        let (t, rest) = r.split_once(',').unwrap();
+        format!("{},{rest}", t.parse::<f64>().unwrap() + by)
+    };
+    let gap: Vec<String> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            if i >= 4000 {
+                shifted(r, 3600.0)
+            } else {
+                r.to_string()
+            }
+        })
+        .collect();
+    let gap = write_tmp(&dir, "gap.csv", &format!("{header}\n{}\n", gap.join("\n")));
+    let twice: Vec<&str> = rows.iter().flat_map(|r| [*r, *r]).collect();
+    let twice = write_tmp(
+        &dir,
+        "twice.csv",
+        &format!("{header}\n{}\n", twice.join("\n")),
+    );
+    let density = |log: &PathBuf| {
+        let a = inclino()
+            .args(["allan", "--json"])
+            .arg(log)
+            .assert()
+            .success();
+        let j = json_of(&a);
+        (
+            j["rate_hz"].as_f64().unwrap(),
+            j["axes"][0]["noise_density_deg_s_rt_hz"]
+                .as_f64()
+                .unwrap_or(f64::NAN),
+            stderr_of(&a),
+        )
+    };
+    let (rate, clean, _) = density(&log);
+    let (rate_gap, with_gap, e) = density(&gap);
+    assert!(e.contains("gap.csv:4002: the sampling breaks here"), "{e}");
+    assert!(
+        (rate_gap - rate).abs() < 0.01 * rate,
+        "{rate_gap} vs {rate}"
+    );
+    assert!(
+        (with_gap / clean - 1.0).abs() < 0.2,
+        "{with_gap} vs {clean}"
+    );
+    let (rate_twice, doubled, e) = density(&twice);
+    assert!(e.contains("12001 rows skipped"), "{e}");
+    assert!((rate_twice - rate).abs() < 1e-6 * rate && (doubled / clean - 1.0).abs() < 1e-9);
+}
+
+/// NaN, infinities and numbers read as flags in numeric options (`simulate --roll-deg NaN` wrote
+/// NaN cells, `--param kp=inf` ran, `--speed-m-s NaN` too, `--duration -1` was "an unexpected
+/// argument"), and options that do nothing where they are given.
+#[test]
+fn numeric_options_are_finite_and_options_that_would_do_nothing_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.csv");
+    let out = out.to_str().unwrap();
+    let log = write_tmp(&dir, "s.csv", &static_log(1500, |_, _| None));
+    let log = log.to_str().unwrap();
+    for (args, says) in [
+        (
+            vec!["simulate", "static", "--roll-deg", "NaN", "-o", out],
+            "finite",
+        ),
+        (
+            vec!["simulate", "static", "--duration", "inf", "-o", out],
+            "finite",
+        ),
+        (
+            vec!["simulate", "static", "--g-sensitivity", "-o", out],
+            "--calibration-truth",
+        ),
+        (
+            vec!["evaluate", log, "--filter", "mahony", "--param", "kp=inf"],
+            "finite",
+        ),
+        (
+            vec!["evaluate", log, "--filter", "mahony", "--param", "kp=1e300"],
+            "at most",
+        ),
+        (
+            vec![
+                "evaluate",
+                log,
+                "--motion-profile",
+                "vehicle",
+                "--speed-m-s",
+                "NaN",
+            ],
+            "finite",
+        ),
+        (
+            vec![
+                "evaluate",
+                log,
+                "--motion-profile",
+                "vehicle",
+                "--speed-m-s",
+                "1e9",
+            ],
+            "340",
+        ),
+        (
+            vec!["evaluate", log, "--filter", "madgwick", "--speed-m-s", "3"],
+            "no speed input",
+        ),
+        (
+            vec![
+                "evaluate",
+                log,
+                "--filter",
+                "madgwick",
+                "--integrator",
+                "trapezoid",
+            ],
+            "has none",
+        ),
+        (
+            vec!["evaluate", log, "--filter", "complementary", "--k", "-0.1"],
+            "≥ 0",
+        ),
+        (
+            vec!["run", "--replay", log, "--no-tui", "--duration", "-1"],
+            "--duration must be",
+        ),
+        (vec!["replay", log, "-o", out, "--tau", "inf"], "finite"),
+    ] {
+        let a = inclino().args(&args).assert().failure().code(1);
+        let e = stderr_of(&a);
+        assert!(
+            e.starts_with("inclino: error: ") && e.contains(says) && e.lines().count() == 1,
+            "{args:?}: {e}"
+        );
+    }
+    assert!(!std::path::Path::new(out).exists(), "nothing written");
+    // What infinity means is documented for some parameters: there it is taken.
+    inclino()
+        .args([
+            "evaluate",
+            log,
+            "--filter",
+            "mahony",
+            "--param",
+            "accel_rejection=inf",
+        ])
+        .assert()
+        .success();
+}
+
+/// `tune` with one parameter given twice printed it twice, and `--filter-config` then refused
+/// its output.
+#[test]
+fn tune_refuses_a_parameter_given_twice_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = write_tmp(&dir, "s.csv", &static_log(1500, |_, _| None));
+    let a = inclino()
+        .arg("tune")
+        .arg(&log)
+        .args([
+            "--filter",
+            "complementary",
+            "--param",
+            "k=0.01:0.1",
+            "--param",
+            "k=0.02:0.03",
+        ])
+        .assert()
+        .failure()
+        .code(1);
+    assert!(
+        stderr_of(&a).contains("k is given twice"),
+        "{}",
+        stderr_of(&a)
+    );
+}
+
+/// `calibrate accel` with one 1e308 sample in a pose wrote K = −1.6e304 and exited 0: a sample
+/// beyond any sensor's range is skipped and reported.
+#[test]
+fn calibration_skips_and_reports_a_sample_beyond_the_sensors_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let pos = dir.path().join("pos.csv");
+    inclino()
+        .args(["simulate", "positions", "-o"])
+        .arg(&pos)
+        .assert()
+        .success();
+    let poses = dir.path().join("pos.json");
+    let text = std::fs::read_to_string(&pos).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // In the middle of a pose.
+    let hold = lines.len() / 12;
+    let mut f: Vec<String> = lines[hold].split(',').map(String::from).collect();
+    f[4] = "1e308".into();
+    lines[hold] = f.join(",");
+    let huge = write_tmp(&dir, "huge.csv", &(lines.join("\n") + "\n"));
+    let fit = |log: &PathBuf| {
+        let a = inclino()
+            .args(["calibrate", "accel"])
+            .arg(log)
+            .arg("--poses")
+            .arg(&poses)
+            .args(["--json"])
+            .assert()
+            .success();
+        (json_of(&a), stderr_of(&a))
+    };
+    let (clean, _) = fit(&pos);
+    let (with_huge, e) = fit(&huge);
+    assert!(
+        e.contains("1 rows not finite or beyond the sensor's range skipped"),
+        "{e}"
+    );
+    let k = |j: &serde_json::Value| {
+        j["profile"]["accelerometer"]["scale"][0][0]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        (k(&clean) - k(&with_huge)).abs() < 1e-3,
+        "{} vs {}",
+        k(&clean),
+        k(&with_huge)
+    );
 }

@@ -3,7 +3,10 @@
 //! Policy (documented in the README): a sample whose time does not increase is **skipped**;
 //! a gap longer than `max_gap_s` (default 1 s) makes the filter **re-align** (reset, then align
 //! again from the samples after the gap), because the attitude after an unobserved second is
-//! unknown. Both are reported by the caller with the line number.
+//! unknown. A gap after which the time comes back to where it was before it (one corrupt,
+//! far-future stamp) is **resumed**: the time continues from before the gap and the filter
+//! re-aligns once more, so one bad stamp costs a re-alignment, not the rest of the log. All are
+//! reported by the caller with the line number.
 
 use crate::filter::Filter;
 
@@ -27,6 +30,12 @@ pub enum TimeStep {
         /// The length of the gap, s.
         dt_s: f64,
     },
+    /// The time came back, within a normal step, to where it was before the last gap: the gap's
+    /// stamp was corrupt. Reset the filter and start again from this sample.
+    Resumed {
+        /// The time since the last sample before the gap, s.
+        dt_s: f64,
+    },
 }
 
 impl TimeStep {
@@ -37,7 +46,7 @@ impl TimeStep {
             Self::First => Some(0.0),
             Self::Step { dt_s } => Some(dt_s),
             Self::NotIncreasing { .. } => None,
-            Self::Gap { .. } => {
+            Self::Gap { .. } | Self::Resumed { .. } => {
                 filter.reset();
                 Some(0.0)
             }
@@ -50,6 +59,8 @@ impl TimeStep {
 pub struct SampleClock {
     max_gap_s: f64,
     last_t_s: Option<f64>,
+    /// The last accepted stamp before a gap, until a normal step after the gap confirms it.
+    before_gap_t_s: Option<f64>,
 }
 
 impl SampleClock {
@@ -61,6 +72,7 @@ impl SampleClock {
         Self {
             max_gap_s,
             last_t_s: None,
+            before_gap_t_s: None,
         }
     }
 
@@ -75,12 +87,22 @@ impl SampleClock {
         };
         let dt_s = t_s - last;
         if !dt_s.is_finite() || dt_s <= 0.0 {
+            if let Some(before) = self.before_gap_t_s {
+                let since = t_s - before;
+                if since > 0.0 && since <= self.max_gap_s {
+                    self.last_t_s = Some(t_s);
+                    self.before_gap_t_s = None;
+                    return TimeStep::Resumed { dt_s: since };
+                }
+            }
             return TimeStep::NotIncreasing { dt_s };
         }
         self.last_t_s = Some(t_s);
         if dt_s > self.max_gap_s {
+            self.before_gap_t_s = Some(last);
             TimeStep::Gap { dt_s }
         } else {
+            self.before_gap_t_s = None;
             TimeStep::Step { dt_s }
         }
     }
@@ -136,5 +158,24 @@ mod tests {
         ));
         assert!(matches!(c.advance(5.0), TimeStep::Gap { dt_s } if (dt_s - 4.99).abs() < 1e-12));
         assert!(matches!(c.advance(5.01), TimeStep::Step { .. }));
+        // After a confirmed gap, a return to before it is a repeat, not a resumption.
+        assert!(matches!(c.advance(0.02), TimeStep::NotIncreasing { .. }));
+    }
+
+    #[test]
+    fn one_corrupt_future_stamp_costs_a_realignment_not_the_rest_of_the_log() {
+        let mut c = SampleClock::default();
+        for i in 0..100 {
+            c.advance(f64::from(i) * 0.01);
+        }
+        assert!(matches!(c.advance(1e9), TimeStep::Gap { .. }));
+        assert!(
+            matches!(c.advance(1.0), TimeStep::Resumed { dt_s } if (dt_s - 0.01).abs() < 1e-9),
+            "the time continues from before the corrupt stamp"
+        );
+        assert!(matches!(c.advance(1.01), TimeStep::Step { .. }));
+        // A real gap followed by its normal steps stays a gap.
+        assert!(matches!(c.advance(100.0), TimeStep::Gap { .. }));
+        assert!(matches!(c.advance(100.01), TimeStep::Step { .. }));
     }
 }

@@ -121,6 +121,12 @@ pub struct VehicleTiltParams {
     /// the mean accelerometer for gravity, which a vehicle that is already moving makes wrong by
     /// its acceleration over g).
     pub initial_tilt_sigma_deg: f64,
+    /// 1σ of a vehicle's roll and pitch against the level before the sensor is read, degrees
+    /// (default 4: road grades and cross-falls of a few percent, and a mount that `level` has
+    /// not squared). Applied once, at the end of the alignment: where the vehicle was already
+    /// moving, it keeps an alignment spoilt by the acceleration from being believed; at rest the
+    /// first rest's gravity overrides it within a second. 0 or infinite: not used.
+    pub level_prior_sigma_deg: f64,
     /// A rest is accepted only where the accelerometer's mean agrees with the gravity that the
     /// attitude predicts, within 3σ of the tilt plus this margin, m/s² (default 0.2), and the
     /// speed estimate is within 3σ (+[`REST_SPEED_MARGIN_M_S`]) of 0. A vehicle braking smoothly to a stop looks
@@ -203,6 +209,7 @@ impl Default for VehicleTiltParams {
             mount_yaw_sigma_deg: 5.0,
             initial_speed_sigma_m_s: 20.0,
             initial_tilt_sigma_deg: 10.0,
+            level_prior_sigma_deg: 4.0,
             rest_gate_m_s2: 0.2,
             speed_signed: false,
             vertical_noise_m_s2: 0.1,
@@ -724,6 +731,24 @@ impl VehicleTilt {
         miss_sq <= 9.0 * G * G * (p[(0, 0)] + p[(1, 1)]) + sq(self.params.rest_gate_m_s2)
     }
 
+    /// The prior that a vehicle stands or drives near level (`level_prior_sigma_deg`), once,
+    /// at the end of the alignment: u_x = 0 and u_y = 0 in the body frame.
+    fn apply_level_prior(&mut self) {
+        let sigma = self.params.level_prior_sigma_deg.to_radians();
+        if !(sigma.is_finite() && sigma > 0.0) {
+            return;
+        }
+        let c = dcm_from_quaternion(&self.state.q);
+        let mut dx = Row::zeros();
+        for j in 0..2 {
+            let mut h = Row::zeros();
+            h[0] = c[(1, j)];
+            h[1] = -c[(0, j)];
+            self.measure(&mut dx, &h, -c[(2, j)], sigma * sigma);
+        }
+        self.inject(&dx);
+    }
+
     fn inject(&mut self, dx: &Row) {
         let st = &mut self.state;
         let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
@@ -774,6 +799,9 @@ impl Filter for VehicleTilt {
                 self.state.q = quaternion_from_dcm(&c);
             }
             self.aligned = done;
+            if done {
+                self.apply_level_prior();
+            }
             self.status.initialising = true;
             return UpdateOutcome::Applied;
         }

@@ -603,7 +603,7 @@ impl LogReader {
                 let parts = [raw.w, raw.i, raw.j, raw.k];
                 if parts.iter().all(|v| v.is_nan()) {
                     None
-                } else if !norm.is_finite() {
+                } else if parts.iter().any(|v| !v.is_finite()) {
                     return Err(LogError::PartialTruth {
                         path: self.path.clone(),
                         line,

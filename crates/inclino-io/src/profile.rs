@@ -460,4 +460,44 @@ mod tests {
             "{e}"
         );
     }
+
+    proptest::proptest! {
+        /// Fuzzing the loader: any text, and the shipped profile with any line replaced by
+        /// arbitrary text or any number put in the place of one, either loads to a calibration
+        /// whose every entry is finite, or is refused with a one-line message naming the file.
+        #[test]
+        fn any_text_loads_or_is_refused_on_one_line(
+            text in "\\PC{0,300}",
+            line in 0usize..40,
+            replacement in "\\PC{0,60}",
+            number in proptest::num::f64::ANY,
+        ) {
+            let mut lines: Vec<String> = SHIPPED.lines().map(String::from).collect();
+            let n = lines.len();
+            let swapped = {
+                let mut l = lines.clone();
+                l[line % n] = replacement;
+                l.join("\n")
+            };
+            let numbered = {
+                let i = (0..n).map(|k| (line + k) % n).find(|&k| lines[k].contains("0.")).unwrap_or(0);
+                lines[i] = lines[i].replacen("0.", &format!("{number:e}, 0."), 1);
+                lines.join("\n")
+            };
+            for candidate in [text, swapped, numbered] {
+                match ProfileFile::parse(&candidate, Path::new("fuzz.toml")).and_then(|p| p.calibration()) {
+                    Ok(c) => {
+                        let finite = |m: &SensorModel| {
+                            m.scale().iter().chain(m.scale_inv().iter()).chain(m.offset().iter()).all(|v| v.is_finite())
+                        };
+                        proptest::prop_assert!(finite(&c.accelerometer) && finite(&c.gyroscope));
+                    }
+                    Err(e) => {
+                        let msg = e.to_string();
+                        proptest::prop_assert!(msg.contains("fuzz.toml") && !msg.contains('\n'), "{}", msg);
+                    }
+                }
+            }
+        }
+    }
 }

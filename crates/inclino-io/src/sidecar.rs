@@ -88,6 +88,12 @@ impl Sidecar {
         let bad = || SidecarError::BadRanges {
             path: path.to_path_buf(),
         };
+        // A `movement_phases` without `index_ranges` is a mistake, not "score everything".
+        if json.get("movement_phases").is_some()
+            && json.pointer("/movement_phases/index_ranges").is_none()
+        {
+            return Err(bad());
+        }
         let movement_index_ranges = match json.pointer("/movement_phases/index_ranges") {
             None => None,
             Some(v) => {
@@ -155,6 +161,11 @@ mod tests {
         assert!(s.in_movement(10) && !s.in_movement(20) && s.in_movement(39) && !s.in_movement(5));
         std::fs::write(&p, r#"{"movement_phases":{"index_ranges":[[20,10]]}}"#).unwrap();
         assert!(Sidecar::load(&p).is_err());
+        std::fs::write(&p, r#"{"movement_phases":[[10,20]]}"#).unwrap();
+        assert!(
+            Sidecar::load(&p).is_err(),
+            "movement phases of another shape"
+        );
         std::fs::write(&p, "{ not json").unwrap();
         assert!(Sidecar::load(&p)
             .unwrap_err()

@@ -25,32 +25,45 @@ pub struct AllanArgs {
 /// Run `inclino allan`.
 pub fn run(args: &AllanArgs) -> Result<()> {
     let reader = LogReader::open(&args.input)?;
-    let mut cols: [Vec<f64>; 6] = Default::default();
-    let (mut t_first, mut t_last) = (f64::NAN, f64::NAN);
+    let name = args.input.display();
+    // Every usable row: finite, within a sensor's range, its time after the previous row's.
+    let mut rows: Vec<(u64, f64, [f64; 6])> = Vec::new();
+    let (mut skipped, mut first_skipped) = (0u64, None);
     for row in reader {
         let r = row?;
-        if !(r.gyro.iter().chain(r.accel.iter()).all(|v| v.is_finite()) && r.t_s.is_finite()) {
+        let sample = inclino_core::ImuSample::new(r.gyro, r.accel);
+        let after = rows.last().is_none_or(|&(_, t, _)| r.t_s > t);
+        if !(r.t_s.is_finite() && after && sample.is_finite() && sample.is_plausible()) {
+            skipped += 1;
+            first_skipped.get_or_insert(r.line);
             continue;
         }
-        if t_first.is_nan() {
-            t_first = r.t_s;
-        }
-        t_last = r.t_s;
+        let mut v = [0.0; 6];
         for i in 0..3 {
-            cols[i].push(r.gyro[i].to_degrees());
-            cols[3 + i].push(r.accel[i] / G * 1e6);
+            v[i] = r.gyro[i].to_degrees();
+            v[3 + i] = r.accel[i] / G * 1e6;
         }
+        rows.push((r.line, r.t_s, v));
     }
-    let n = cols[0].len();
-    if n < 100 {
-        bail!(
-            "{}: {n} usable rows; the Allan deviation needs a long static log (minutes to hours)",
-            args.input.display()
+    if let Some(line) = first_skipped {
+        eprintln!(
+            "inclino: warning: {name}: {skipped} rows skipped (time not after the previous row's, or sensor values not finite or beyond range; the first on line {line})"
         );
     }
+    let rows = unbroken_part(&rows, &name.to_string());
+    let n = rows.len();
+    if n < 100 {
+        bail!(
+            "{name}: {n} usable rows in one unbroken run; the Allan deviation needs a long static log (minutes to hours)"
+        );
+    }
+    let (t_first, t_last) = (rows[0].1, rows[n - 1].1);
     let dt = (t_last - t_first) / (n - 1) as f64;
-    if dt.is_nan() || dt <= 0.0 {
-        bail!("{}: time stamps do not increase", args.input.display());
+    let mut cols: [Vec<f64>; 6] = Default::default();
+    for (_, _, v) in rows {
+        for (c, x) in cols.iter_mut().zip(v) {
+            c.push(*x);
+        }
     }
     let names = ["gx", "gy", "gz", "ax", "ay", "az"];
     let mut axes = Vec::new();
@@ -132,4 +145,43 @@ pub fn run(args: &AllanArgs) -> Result<()> {
         println!("\nnoise density = σ(τ = 1 s) on the −½ slope; bias instability = min σ / 0.664");
     }
     Ok(())
+}
+
+/// The longest run of rows without a break in the sampling (a step over 1.5 times the median
+/// step: samples lost, or a pause), which the Allan deviation needs; a warning names the break.
+fn unbroken_part<'a>(rows: &'a [(u64, f64, [f64; 6])], name: &str) -> &'a [(u64, f64, [f64; 6])] {
+    if rows.len() < 3 {
+        return rows;
+    }
+    let mut steps: Vec<f64> = rows.windows(2).map(|w| w[1].1 - w[0].1).collect();
+    let median = {
+        let mid = steps.len() / 2;
+        *steps.select_nth_unstable_by(mid, f64::total_cmp).1
+    };
+    let mut breaks = vec![0];
+    for (i, w) in rows.windows(2).enumerate() {
+        if w[1].1 - w[0].1 > 1.5 * median {
+            breaks.push(i + 1);
+        }
+    }
+    breaks.push(rows.len());
+    if breaks.len() == 2 {
+        return rows;
+    }
+    let (a, b) = breaks
+        .windows(2)
+        .map(|w| (w[0], w[1]))
+        .max_by_key(|&(a, b)| b - a)
+        .unwrap_or((0, rows.len()));
+    let first_break = breaks[1];
+    eprintln!(
+        "inclino: warning: {name}:{}: the sampling breaks here (a step of {:.3} s where the log steps {median:.4} s; {} breaks in all); the Allan deviation uses the longest unbroken part, lines {}–{} ({:.1} s)",
+        rows[first_break].0,
+        rows[first_break].1 - rows[first_break - 1].1,
+        breaks.len() - 2,
+        rows[a].0,
+        rows[b - 1].0,
+        rows[b - 1].1 - rows[a].1
+    );
+    &rows[a..b]
 }

@@ -11,9 +11,13 @@ use inclino_calib::static_detect::{detect, Detection, DetectorSettings};
 use inclino_calib::RawSeries;
 use inclino_core::calibration::Sensor;
 use inclino_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use inclino_core::sample::{PLAUSIBLE_ACCEL_M_S2, PLAUSIBLE_GYRO_RAD_S};
 use inclino_core::{Calibration, SensorModel};
 use inclino_io::profile::ProfileFile;
-use inclino_io::LogReader;
+use inclino_io::{LogReader, LogUnits};
+
+/// Ten times the range of a 16-bit sensor register: the largest raw value a sample may hold.
+const RAW_PLAUSIBLE: f64 = 10.0 * 32768.0;
 use serde_json::json;
 
 /// `inclino calibrate` subcommands.
@@ -167,17 +171,36 @@ pub struct AllArgs {
 
 fn load_series(path: &Path) -> Result<RawSeries> {
     let reader = LogReader::open(path)?;
+    // A sample beyond any sensor's range is no sample: SI columns against the MPU6050's ±2000 °/s
+    // and ±16 g with a margin of 10, raw ones against ten times a 16-bit register's range.
+    let (gyro_limit, accel_limit) = match reader.units() {
+        LogUnits::Si => (PLAUSIBLE_GYRO_RAD_S, PLAUSIBLE_ACCEL_M_S2),
+        LogUnits::Raw => (RAW_PLAUSIBLE, RAW_PLAUSIBLE),
+    };
     let mut s = RawSeries {
         name: path.display().to_string(),
         ..Default::default()
     };
+    let (mut skipped, mut first_skipped) = (0u64, None);
     for row in reader {
         let r = row?;
-        if r.t_s.is_finite() && r.gyro.iter().chain(r.accel.iter()).all(|v| v.is_finite()) {
+        let usable = r.t_s.is_finite()
+            && r.gyro.iter().all(|v| v.abs() <= gyro_limit)
+            && r.accel.iter().all(|v| v.abs() <= accel_limit);
+        if usable {
             s.t_s.push(r.t_s);
             s.gyro.push(r.gyro);
             s.accel.push(r.accel);
+        } else {
+            skipped += 1;
+            first_skipped.get_or_insert(r.line);
         }
+    }
+    if let Some(line) = first_skipped {
+        eprintln!(
+            "inclino: warning: {}: {skipped} rows not finite or beyond the sensor's range skipped (the first on line {line})",
+            path.display()
+        );
     }
     if s.len() < 10 {
         bail!(

@@ -42,16 +42,16 @@ pub struct DriftArgs {
     #[arg(long, value_name = "NAME")]
     pub alg: String,
     /// Cone half-angle, degrees (0 < A < 90).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub amplitude_deg: f64,
     /// Coning frequency, Hz.
-    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub freq_hz: f64,
     /// Gyro sample rate, Hz (an N-sample algorithm updates every N/R).
-    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub rate_hz: f64,
     /// Length of the run, s (whole updates only).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub duration: f64,
     /// Do not re-normalise the quaternion / re-orthonormalise the DCM after each update.
     #[arg(long)]

@@ -20,22 +20,22 @@ pub enum Axis {
 #[derive(Debug, Args, Clone)]
 pub struct DialOptions {
     /// Degrees of tilt at each end of a dial: ±DEG over the servo's 180° of travel.
-    #[arg(long, default_value_t = 60.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 60.0, value_name = "DEG", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub range_deg: f64,
     /// Servo angle that shows zero tilt, degrees of travel.
-    #[arg(long, default_value_t = 90.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 90.0, value_name = "DEG", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub zero_deg: f64,
     /// Pointer changes smaller than this are not sent, degrees of travel.
-    #[arg(long, default_value_t = 0.5, value_name = "DEG")]
+    #[arg(long, default_value_t = 0.5, value_name = "DEG", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub dead_band_deg: f64,
     /// Fastest pointer motion, degrees of travel per second (0: unlimited).
-    #[arg(long, default_value_t = 360.0, value_name = "DEG_S")]
+    #[arg(long, default_value_t = 360.0, value_name = "DEG_S", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub slew_deg_s: f64,
     /// Servo pulse at 0° of travel, µs.
-    #[arg(long, default_value_t = 544.0, value_name = "US")]
+    #[arg(long, default_value_t = 544.0, value_name = "US", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub min_us: f64,
     /// Servo pulse at 180° of travel, µs.
-    #[arg(long, default_value_t = 2400.0, value_name = "US")]
+    #[arg(long, default_value_t = 2400.0, value_name = "US", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub max_us: f64,
     /// Turn the pitch pointer the other way (positive pitch, nose down, towards 0° of travel).
     #[arg(long)]
@@ -101,7 +101,7 @@ pub struct DialFaceArgs {
     #[command(flatten)]
     pub dial: DialOptions,
     /// Diameter of the printed face, mm.
-    #[arg(long, default_value_t = 60.0, value_name = "MM")]
+    #[arg(long, default_value_t = 60.0, value_name = "MM", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub diameter_mm: f64,
     /// Output SVG.
     #[arg(short = 'o', long = "output", value_name = "face.svg")]

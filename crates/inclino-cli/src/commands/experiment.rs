@@ -50,6 +50,7 @@ pub struct Common {
     pub seed: u64,
     /// IMU output rate, Hz.
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         default_value_t = 100.0,
         value_name = "HZ",
@@ -60,7 +61,7 @@ pub struct Common {
     #[arg(long, default_value = "mpu6050-calibrated", value_name = "NAME|FILE")]
     pub sensor: String,
     /// Also run this filter setting (a `--filter-config`-style extra row): complementary τ, s.
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub tau: Option<f64>,
     /// Also run this filter (an extra row, with `--param` / `--filter-config`; every filter is
     /// already in the table at its defaults).
@@ -112,6 +113,7 @@ impl Common {
 pub struct StaticArgs {
     /// Length of the test, s.
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         default_value_t = 600.0,
         value_name = "S",
@@ -119,10 +121,11 @@ pub struct StaticArgs {
     )]
     pub duration: f64,
     /// Table roll, degrees.
-    #[arg(long, default_value_t = -0.2, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, default_value_t = -0.2, value_name = "DEG", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub roll_deg: f64,
     /// Table pitch, degrees.
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         default_value_t = 0.3,
         value_name = "DEG",
@@ -148,14 +151,14 @@ pub struct VehicleArgs {
     #[arg(long, default_value = "vehicle", value_name = "NAME")]
     pub variant: String,
     /// Length of the drive, s (default 300).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub duration: Option<f64>,
     /// Drives to run, `A-B` or `N` (default: --seed): the table then gives the mean RMSE over
     /// the drives, the worst drive's RMSE and the worst error of any.
     #[arg(long, value_name = "A-B")]
     pub seeds: Option<String>,
     /// Road drives: the speed at the start, m/s (a log that begins while driving).
-    #[arg(long, value_name = "M_S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub start_speed_m_s: Option<f64>,
     /// Road drives: the sensor turned in the car, `ROLL,PITCH[,YAW]` degrees (windscreen:
     /// pitched; floor box: yawed). The truth is the sensor's attitude, which the filters

@@ -26,14 +26,15 @@ pub struct LevelArgs {
     /// slope then cancels. Without it the ground must be level.
     pub second: Option<PathBuf>,
     /// Use only the rows from this time on, s (in each log).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub from_s: Option<f64>,
     /// Use only the rows up to this time, s (in each log).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub to_s: Option<f64>,
     /// Yaw of the sensor in the vehicle, degrees (not observable at rest). Default: from
     /// `--drive`, else the calibration profile's, else 0.
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         value_name = "DEG",
         allow_negative_numbers = true,

@@ -42,6 +42,7 @@ pub struct RunArgs {
     pub replay: Option<PathBuf>,
     /// Playback speed for --sim/--replay (1 = real time, 0 = as fast as possible).
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         default_value_t = 1.0,
         value_name = "X",
@@ -49,10 +50,10 @@ pub struct RunArgs {
     )]
     pub speed: f64,
     /// Sample rate, Hz (Firmata: sampling interval = 1000/rate ms; StandardFirmata 2.4 allows ≤ 100).
-    #[arg(long, default_value_t = 100.0, value_name = "HZ")]
+    #[arg(long, default_value_t = 100.0, value_name = "HZ", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub rate: f64,
     /// Stop after this many seconds of samples (device time).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Log file (CSV): the canonical columns (sensor as read), then roll, pitch, status, gap.
     #[arg(long, value_name = "FILE.csv")]
@@ -103,6 +104,8 @@ struct Reading {
     arrived: Instant,
     /// Samples missed just before this one.
     gap: u64,
+    /// Its line in a replayed log (for the reports); live sources have none.
+    line: Option<u64>,
 }
 
 trait Source {
@@ -263,6 +266,7 @@ impl Source for SimSource {
             speed_m_s: s.speed_m_s,
             arrived: Instant::now(),
             gap: 0,
+            line: None,
         }))
     }
     fn name(&self) -> String {
@@ -291,6 +295,7 @@ impl Source for ReplaySource {
             speed_m_s: r.speed_m_s,
             arrived: Instant::now(),
             gap: 0,
+            line: Some(r.line),
         }))
     }
     fn name(&self) -> String {
@@ -457,6 +462,7 @@ impl Source for FirmataSource {
                         speed_m_s: None,
                         arrived,
                         gap,
+                        line: None,
                     }));
                 }
                 Ok(Some(Message::Text(t))) => eprintln!("board says: {t}"),
@@ -529,6 +535,7 @@ impl Source for LinuxI2cSource {
             speed_m_s: None,
             arrived: Instant::now(),
             gap: 0,
+            line: None,
         }))
     }
     fn name(&self) -> String {
@@ -731,6 +738,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
     };
     let src_name = src.name();
     let mut clock = SampleClock::default();
+    // Rows skipped (time, NaN, beyond range) and time gaps, reported at the end.
+    let mut summary = crate::pipeline::Summary::default();
     let mut last_flush = Instant::now();
     let (mut n, mut gaps, mut gap_samples) = (0u64, 0u64, 0u64);
     let mut latencies: Vec<f64> = Vec::new();
@@ -742,9 +751,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
             if stop.load(Ordering::Relaxed) {
                 break;
             }
-            let Some(dt) = clock.advance(r.t_s).dt_for(filter.as_mut()) else {
+            summary.rows += 1;
+            let line = r.line.unwrap_or(summary.rows);
+            let Some(dt) = crate::pipeline::classify(&mut clock, r.t_s, line, &mut summary) else {
                 continue;
             };
+            if dt == 0.0 && summary.rows > 1 {
+                filter.reset();
+            }
             if r.gap > 0 {
                 gaps += 1;
                 gap_samples += r.gap;
@@ -760,7 +774,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             if let Some(v) = speed {
                 filter.set_speed(v);
             }
-            filter.update(&sample, dt);
+            summary.count(filter.update(&sample, dt), line);
             let q = filter.attitude();
             let e = EulerZyx::from_quaternion(&q);
             let st = filter.status();
@@ -886,7 +900,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
     } else {
         0.0
     };
-    eprintln!("{}: {n} samples, {:.1} samples/s in device time, {gaps} gaps ({gap_samples} samples missed)", src.name(), rate);
+    eprint!("{}", summary.report(&src_name));
+    if summary.rows == 0 && args.replay.is_some() && result.is_ok() {
+        anyhow::bail!("{src_name}: no data rows (the file has a header only)");
+    }
+    eprintln!("{}: {n} samples, {:.1} samples/s in device time, {gaps} dropouts ({gap_samples} samples missed)", src.name(), rate);
     if let Some(line) = score.summary() {
         eprintln!("{line}");
     }

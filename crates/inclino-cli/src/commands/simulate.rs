@@ -41,10 +41,11 @@ pub struct SimulateArgs {
 #[derive(Debug, Args, Clone)]
 pub struct SimOptions {
     /// Length, s (default: the scenario's: static 600, vehicle 300, turntable 40, coning 60).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub duration: Option<f64>,
     /// Output data rate, Hz.
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         default_value_t = 100.0,
         value_name = "HZ",
@@ -61,7 +62,7 @@ pub struct SimOptions {
     #[arg(long, value_name = "FILE")]
     pub calibration_truth: Option<PathBuf>,
     /// With --calibration-truth: keep the gyro's g-sensitivity on.
-    #[arg(long)]
+    #[arg(long, requires = "calibration_truth")]
     pub g_sensitivity: bool,
     /// Turn every sensor error off (no noise, bias, scale, quantisation).
     #[arg(long)]
@@ -71,6 +72,7 @@ pub struct SimOptions {
     pub axis: Axis,
     /// Turntable: rate, °/s (negative for the other direction).
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         default_value_t = 90.0,
         value_name = "DEG_S",
@@ -81,22 +83,23 @@ pub struct SimOptions {
     #[arg(long, default_value = "six", value_name = "six|N")]
     pub poses: String,
     /// Positions: time held still in each pose, s.
-    #[arg(long, default_value_t = 5.0, value_name = "S")]
+    #[arg(long, default_value_t = 5.0, value_name = "S", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub hold_s: f64,
     /// Positions: time of each rotation between poses, s.
-    #[arg(long, default_value_t = 3.0, value_name = "S")]
+    #[arg(long, default_value_t = 3.0, value_name = "S", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub move_s: f64,
     /// Coning: half-angle, degrees.
-    #[arg(long, default_value_t = 5.0, value_name = "DEG")]
+    #[arg(long, default_value_t = 5.0, value_name = "DEG", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub half_angle_deg: f64,
     /// Coning: frequency, Hz.
-    #[arg(long, default_value_t = 1.0, value_name = "HZ")]
+    #[arg(long, default_value_t = 1.0, value_name = "HZ", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub freq_hz: f64,
     /// Static: table roll, degrees.
-    #[arg(long, default_value_t = -0.2, value_name = "DEG", allow_negative_numbers = true)]
+    #[arg(long, default_value_t = -0.2, value_name = "DEG", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub roll_deg: f64,
     /// Static: table pitch, degrees.
     #[arg(
+        value_parser = crate::number_arg::finite,
         long,
         default_value_t = 0.3,
         value_name = "DEG",
@@ -109,7 +112,7 @@ pub struct SimOptions {
     pub mount_deg: Option<String>,
     /// Road drives (town, highway): the speed at the start, m/s (0: the log starts at rest;
     /// default: town 0, highway 22).
-    #[arg(long, value_name = "M_S", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub start_speed_m_s: Option<f64>,
 }
 

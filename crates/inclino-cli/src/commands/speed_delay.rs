@@ -28,10 +28,10 @@ pub struct SpeedDelayArgs {
     #[arg(value_name = "FILES", required = true)]
     pub files: Vec<PathBuf>,
     /// Longest age tried, s.
-    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    #[arg(long, default_value_t = 1.0, value_name = "S", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub max_s: f64,
     /// Step between the ages tried, s.
-    #[arg(long, default_value_t = 0.02, value_name = "S")]
+    #[arg(long, default_value_t = 0.02, value_name = "S", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub step_s: f64,
     /// `vehicle` filter parameters other than the age (`--param NAME=VALUE`).
     #[arg(long = "param", value_name = "NAME=VALUE")]

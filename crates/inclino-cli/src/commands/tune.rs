@@ -97,7 +97,13 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         ..FilterOptions::named(&args.filter)
     };
     let defaults = base.spec()?.params;
-    for r in &ranges {
+    for (i, r) in ranges.iter().enumerate() {
+        if ranges[..i].iter().any(|earlier| earlier.name == r.name) {
+            bail!(
+                "--param {} is given twice; give each parameter one interval",
+                r.name
+            );
+        }
         if !defaults.contains_key(&r.name) {
             bail!(
                 "filter `{}` has no parameter `{}`; its parameters: {}",
