@@ -5,6 +5,8 @@
 //! every burst it served and every servo pulse on D9/D10.
 //!
 //! Needs `gcc`, Debian's `simavr` + `libsimavr-dev`, `npm` and `tar` (`.ci/run` installs them).
+//! Where they are missing the test says so on one line and passes, unless `INCLINO_REQUIRE_HIL=1`
+//! (set by `.ci/run`) makes it a failure.
 mod common;
 use common::csv_rows;
 use std::io::{BufRead, BufReader};
@@ -202,8 +204,50 @@ impl Drop for Harness {
     }
 }
 
+/// Whether the simulator and its tools are on this machine; if not, and the HIL test is not
+/// required, say so on one line.
+fn hil_available() -> bool {
+    let on_path = |tool: &str| {
+        Proc::new(tool)
+            .arg("--version")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok()
+    };
+    let missing: Vec<&str> = [
+        (
+            Path::new("/usr/include/simavr/sim_avr.h").exists(),
+            "simavr (libsimavr-dev)",
+        ),
+        (on_path("gcc"), "gcc"),
+        (on_path("npm"), "npm"),
+        (on_path("tar"), "tar"),
+    ]
+    .into_iter()
+    .filter(|(ok, _)| !ok)
+    .map(|(_, what)| what)
+    .collect();
+    if missing.is_empty() {
+        return true;
+    }
+    let required = std::env::var("INCLINO_REQUIRE_HIL").is_ok_and(|v| v == "1");
+    need(!required, &missing.join(", "));
+    // Straight to the terminal: the test harness would hide a passing test's eprintln.
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "HIL test skipped: {} not installed (apt-get install simavr libsimavr-dev, or run .ci/run; INCLINO_REQUIRE_HIL=1 makes this a failure)",
+        missing.join(", ")
+    );
+    false
+}
+
 #[test]
 fn the_real_standard_firmata_in_simavr_drives_the_dials() {
+    if !hil_available() {
+        return;
+    }
     let dir = work();
     let bin = harness(&dir);
     let hex = firmware(&dir);
