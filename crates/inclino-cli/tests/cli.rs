@@ -1757,7 +1757,7 @@ fn the_gyro_g_sensitivity_is_calibrated_from_static_poses() {
 
 /// With a source that has truth (the built-in simulation), `run` closes with the dials' accuracy
 /// against it: the drive's own speed makes `default` accurate; without it, a free platform
-/// cannot tell a turn from a tilt (README, `experiment vehicle`).
+/// cannot tell a turn from a tilt (docs/commands.md, `experiment vehicle`).
 #[test]
 fn run_scores_the_dials_against_the_simulations_truth() {
     let rmse = |extra: &[&str]| -> (f64, u64) {

@@ -1,6 +1,6 @@
 //! Time-stamp checks between consecutive samples of a log or a live stream.
 //!
-//! Policy (documented in the README): a sample whose time does not increase is **skipped**;
+//! Policy (documented in docs/bad-input.md): a sample whose time does not increase is **skipped**;
 //! a gap longer than `max_gap_s` (default 1 s) makes the filter **re-align** (reset, then align
 //! again from the samples after the gap), because the attitude after an unobserved second is
 //! unknown. A gap after which the time comes back to where it was before it (one corrupt,
