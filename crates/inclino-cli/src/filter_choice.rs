@@ -9,21 +9,20 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
+use inclino_core::complementary::GYRO_ONLY_PARAMS;
 use inclino_core::inertial_tilt::{InertialTilt, InertialTiltParams};
 use inclino_core::kalman::{Kalman, KalmanParams};
 use inclino_core::madgwick::{Madgwick, MadgwickParams};
 use inclino_core::mahony::{Mahony, MahonyParams};
+use inclino_core::param_table::{Param, ParamTable};
 use inclino_core::poisson::{IntegratorKind, INTEGRATOR_NAMES};
 use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain};
 use serde::Deserialize;
 use serde_json::json;
 
-/// A parameter of a filter: name, default, meaning.
-/// The largest finite value any filter parameter may take (no gain, time or noise of a
-/// filter comes near it; beyond it the arithmetic overflows).
-pub const PARAM_MOST: f64 = 1e6;
-
+/// A parameter of a filter: name, default, meaning (from the filter's own table in the core,
+/// [`ParamTable`]).
 pub struct ParamInfo {
     /// Name used by `--param` and the config file.
     pub name: &'static str,
@@ -31,106 +30,151 @@ pub struct ParamInfo {
     pub default: f64,
     /// What it means, with its unit.
     pub doc: &'static str,
+    /// Its range.
+    pub param: &'static Param,
 }
 
-macro_rules! params {
-    ($($name:literal = $def:expr, $doc:literal;)*) => { &[$(ParamInfo { name: $name, default: $def, doc: $doc }),*] };
+/// One filter of the registry: its name, what it is, its parameters and their defaults.
+pub struct FilterEntry {
+    /// The name `--filter` takes.
+    pub name: &'static str,
+    /// What it is.
+    pub what: &'static str,
+    /// Its parameters (the core's table).
+    pub params: &'static [Param],
+    /// A parameter's default.
+    pub default_of: fn(&str) -> Option<f64>,
 }
 
-/// Every filter: name, what it is, its parameters.
-pub const FILTERS: &[(&str, &str, &[ParamInfo])] = &[
-    ("default", "the project's filter (general motion profile): accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion", params![
-        "tau_acc_s" = 2.5, "time constant of the inertial-frame accelerometer low-pass, s";
-        "rest_bias_tau_s" = 3.0, "time constant of the bias estimate at rest, s";
-        "motion_bias_tau_s" = 100.0, "time constant of the bias estimate in motion, s (0: off)";
-        "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
-        "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
-        "rest_min_s" = 1.5, "rest detection: minimum duration, s";
-        "bias_clip_deg_s" = 2.0, "largest accepted bias per axis, °/s";
-        "alignment_s" = 0.5, "initial alignment window, s";
-        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
-        "gyro_delay_s" = 0.002, "gyro group delay compensated by extrapolation, s";
-    ]),
-    ("vehicle", "the project's filter for a sensor fixed in a wheeled vehicle, X forward (= default with --motion-profile vehicle): estimates the speed from the no-side-slip constraint and removes turn and braking accelerations", params![
-        "lateral_noise_m_s2" = 0.3, "lateral model error (side slip, lever arm, vibration), 1σ, m/s²: the least assumed";
-        "lateral_adapt_s" = 5.0, "the residuals' mean square over this time is the lateral model error where larger, s (0: fixed)";
-        "longitudinal_noise_m_s2_rt_hz" = 0.05, "longitudinal acceleration noise, m/s²/√Hz";
-        "gyro_noise_deg_s_rt_hz" = 0.005, "gyro white-noise density, °/s/√Hz";
-        "bias_walk_deg_s_rt_s" = 0.006, "gyro bias random walk, °/s/√s";
-        "rest_accel_noise_m_s2" = 0.05, "accelerometer noise at rest, 1σ per axis, m/s²";
-        "speed_noise_m_s" = 0.05, "1σ of a speed input, m/s";
-        "speed_delay_s" = 0.0, "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27)";
-        "mount_yaw_sigma_deg" = 5.0, "initial 1σ of the mount's yaw misalignment, ° (0: aligned)";
-        "initial_bias_sigma_deg_s" = 0.1, "initial 1σ of the gyro bias, °/s (calibrated MPU6050; uncalibrated: 3)";
-        "initial_speed_sigma_m_s" = 20.0, "initial 1σ of the speed, m/s (switched on while driving; 0: starts at rest)";
-        "initial_tilt_sigma_deg" = 10.0, "initial 1σ of roll and pitch after the alignment, °";
-        "level_prior_sigma_deg" = 4.0, "1σ of a vehicle's roll and pitch against the level before the sensor is read (grade, cross-fall, mount), ° (0: not used)";
-        "rest_gate_m_s2" = 0.2, "a rest is accepted where the mean accelerometer is within 3σ of the tilt plus this of the predicted gravity, m/s²";
-        "vertical_noise_m_s2" = 0.1, "vertical channel's model error (band-passed −v ω_y over crests and dips), 1σ, m/s² (inf: not used)";
-        "lever_arm_m" = 0.0, "the sensor's distance ahead of the rear axle, m (the estimate's start)";
-        "lever_arm_sigma_m" = 1.5, "initial 1σ of that distance, m (0: known)";
-        "rest_exit_gyro_deg_s" = 0.3, "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)";
-        "accel_offset_sigma_m_s2" = 0.05, "the accelerometer offset its calibration left, 1σ, m/s²: part of the reported tilt 1σ";
-        "speed_signed" = 0.0, "1: a speed input carries its sign; 0: unsigned (GNSS, OBD), signed by the estimate";
-        "rest_gyro_deg_s" = 2.0, "rest detection: gyro deviation threshold, °/s";
-        "rest_accel_m_s2" = 0.5, "rest detection: accelerometer deviation threshold, m/s²";
-        "rest_min_s" = 1.5, "rest detection: minimum duration, s";
-        "rest_exit_m_s2" = 0.2, "rest ends when the accelerometer leaves its mean over the rest by this much, m/s² (inf: off)";
-        "alignment_s" = 0.5, "initial alignment window, s";
-        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
-    ]),
-    ("complementary", "the seed's complementary DCM filter, eq. (5)", params![
-        "k" = 0.05, "gain per step, 0 ≤ k < 1 (the seed's)";
-        "tau_s" = 0.0, "time constant, s (> 0 overrides k: k = dt/(tau + dt))";
-        "alignment_s" = 0.5, "initial alignment window, s";
-        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
-    ]),
-    ("madgwick", "Madgwick's gradient-descent filter (6D)", params![
-        "beta" = 0.033, "gradient-descent gain, rad/s";
-        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
-    ]),
-    ("mahony", "Mahony's explicit complementary filter with integral (bias) term and anti-windup", params![
-        "kp" = 0.74, "proportional gain, rad/s";
-        "ki" = 0.0012, "integral gain, rad/s²";
-        "integral_limit_deg_s" = 2.0, "anti-windup: largest integral correction per axis, °/s";
-        "accel_rejection" = f64::INFINITY, "the accelerometer is not used when ||f| − g|/g exceeds this (inf: always used)";
-        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
-    ]),
-    ("kalman", "multiplicative EKF on attitude with gyro-bias states", params![
-        "gyro_noise_deg_s_rt_hz" = 0.2, "gyro white-noise density (also covers scale errors), °/s/√Hz";
-        "bias_walk_deg_s_rt_s" = 0.0005, "gyro bias random walk, °/s/√s";
-        "accel_noise_rad" = 0.01, "accelerometer direction noise, rad";
-        "disturbance_gain" = 1.0, "noise inflation per unit of ||f| − g|/g";
-        "rejection" = 0.5, "||f| − g|/g above which a sample is not used";
-        "accel_prefilter_tau_s" = 2.75, "inertial-frame low-pass of the accelerometer, s (0: raw)";
-        "accel_saturation_m_s2" = f64::INFINITY, "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)";
-    ]),
-    ("accel-only", "tilt of each accelerometer sample (complementary k = 1)", params![]),
-    ("gyro-only", "gyro integration from the initial alignment (complementary k = 0)", params![
-        "alignment_s" = 0.5, "initial alignment window, s";
-    ]),
+/// Every filter.
+pub const FILTERS: &[FilterEntry] = &[
+    FilterEntry {
+        name: "default",
+        what: "the project's filter (general motion profile): accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion",
+        params: InertialTiltParams::PARAMS,
+        default_of: InertialTiltParams::default_of,
+    },
+    FilterEntry {
+        name: "vehicle",
+        what: "the project's filter for a sensor fixed in a wheeled vehicle, X forward (= default with --motion-profile vehicle): estimates the speed from the no-side-slip constraint and removes turn and braking accelerations",
+        params: VehicleTiltParams::PARAMS,
+        default_of: VehicleTiltParams::default_of,
+    },
+    FilterEntry {
+        name: "complementary",
+        what: "the seed's complementary DCM filter, eq. (5)",
+        params: ComplementaryParams::PARAMS,
+        default_of: ComplementaryParams::default_of,
+    },
+    FilterEntry {
+        name: "madgwick",
+        what: "Madgwick's gradient-descent filter (6D)",
+        params: MadgwickParams::PARAMS,
+        default_of: MadgwickParams::default_of,
+    },
+    FilterEntry {
+        name: "mahony",
+        what: "Mahony's explicit complementary filter with integral (bias) term and anti-windup",
+        params: MahonyParams::PARAMS,
+        default_of: MahonyParams::default_of,
+    },
+    FilterEntry {
+        name: "kalman",
+        what: "multiplicative EKF on attitude with gyro-bias states",
+        params: KalmanParams::PARAMS,
+        default_of: KalmanParams::default_of,
+    },
+    FilterEntry {
+        name: "accel-only",
+        what: "tilt of each accelerometer sample (complementary k = 1)",
+        params: &[],
+        default_of: ComplementaryParams::default_of,
+    },
+    FilterEntry {
+        name: "gyro-only",
+        what: "gyro integration from the initial alignment (complementary k = 0)",
+        params: GYRO_ONLY_PARAMS,
+        default_of: ComplementaryParams::default_of,
+    },
 ];
 
 /// Print every filter with its parameters and defaults (`inclino filters`).
 pub fn print_filters() {
-    for (name, what, params) in FILTERS {
-        println!("{name}: {what}");
-        for p in params.iter() {
+    for f in FILTERS {
+        println!("{}: {}", f.name, f.what);
+        for p in entry_params(f) {
             println!("    {:<30} {:<8} {}", p.name, p.default, p.doc);
         }
     }
 }
 
-/// The names `--filter` accepts.
-pub fn filter_names() -> Vec<&'static str> {
-    FILTERS.iter().map(|f| f.0).collect()
+/// Every filter's parameters as Markdown tables (`inclino filters --markdown`; docs/filters.md
+/// holds them, and a test checks that it holds these).
+pub fn filters_markdown() -> String {
+    let mut s = String::new();
+    for f in FILTERS {
+        s += &format!("### `{}`\n\n{}.\n\n", f.name, f.what);
+        let params = entry_params(f);
+        if params.is_empty() {
+            s += "No parameters.\n\n";
+            continue;
+        }
+        s += "| parameter | default | range | meaning |\n|---|---:|---|---|\n";
+        for p in params {
+            let r = p.param;
+            let high = if r.takes_infinity() {
+                "∞".to_string()
+            } else if r.max >= 1e5 {
+                format!("{:e}", r.max)
+            } else {
+                format!("{}", r.max)
+            };
+            let range = format!(
+                "{} {} {}",
+                r.min,
+                if r.below_max {
+                    "≤ · <"
+                } else {
+                    "≤ · ≤"
+                },
+                high
+            );
+            s += &format!(
+                "| `{}` | {} | {} | {} |\n",
+                p.name,
+                p.default,
+                range,
+                p.doc.replace('|', "\\|")
+            );
+        }
+        s += "\n";
+    }
+    s
 }
 
-fn info(name: &str) -> Result<&'static [ParamInfo]> {
+/// A filter's parameters with their defaults.
+fn entry_params(f: &FilterEntry) -> Vec<ParamInfo> {
+    f.params
+        .iter()
+        .map(|p| ParamInfo {
+            name: p.name,
+            default: (f.default_of)(p.name).unwrap_or(f64::NAN),
+            doc: p.doc,
+            param: p,
+        })
+        .collect()
+}
+
+/// The names `--filter` accepts.
+pub fn filter_names() -> Vec<&'static str> {
+    FILTERS.iter().map(|f| f.name).collect()
+}
+
+fn info(name: &str) -> Result<Vec<ParamInfo>> {
     FILTERS
         .iter()
-        .find(|f| f.0 == name)
-        .map(|f| f.2)
+        .find(|f| f.name == name)
+        .map(entry_params)
         .with_context(|| {
             format!(
                 "unknown filter `{name}`; valid filters: {}",
@@ -364,9 +408,7 @@ impl FilterOptions {
                 );
             }
         }
-        // (A NaN speed is the experiments' own "the log's speed", never a user's: the flag's
-        // parser refuses it.)
-        if let Some(v) = self.speed_m_s.filter(|v| !v.is_nan()) {
+        if let Some(v) = self.speed_m_s {
             let most = inclino_core::sample::PLAUSIBLE_SPEED_M_S;
             if v.abs() > most {
                 bail!("--speed-m-s must be within ±{most} m/s, got {v}");
@@ -378,41 +420,12 @@ impl FilterOptions {
             }
         }
         let mut params = BTreeMap::new();
-        for i in infos {
+        for i in &infos {
             let v = given.get(i.name).copied().unwrap_or(i.default);
-            let place = file_of(i.name);
-            if v.is_nan() || (v < 0.0) {
-                bail!(
-                    "{place}filter `{name}`: parameter `{}` must be ≥ 0, got {v}",
-                    i.name
-                );
-            }
-            // Infinite only where the table says what infinite means ("inf: off").
-            if v.is_infinite() && !i.doc.contains("(inf:") {
-                bail!(
-                    "{place}filter `{name}`: parameter `{}` must be a finite number, got {v}",
-                    i.name
-                );
-            }
-            if v.is_finite() && v > PARAM_MOST {
-                bail!(
-                    "{place}filter `{name}`: parameter `{}` must be at most {PARAM_MOST:e}, got {v:e}",
-                    i.name
-                );
+            if let Err(e) = i.param.check(v) {
+                bail!("{}filter `{name}`: {e}", file_of(i.name));
             }
             params.insert(i.name.to_string(), v);
-        }
-        if let Some(&d) = params.get("speed_delay_s") {
-            let most = inclino_core::vehicle_tilt::SPEED_HISTORY_S;
-            if d > most + 1e-9 {
-                bail!("filter `{name}`: parameter `speed_delay_s` must be at most {most} s (the filter's speed history), got {d}");
-            }
-        }
-        if name == "complementary" {
-            let k = params["k"];
-            if !(0.0..1.0).contains(&k) {
-                bail!("--k must be in [0, 1), got {k}");
-            }
         }
         let integrator_name = self.integrator.as_deref().unwrap_or("exponential");
         let integrator = IntegratorKind::from_name(integrator_name).with_context(|| {
@@ -503,124 +516,78 @@ impl FilterOptions {
 }
 
 impl FilterSpec {
-    /// The `vehicle` filter's settings from these parameters (missing ones NaN).
-    pub fn vehicle_params(&self) -> VehicleTiltParams {
-        let p = |k: &str| self.params.get(k).copied().unwrap_or(f64::NAN);
-        VehicleTiltParams {
-            lateral_noise_m_s2: p("lateral_noise_m_s2"),
-            lateral_adapt_s: p("lateral_adapt_s"),
-            longitudinal_noise_m_s2_rt_hz: p("longitudinal_noise_m_s2_rt_hz"),
-            gyro_noise_deg_s_rt_hz: p("gyro_noise_deg_s_rt_hz"),
-            bias_walk_deg_s_rt_s: p("bias_walk_deg_s_rt_s"),
-            rest_accel_noise_m_s2: p("rest_accel_noise_m_s2"),
-            speed_noise_m_s: p("speed_noise_m_s"),
-            speed_delay_s: p("speed_delay_s"),
-            rest_gyro_deg_s: p("rest_gyro_deg_s"),
-            rest_accel_m_s2: p("rest_accel_m_s2"),
-            rest_min_s: p("rest_min_s"),
-            rest_exit_m_s2: p("rest_exit_m_s2"),
-            alignment_s: p("alignment_s"),
-            accel_saturation_m_s2: p("accel_saturation_m_s2"),
-            mount_yaw_sigma_deg: p("mount_yaw_sigma_deg"),
-            initial_speed_sigma_m_s: p("initial_speed_sigma_m_s"),
-            initial_bias_sigma_deg_s: p("initial_bias_sigma_deg_s"),
-            initial_tilt_sigma_deg: p("initial_tilt_sigma_deg"),
-            level_prior_sigma_deg: p("level_prior_sigma_deg"),
-            rest_gate_m_s2: p("rest_gate_m_s2"),
-            speed_signed: p("speed_signed") > 0.0,
-            vertical_noise_m_s2: p("vertical_noise_m_s2"),
-            lever_arm_m: p("lever_arm_m"),
-            lever_arm_sigma_m: p("lever_arm_sigma_m"),
-            rest_exit_gyro_deg_s: p("rest_exit_gyro_deg_s"),
-            accel_offset_sigma_m_s2: p("accel_offset_sigma_m_s2"),
+    /// A filter's settings from these parameters: its defaults, each parameter set by name (the
+    /// values were checked against the ranges when the spec was made).
+    pub fn params_of<P: ParamTable>(&self) -> P {
+        let mut p = P::default();
+        for (name, &v) in &self.params {
+            let set = p.set(name, v);
+            debug_assert!(set.is_ok(), "{name} = {v}: {set:?}");
         }
+        p
+    }
+
+    /// The `vehicle` filter's settings from these parameters.
+    pub fn vehicle_params(&self) -> VehicleTiltParams {
+        self.params_of()
     }
 
     /// The filter.
     pub fn build(&self) -> Box<dyn Filter + Send> {
-        let p = |k: &str| self.params.get(k).copied().unwrap_or(f64::NAN);
         match self.name.as_str() {
-            "default" => Box::new(InertialTilt::new(InertialTiltParams {
-                tau_acc_s: p("tau_acc_s"),
-                rest_bias_tau_s: p("rest_bias_tau_s"),
-                motion_bias_tau_s: p("motion_bias_tau_s"),
-                rest_gyro_deg_s: p("rest_gyro_deg_s"),
-                rest_accel_m_s2: p("rest_accel_m_s2"),
-                rest_min_s: p("rest_min_s"),
-                bias_clip_deg_s: p("bias_clip_deg_s"),
-                alignment_s: p("alignment_s"),
-                accel_saturation_m_s2: p("accel_saturation_m_s2"),
-                gyro_delay_s: p("gyro_delay_s"),
-                ..InertialTiltParams::default()
-            })),
-            "vehicle" => Box::new(VehicleTilt::new(self.vehicle_params())),
-            "madgwick" => Box::new(Madgwick::new(MadgwickParams {
-                beta: p("beta"),
-                accel_saturation_m_s2: p("accel_saturation_m_s2"),
-            })),
-            "mahony" => Box::new(Mahony::new(MahonyParams {
-                kp: p("kp"),
-                ki: p("ki"),
-                integral_limit_deg_s: p("integral_limit_deg_s"),
-                accel_rejection: p("accel_rejection"),
-                accel_saturation_m_s2: p("accel_saturation_m_s2"),
-            })),
-            "kalman" => Box::new(Kalman::new(KalmanParams {
-                gyro_noise_deg_s_rt_hz: p("gyro_noise_deg_s_rt_hz"),
-                bias_walk_deg_s_rt_s: p("bias_walk_deg_s_rt_s"),
-                accel_noise_rad: p("accel_noise_rad"),
-                disturbance_gain: p("disturbance_gain"),
-                rejection: p("rejection"),
-                accel_prefilter_tau_s: p("accel_prefilter_tau_s"),
-                accel_saturation_m_s2: p("accel_saturation_m_s2"),
-                ..KalmanParams::default()
-            })),
+            "default" => Box::new(InertialTilt::new(self.params_of())),
+            "vehicle" => Box::new(VehicleTilt::new(self.params_of())),
+            "madgwick" => Box::new(Madgwick::new(self.params_of())),
+            "mahony" => Box::new(Mahony::new(self.params_of())),
+            "kalman" => Box::new(Kalman::new(self.params_of())),
             name => {
-                let gain = match name {
-                    "accel-only" => Gain::PerStep(1.0),
-                    "gyro-only" => Gain::PerStep(0.0),
-                    _ if p("tau_s") > 0.0 => Gain::TimeConstant { tau_s: p("tau_s") },
-                    _ => Gain::PerStep(p("k")),
-                };
-                let alignment_s = self.params.get("alignment_s").copied().unwrap_or(0.5);
-                let saturation = self
-                    .params
-                    .get("accel_saturation_m_s2")
-                    .copied()
-                    .unwrap_or(f64::INFINITY);
-                Box::new(Complementary::new(ComplementaryParams {
-                    gain,
-                    integrator: self.integrator,
-                    alignment_s,
-                    accel_saturation_m_s2: saturation,
-                    reorthonormalise: true,
-                }))
+                let mut p: ComplementaryParams = self.params_of();
+                p.integrator = self.integrator;
+                match name {
+                    "accel-only" => p.gain = Gain::PerStep(1.0),
+                    "gyro-only" => p.gain = Gain::PerStep(0.0),
+                    _ => {}
+                }
+                Box::new(Complementary::new(p))
             }
         }
     }
 }
 
+/// Whether a row of the moving-vehicle experiment is given the drive's speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpeedInput {
+    /// No speed input.
+    None,
+    /// The drive's exact, signed speed at every sample.
+    Drive,
+}
+
 /// What the moving-vehicle experiment compares, with labels: the baselines, the seed's setting,
 /// the project's `default` with each motion profile (the drive is a vehicle: `vehicle` is the
 /// profile a user would choose; `general` shows what the platform knowledge is worth) and every
-/// other filter at its defaults; then both profiles again with the drive's speed as input
-/// (`speed_m_s` NaN asks for the log's speed).
-pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions)> {
-    let with_speed = |o: FilterOptions| FilterOptions {
-        speed_m_s: Some(f64::NAN),
-        ..o
-    };
-    let mut v: Vec<(String, FilterOptions)> = vec![
-        ("accel-only".into(), FilterOptions::named("accel-only")),
-        ("gyro-only".into(), FilterOptions::named("gyro-only")),
-        ("seed complementary, k = 0.05".into(), FilterOptions::seed()),
+/// other filter at its defaults; then both profiles again with the drive's speed as input.
+pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions, SpeedInput)> {
+    let none = SpeedInput::None;
+    let mut v: Vec<(String, FilterOptions, SpeedInput)> = vec![
+        (
+            "accel-only".into(),
+            FilterOptions::named("accel-only"),
+            none,
+        ),
+        ("gyro-only".into(), FilterOptions::named("gyro-only"), none),
+        (
+            "seed complementary, k = 0.05".into(),
+            FilterOptions::seed(),
+            none,
+        ),
     ];
     let profiles = [MotionProfile::Vehicle, MotionProfile::General];
     for p in profiles {
         let o = FilterOptions::project_default_for(p);
-        v.push((o.label(), o));
+        v.push((o.label(), o, none));
     }
-    for (name, _, _) in FILTERS {
+    for FilterEntry { name, .. } in FILTERS {
         if ![
             "accel-only",
             "gyro-only",
@@ -630,12 +597,12 @@ pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions)> {
         ]
         .contains(name)
         {
-            v.push((name.to_string(), FilterOptions::named(name)));
+            v.push((name.to_string(), FilterOptions::named(name), none));
         }
     }
     for p in profiles {
         let o = FilterOptions::project_default_for(p);
-        v.push((format!("{} + speed input", o.label()), with_speed(o)));
+        v.push((format!("{} + speed input", o.label()), o, SpeedInput::Drive));
     }
     v
 }

@@ -41,7 +41,7 @@ enum Command {
     /// Find the filter parameters that minimise the mean inclination RMSE over logs.
     Tune(commands::tune::TuneArgs),
     /// List the filters and their parameters.
-    Filters,
+    Filters(FiltersArgs),
     /// Estimate a calibration profile (K, U_a0, R, U_ω0) from static poses and rotations.
     Calibrate(commands::calibrate::CalibrateArgs),
     /// Measure how the sensor sits in the vehicle (its roll and pitch) from logs at rest.
@@ -85,6 +85,14 @@ fn error_text(e: &anyhow::Error) -> String {
         msg.push_str(&text);
     }
     msg
+}
+
+/// `inclino filters`.
+#[derive(Debug, clap::Args)]
+struct FiltersArgs {
+    /// Print the parameter tables as Markdown (the ones in docs/filters.md).
+    #[arg(long)]
+    markdown: bool,
 }
 
 /// Help and version as clap prints them; an argument error on one line, as every other error,
@@ -146,8 +154,12 @@ fn main() {
         Command::Level(a) => commands::level::run(a),
         Command::Run(a) => commands::run::run(a),
         Command::DialFace(a) => commands::dial_face::run(a),
-        Command::Filters => {
-            filter_choice::print_filters();
+        Command::Filters(a) => {
+            if a.markdown {
+                print!("{}", filter_choice::filters_markdown());
+            } else {
+                filter_choice::print_filters();
+            }
             Ok(())
         }
     };

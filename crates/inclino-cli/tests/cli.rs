@@ -2849,3 +2849,28 @@ fn calibration_skips_and_reports_a_sample_beyond_the_sensors_range() {
         k(&with_huge)
     );
 }
+
+/// The parameter tables in docs/filters.md are the filters' own (`inclino filters --markdown`).
+#[test]
+fn the_docs_parameter_tables_are_the_filters_own() {
+    let out = inclino()
+        .args(["filters", "--markdown"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let tables = String::from_utf8(out).unwrap();
+    let doc = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/filters.md"),
+    )
+    .unwrap();
+    let start = "<!-- parameters: the output of `inclino filters --markdown` -->\n";
+    let from = doc.find(start).expect("the parameters section") + start.len();
+    let to = doc.find("<!-- end of parameters -->").expect("its end");
+    assert_eq!(
+        doc[from..to].trim_end(),
+        tables.trim_end(),
+        "docs/filters.md: run `inclino filters --markdown` and paste it between the markers"
+    );
+}

@@ -27,6 +27,7 @@ use crate::accel_dcm::{dcm_from_accel, MIN_SPECIFIC_FORCE_M_S2};
 use crate::alignment::Alignment;
 use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::metrics::up_in_body_from_quaternion;
+use crate::param_table::{Param, ParamError, ParamTable};
 use crate::poisson::{Integrator, IntegratorKind, PoissonIntegrator};
 use crate::rotation::{
     dcm_from_quaternion, orthonormalise_step, product_unit, quaternion_from_dcm,
@@ -82,6 +83,54 @@ impl Default for ComplementaryParams {
             accel_saturation_m_s2: f64::INFINITY,
             reorthonormalise: true,
         }
+    }
+}
+
+/// The parameters of `gyro-only` (the complementary filter at `k = 0`): the alignment alone.
+pub const GYRO_ONLY_PARAMS: &[Param] = &[ALIGNMENT_PARAM];
+
+const ALIGNMENT_PARAM: Param = Param::new("alignment_s", "initial alignment window, s");
+
+/// `k` and `tau_s` both name the gain: `tau_s > 0` overrides `k` (`k = dt/(tau + dt)`), so `k`
+/// set while a time constant is in force is ignored, and `tau_s = 0` leaves the per-step gain.
+impl ParamTable for ComplementaryParams {
+    const PARAMS: &'static [Param] = &[
+        Param::new("k", "gain per step, 0 ≤ k < 1 (the seed's)").at_most(1.0, true),
+        Param::new("tau_s", "time constant, s (> 0 overrides k: k = dt/(tau + dt))"),
+        ALIGNMENT_PARAM,
+        Param::new(
+            "accel_saturation_m_s2",
+            "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)",
+        ),
+    ];
+
+    fn get(&self, name: &str) -> Option<f64> {
+        match (name, self.gain) {
+            ("k", Gain::PerStep(k)) => Some(k),
+            ("k", Gain::TimeConstant { .. }) => Some(f64::NAN),
+            ("tau_s", Gain::TimeConstant { tau_s }) => Some(tau_s),
+            ("tau_s", Gain::PerStep(_)) => Some(0.0),
+            ("alignment_s", _) => Some(self.alignment_s),
+            ("accel_saturation_m_s2", _) => Some(self.accel_saturation_m_s2),
+            _ => None,
+        }
+    }
+
+    fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        let value = Self::param(name).ok_or(ParamError::Unknown)?.check(value)?;
+        match name {
+            "k" => {
+                if let Gain::PerStep(_) = self.gain {
+                    self.gain = Gain::PerStep(value);
+                }
+            }
+            "tau_s" if value > 0.0 => self.gain = Gain::TimeConstant { tau_s: value },
+            "tau_s" => {}
+            "alignment_s" => self.alignment_s = value,
+            "accel_saturation_m_s2" => self.accel_saturation_m_s2 = value,
+            _ => return Err(ParamError::Unknown),
+        }
+        Ok(())
     }
 }
 

@@ -31,6 +31,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::alignment::Alignment;
 use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::lowpass::Butterworth2;
+use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
 use crate::rotation::{
     product_unit, quaternion_from_dcm, quaternion_from_rotation_vector, rotate, rotate_back,
@@ -492,6 +493,19 @@ impl Filter for InertialTilt {
         self.time_sign = sign;
     }
 }
+
+crate::param_table!(InertialTiltParams {
+    tau_acc_s => Param::new("tau_acc_s", "time constant of the inertial-frame accelerometer low-pass, s");
+    rest_bias_tau_s => Param::new("rest_bias_tau_s", "time constant of the bias estimate at rest, s");
+    motion_bias_tau_s => Param::new("motion_bias_tau_s", "time constant of the bias estimate in motion, s (0: off)");
+    rest_gyro_deg_s => Param::new("rest_gyro_deg_s", "rest detection: gyro deviation threshold, °/s");
+    rest_accel_m_s2 => Param::new("rest_accel_m_s2", "rest detection: accelerometer deviation threshold, m/s²");
+    rest_min_s => Param::new("rest_min_s", "rest detection: minimum duration, s");
+    bias_clip_deg_s => Param::new("bias_clip_deg_s", "largest accepted bias per axis, °/s");
+    alignment_s => Param::new("alignment_s", "initial alignment window, s");
+    accel_saturation_m_s2 => Param::new("accel_saturation_m_s2", "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)");
+    gyro_delay_s => Param::new("gyro_delay_s", "gyro group delay compensated by extrapolation, s");
+});
 
 #[cfg(test)]
 mod tests {

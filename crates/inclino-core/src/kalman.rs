@@ -25,6 +25,7 @@ use crate::alignment::Alignment;
 use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::lowpass::Butterworth2;
 use crate::metrics::up_in_body_from_quaternion;
+use crate::param_table::Param;
 use crate::rotation::{quaternion_from_rotation_vector, skew};
 use crate::sample::ImuSample;
 
@@ -244,3 +245,13 @@ impl Filter for Kalman {
         }
     }
 }
+
+crate::param_table!(KalmanParams {
+    gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density (also covers scale errors), °/s/√Hz");
+    bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk, °/s/√s");
+    accel_noise_rad => Param::new("accel_noise_rad", "accelerometer direction noise, rad");
+    disturbance_gain => Param::new("disturbance_gain", "noise inflation per unit of ||f| − g|/g");
+    rejection => Param::new("rejection", "||f| − g|/g above which a sample is not used");
+    accel_prefilter_tau_s => Param::new("accel_prefilter_tau_s", "inertial-frame low-pass of the accelerometer, s (0: raw)");
+    accel_saturation_m_s2 => Param::new("accel_saturation_m_s2", "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)");
+});

@@ -33,6 +33,7 @@ pub mod mahony;
 pub mod metrics;
 pub mod mount;
 pub mod offline;
+pub mod param_table;
 pub mod poisson;
 pub mod rest_detector;
 pub mod rotation;

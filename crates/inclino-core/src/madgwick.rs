@@ -11,6 +11,7 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
 
 use crate::alignment::attitude_from_one_sample;
 use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::param_table::Param;
 use crate::sample::ImuSample;
 
 /// Settings of the Madgwick filter.
@@ -128,3 +129,8 @@ impl Filter for Madgwick {
         *self = Self::new(self.params);
     }
 }
+
+crate::param_table!(MadgwickParams {
+    beta => Param::new("beta", "gradient-descent gain, rad/s");
+    accel_saturation_m_s2 => Param::new("accel_saturation_m_s2", "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)");
+});

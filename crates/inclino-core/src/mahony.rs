@@ -9,6 +9,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::alignment::attitude_from_one_sample;
 use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
 use crate::metrics::up_in_body_from_quaternion;
+use crate::param_table::Param;
 use crate::rotation::quaternion_from_rotation_vector;
 use crate::sample::ImuSample;
 
@@ -121,3 +122,11 @@ impl Filter for Mahony {
         Some(-self.integral_rad_s)
     }
 }
+
+crate::param_table!(MahonyParams {
+    kp => Param::new("kp", "proportional gain, rad/s");
+    ki => Param::new("ki", "integral gain, rad/s²");
+    integral_limit_deg_s => Param::new("integral_limit_deg_s", "anti-windup: largest integral correction per axis, °/s");
+    accel_rejection => Param::new("accel_rejection", "the accelerometer is not used when ||f| − g|/g exceeds this (inf: always used)");
+    accel_saturation_m_s2 => Param::new("accel_saturation_m_s2", "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)");
+});

@@ -52,6 +52,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
 use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
 use crate::rotation::{dcm_from_quaternion, quaternion_from_dcm, quaternion_from_rotation_vector};
 use crate::sample::ImuSample;
@@ -987,6 +988,35 @@ impl Filter for VehicleTilt {
         self.time_sign = sign;
     }
 }
+
+crate::param_table!(VehicleTiltParams {
+    lateral_noise_m_s2 => Param::new("lateral_noise_m_s2", "lateral model error (side slip, lever arm, vibration), 1σ, m/s²: the least assumed");
+    lateral_adapt_s => Param::new("lateral_adapt_s", "the residuals' mean square over this time is the lateral model error where larger, s (0: fixed)");
+    longitudinal_noise_m_s2_rt_hz => Param::new("longitudinal_noise_m_s2_rt_hz", "longitudinal acceleration noise, m/s²/√Hz");
+    gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density, °/s/√Hz");
+    bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk, °/s/√s");
+    rest_accel_noise_m_s2 => Param::new("rest_accel_noise_m_s2", "accelerometer noise at rest, 1σ per axis, m/s²");
+    speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s");
+    speed_delay_s => Param::new("speed_delay_s", "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27)").at_most(SPEED_HISTORY_S, false);
+    mount_yaw_sigma_deg => Param::new("mount_yaw_sigma_deg", "initial 1σ of the mount's yaw misalignment, ° (0: aligned)");
+    initial_bias_sigma_deg_s => Param::new("initial_bias_sigma_deg_s", "initial 1σ of the gyro bias, °/s (calibrated MPU6050; uncalibrated: 3)");
+    initial_speed_sigma_m_s => Param::new("initial_speed_sigma_m_s", "initial 1σ of the speed, m/s (switched on while driving; 0: starts at rest)");
+    initial_tilt_sigma_deg => Param::new("initial_tilt_sigma_deg", "initial 1σ of roll and pitch after the alignment, °");
+    level_prior_sigma_deg => Param::new("level_prior_sigma_deg", "1σ of a vehicle's roll and pitch against the level before the sensor is read (grade, cross-fall, mount), ° (0: not used)");
+    rest_gate_m_s2 => Param::new("rest_gate_m_s2", "a rest is accepted where the mean accelerometer is within 3σ of the tilt plus this of the predicted gravity, m/s²");
+    vertical_noise_m_s2 => Param::new("vertical_noise_m_s2", "vertical channel's model error (band-passed −v ω_y over crests and dips), 1σ, m/s² (inf: not used)");
+    lever_arm_m => Param::new("lever_arm_m", "the sensor's distance ahead of the rear axle, m (the estimate's start)");
+    lever_arm_sigma_m => Param::new("lever_arm_sigma_m", "initial 1σ of that distance, m (0: known)");
+    rest_exit_gyro_deg_s => Param::new("rest_exit_gyro_deg_s", "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)");
+    accel_offset_sigma_m_s2 => Param::new("accel_offset_sigma_m_s2", "the accelerometer offset its calibration left, 1σ, m/s²: part of the reported tilt 1σ");
+    speed_signed as flag => Param::new("speed_signed", "1: a speed input carries its sign; 0: unsigned (GNSS, OBD), signed by the estimate").at_most(1.0, false);
+    rest_gyro_deg_s => Param::new("rest_gyro_deg_s", "rest detection: gyro deviation threshold, °/s");
+    rest_accel_m_s2 => Param::new("rest_accel_m_s2", "rest detection: accelerometer deviation threshold, m/s²");
+    rest_min_s => Param::new("rest_min_s", "rest detection: minimum duration, s");
+    rest_exit_m_s2 => Param::new("rest_exit_m_s2", "rest ends when the accelerometer leaves its mean over the rest by this much, m/s² (inf: off)");
+    alignment_s => Param::new("alignment_s", "initial alignment window, s");
+    accel_saturation_m_s2 => Param::new("accel_saturation_m_s2", "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)");
+});
 
 #[cfg(test)]
 mod tests {

@@ -485,7 +485,8 @@ mod tests {
                 lines.join("\n")
             };
             for candidate in [text, swapped, numbered] {
-                match ProfileFile::parse(&candidate, Path::new("fuzz.toml")).and_then(|p| p.calibration()) {
+                let at = Path::new("fuzz.toml");
+                match ProfileFile::parse(&candidate, at).and_then(|p| p.calibration_at(at)) {
                     Ok(c) => {
                         let finite = |m: &SensorModel| {
                             m.scale().iter().chain(m.scale_inv().iter()).chain(m.offset().iter()).all(|v| v.is_finite())

@@ -22,7 +22,7 @@ use serde_json::json;
 use crate::drift_fit::slope_with_ci;
 use crate::filter_choice::{
     gnss_experiment_filters, speed_source_experiment_filters, vehicle_experiment_filters,
-    FilterOptions,
+    FilterOptions, SpeedInput,
 };
 use crate::progress;
 
@@ -567,11 +567,10 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
     let gnss_index = sources.iter().position(|(n, _)| *n == "gnss").unwrap_or(0);
     let mut settings: Vec<(String, FilterOptions, SpeedFeed)> = vehicle_experiment_filters()
         .into_iter()
-        .map(|(label, o)| {
-            let feed = if o.speed_m_s.is_some_and(f64::is_nan) {
-                SpeedFeed::Exact
-            } else {
-                SpeedFeed::None
+        .map(|(label, o, speed)| {
+            let feed = match speed {
+                SpeedInput::Drive => SpeedFeed::Exact,
+                SpeedInput::None => SpeedFeed::None,
             };
             (label, o, feed)
         })
