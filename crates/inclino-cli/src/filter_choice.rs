@@ -1,218 +1,22 @@
-//! `--filter NAME` and its settings → a boxed [`Filter`].
+//! The filter options of the commands (`--filter NAME` and its settings), handed to the runner
+//! library as a [`FilterChoice`]; and the filter rows the experiments compare.
 //!
 //! Every filter has named numeric parameters in human units (seconds, °/s); they are set with
 //! `--param NAME=VALUE` (repeatable), with the shortcuts `--k`, `--tau`, `--beta`, or from a
 //! `--filter-config FILE.toml` (`filter = "NAME"` and a `[params]` table, which is what
 //! `inclino tune` prints).
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
-use inclino_core::complementary::GYRO_ONLY_PARAMS;
-use inclino_core::inertial_tilt::{InertialTilt, InertialTiltParams};
-use inclino_core::kalman::{Kalman, KalmanParams};
-use inclino_core::madgwick::{Madgwick, MadgwickParams};
-use inclino_core::mahony::{Mahony, MahonyParams};
-use inclino_core::param_table::{Param, ParamTable};
-use inclino_core::poisson::{IntegratorKind, INTEGRATOR_NAMES};
-use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
-use inclino_core::{Complementary, ComplementaryParams, Filter, Gain};
-use serde::Deserialize;
-use serde_json::json;
+use clap::Args;
+pub use inclino_runner::filter_choice::{
+    filter_names, filters_markdown, filters_text, FilterChoice, FilterSpec, MotionProfile,
+};
 
-/// A parameter of a filter: name, default, meaning (from the filter's own table in the core,
-/// [`ParamTable`]).
-pub struct ParamInfo {
-    /// Name used by `--param` and the config file.
-    pub name: &'static str,
-    /// Default value.
-    pub default: f64,
-    /// What it means, with its unit.
-    pub doc: &'static str,
-    /// Its range.
-    pub param: &'static Param,
-}
-
-/// One filter of the registry: its name, what it is, its parameters and their defaults.
-pub struct FilterEntry {
-    /// The name `--filter` takes.
-    pub name: &'static str,
-    /// What it is.
-    pub what: &'static str,
-    /// Its parameters (the core's table).
-    pub params: &'static [Param],
-    /// A parameter's default.
-    pub default_of: fn(&str) -> Option<f64>,
-}
-
-/// Every filter.
-pub const FILTERS: &[FilterEntry] = &[
-    FilterEntry {
-        name: "default",
-        what: "the project's filter (general motion profile): accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion",
-        params: InertialTiltParams::PARAMS,
-        default_of: InertialTiltParams::default_of,
-    },
-    FilterEntry {
-        name: "vehicle",
-        what: "the project's filter for a sensor fixed in a wheeled vehicle, X forward (= default with --motion-profile vehicle): estimates the speed from the no-side-slip constraint and removes turn and braking accelerations",
-        params: VehicleTiltParams::PARAMS,
-        default_of: VehicleTiltParams::default_of,
-    },
-    FilterEntry {
-        name: "complementary",
-        what: "the seed's complementary DCM filter, eq. (5)",
-        params: ComplementaryParams::PARAMS,
-        default_of: ComplementaryParams::default_of,
-    },
-    FilterEntry {
-        name: "madgwick",
-        what: "Madgwick's gradient-descent filter (6D)",
-        params: MadgwickParams::PARAMS,
-        default_of: MadgwickParams::default_of,
-    },
-    FilterEntry {
-        name: "mahony",
-        what: "Mahony's explicit complementary filter with integral (bias) term and anti-windup",
-        params: MahonyParams::PARAMS,
-        default_of: MahonyParams::default_of,
-    },
-    FilterEntry {
-        name: "kalman",
-        what: "multiplicative EKF on attitude with gyro-bias states",
-        params: KalmanParams::PARAMS,
-        default_of: KalmanParams::default_of,
-    },
-    FilterEntry {
-        name: "accel-only",
-        what: "tilt of each accelerometer sample (complementary k = 1)",
-        params: &[],
-        default_of: ComplementaryParams::default_of,
-    },
-    FilterEntry {
-        name: "gyro-only",
-        what: "gyro integration from the initial alignment (complementary k = 0)",
-        params: GYRO_ONLY_PARAMS,
-        default_of: ComplementaryParams::default_of,
-    },
-];
-
-/// Print every filter with its parameters and defaults (`inclino filters`).
-pub fn print_filters() {
-    for f in FILTERS {
-        println!("{}: {}", f.name, f.what);
-        for p in entry_params(f) {
-            println!("    {:<30} {:<8} {}", p.name, p.default, p.doc);
-        }
-    }
-}
-
-/// Every filter's parameters as Markdown tables (`inclino filters --markdown`; docs/filters.md
-/// holds them, and a test checks that it holds these).
-pub fn filters_markdown() -> String {
-    let mut s = String::new();
-    for f in FILTERS {
-        s += &format!("### `{}`\n\n{}.\n\n", f.name, f.what);
-        let params = entry_params(f);
-        if params.is_empty() {
-            s += "No parameters.\n\n";
-            continue;
-        }
-        s += "| parameter | default | range | meaning |\n|---|---:|---|---|\n";
-        for p in params {
-            let r = p.param;
-            let high = if r.takes_infinity() {
-                "∞".to_string()
-            } else if r.max >= 1e5 {
-                format!("{:e}", r.max)
-            } else {
-                format!("{}", r.max)
-            };
-            let range = format!(
-                "{} {} {}",
-                r.min,
-                if r.below_max {
-                    "≤ · <"
-                } else {
-                    "≤ · ≤"
-                },
-                high
-            );
-            s += &format!(
-                "| `{}` | {} | {} | {} |\n",
-                p.name,
-                p.default,
-                range,
-                p.doc.replace('|', "\\|")
-            );
-        }
-        s += "\n";
-    }
-    s
-}
-
-/// A filter's parameters with their defaults.
-fn entry_params(f: &FilterEntry) -> Vec<ParamInfo> {
-    f.params
-        .iter()
-        .map(|p| ParamInfo {
-            name: p.name,
-            default: (f.default_of)(p.name).unwrap_or(f64::NAN),
-            doc: p.doc,
-            param: p,
-        })
-        .collect()
-}
-
-/// The names `--filter` accepts.
-pub fn filter_names() -> Vec<&'static str> {
-    FILTERS.iter().map(|f| f.name).collect()
-}
-
-fn info(name: &str) -> Result<Vec<ParamInfo>> {
-    FILTERS
-        .iter()
-        .find(|f| f.name == name)
-        .map(entry_params)
-        .with_context(|| {
-            format!(
-                "unknown filter `{name}`; valid filters: {}",
-                filter_names().join(", ")
-            )
-        })
-}
-
-/// What the sensor is fixed to: the `default` filter picks its estimator for it (like the
-/// motion profiles of commercial AHRS). A platform is a fact about the installation, not a tuned
-/// setting: without a speed input, only the vehicle's own kinematics (it moves along its X and
-/// does not slip sideways) tell a sustained turn or braking from a tilt.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MotionProfile {
-    /// Any motion (hand-held, robot arm, drone, a table): the inertial-frame filter.
-    General,
-    /// A sensor fixed in a wheeled vehicle, X forward: the vehicle estimator (`--filter
-    /// vehicle`), which estimates the speed from the no-side-slip constraint.
-    Vehicle,
-}
-
-impl MotionProfile {
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::General => "general",
-            Self::Vehicle => "vehicle",
-        }
-    }
-
-    /// The filter `default` stands for with this profile.
-    pub fn default_filter(self) -> &'static str {
-        match self {
-            Self::General => "default",
-            Self::Vehicle => "vehicle",
-        }
-    }
+/// `--motion-profile`: `general` or `vehicle` (listed in the help).
+fn motion_profile() -> impl clap::builder::TypedValueParser<Value = MotionProfile> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(MotionProfile::ALL.map(MotionProfile::name))
+        .map(|name| MotionProfile::from_name(&name).unwrap_or(MotionProfile::General))
 }
 
 /// Filter selection and settings shared by `replay`, `evaluate`, `compare`, `experiment`.
@@ -225,7 +29,7 @@ pub struct FilterOptions {
     pub filter: Option<String>,
     /// What the sensor is fixed to, for `default`: general (any motion) or vehicle (fixed in a
     /// wheeled vehicle, X forward; = `--filter vehicle`). Default: general.
-    #[arg(long, value_enum, value_name = "PROFILE")]
+    #[arg(long, value_name = "PROFILE", value_parser = motion_profile())]
     pub motion_profile: Option<MotionProfile>,
     /// A filter parameter, `NAME=VALUE` (repeatable; `inclino filters` lists them).
     #[arg(long = "param", value_name = "NAME=VALUE")]
@@ -264,292 +68,21 @@ pub struct FilterOptions {
     pub no_speed: bool,
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ConfigFile {
-    filter: Option<String>,
-    motion_profile: Option<MotionProfile>,
-    #[serde(default)]
-    params: BTreeMap<String, f64>,
-}
-
-/// A resolved filter setting: name and every parameter value.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FilterSpec {
-    /// Filter name.
-    pub name: String,
-    /// Parameter values (all of the filter's, defaults filled in).
-    pub params: BTreeMap<String, f64>,
-    /// Integrator (complementary filters).
-    pub integrator: IntegratorKind,
-    /// The motion profile `default` was resolved with, where one was given.
-    pub profile: Option<MotionProfile>,
-}
-
-impl Default for FilterOptions {
-    /// The project's default filter, as `--filter default` with no other option.
-    fn default() -> Self {
-        Self {
-            filter: None,
-            motion_profile: None,
-            params: Vec::new(),
-            filter_config: None,
-            k: None,
-            tau: None,
-            beta: None,
-            integrator: None,
-            offline: false,
-            speed_m_s: None,
-            no_speed: false,
-        }
-    }
-}
-
 impl FilterOptions {
-    /// The named filter at its defaults.
-    pub fn named(name: &str) -> Self {
-        Self {
-            filter: Some(name.to_string()),
-            ..Self::default()
-        }
-    }
-
-    /// The seed's setting: complementary, k = 0.05 per step.
-    pub fn seed() -> Self {
-        Self::named("complementary")
-    }
-
-    /// The project's default filter (general motion profile).
-    pub fn project_default() -> Self {
-        Self::named("default")
-    }
-
-    /// The project's default filter with a motion profile.
-    pub fn project_default_for(profile: MotionProfile) -> Self {
-        Self {
-            motion_profile: Some(profile),
-            ..Self::project_default()
-        }
-    }
-
-    /// Resolve names, the config file, the flags and the defaults into a checked spec.
-    pub fn spec(&self) -> Result<FilterSpec> {
-        // A flag overrides the file, as for every other setting.
-        let mut name = self.filter.clone().unwrap_or_else(|| "default".into());
-        let mut profile = self.motion_profile;
-        let mut given: BTreeMap<String, f64> = BTreeMap::new();
-        // The file's values, for messages that name the file they came from.
-        let mut from_file: BTreeMap<String, f64> = BTreeMap::new();
-        if let Some(p) = &self.filter_config {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read {}", p.display()))?;
-            let cfg: ConfigFile =
-                toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
-            if let (Some(n), None) = (cfg.filter, &self.filter) {
-                name = n;
-            }
-            profile = profile.or(cfg.motion_profile);
-            from_file.clone_from(&cfg.params);
-            given.extend(cfg.params);
-        }
-        for kv in &self.params {
-            let (k, v) = kv
-                .split_once('=')
-                .with_context(|| format!("--param wants NAME=VALUE, got `{kv}`"))?;
-            let v: f64 = v
-                .trim()
-                .parse()
-                .with_context(|| format!("--param {k}: `{v}` is not a number"))?;
-            given.insert(k.trim().to_string(), v);
-        }
-        if let Some(k) = self.k {
-            given.insert("k".into(), k);
-        }
-        if let Some(t) = self.tau {
-            given.insert("tau_s".into(), t);
-        }
-        if let Some(b) = self.beta {
-            given.insert("beta".into(), b);
-        }
-        if let Some(t) = self.tau {
-            if t.is_nan() || t <= 0.0 {
-                bail!("--tau must be a positive number of seconds, got {t}");
-            }
-        }
-        if let Some(pr) = profile {
-            if name != "default" {
-                bail!(
-                    "--motion-profile chooses what `default` runs; `{name}` has no profile \
-                     (drop --motion-profile, or use --filter default)"
-                );
-            }
-            name = pr.default_filter().to_string();
-        }
-        let infos = match (&self.filter, &self.filter_config) {
-            // The name came from the file: say which.
-            (None, Some(file)) => info(&name).with_context(|| file.display().to_string())?,
-            _ => info(&name)?,
-        };
-        let file_of = |key: &str| match (&self.filter_config, from_file.get(key)) {
-            (Some(f), Some(v)) if given.get(key) == Some(v) => format!("{}: ", f.display()),
-            _ => String::new(),
-        };
-        for key in given.keys() {
-            if !infos.iter().any(|i| i.name == key) {
-                let valid: Vec<&str> = infos.iter().map(|i| i.name).collect();
-                bail!(
-                    "{}filter `{name}` has no parameter `{key}`; its parameters: {}",
-                    file_of(key),
-                    if valid.is_empty() {
-                        "none".into()
-                    } else {
-                        valid.join(", ")
-                    }
-                );
-            }
-        }
-        if let Some(v) = self.speed_m_s {
-            let most = inclino_core::sample::PLAUSIBLE_SPEED_M_S;
-            if v.abs() > most {
-                bail!("--speed-m-s must be within ±{most} m/s, got {v}");
-            }
-            if !matches!(name.as_str(), "default" | "vehicle") {
-                bail!(
-                    "--speed-m-s is used by `default` and `vehicle` only; `{name}` has no speed input (drop it, or use --filter default)"
-                );
-            }
-        }
-        let mut params = BTreeMap::new();
-        for i in &infos {
-            let v = given.get(i.name).copied().unwrap_or(i.default);
-            if let Err(e) = i.param.check(v) {
-                bail!("{}filter `{name}`: {e}", file_of(i.name));
-            }
-            params.insert(i.name.to_string(), v);
-        }
-        let integrator_name = self.integrator.as_deref().unwrap_or("exponential");
-        let integrator = IntegratorKind::from_name(integrator_name).with_context(|| {
-            format!(
-                "unknown integrator `{integrator_name}`; valid integrators: {}",
-                INTEGRATOR_NAMES.join(", ")
-            )
-        })?;
-        if self.integrator.is_some()
-            && !matches!(name.as_str(), "complementary" | "gyro-only" | "accel-only")
-        {
-            bail!(
-                "--integrator chooses the complementary filter's Poisson integrator; `{name}` has none (drop it, or use --filter complementary)"
-            );
-        }
-        Ok(FilterSpec {
-            name,
-            params,
-            integrator,
-            profile,
-        })
-    }
-
-    /// Build the filter these options describe, refusing bad names and values.
-    pub fn build(&self) -> Result<Box<dyn Filter + Send>> {
-        Ok(self.spec()?.build())
-    }
-
-    /// How logs are run with these options.
-    pub fn mode(&self) -> crate::pipeline::RunMode {
-        crate::pipeline::RunMode {
-            status: true,
+    /// What these options ask the runner for.
+    pub fn choice(&self) -> FilterChoice {
+        FilterChoice {
+            filter: self.filter.clone(),
+            motion_profile: self.motion_profile,
+            params: self.params.clone(),
+            filter_config: self.filter_config.clone(),
+            k: self.k,
+            tau: self.tau,
+            beta: self.beta,
+            integrator: self.integrator.clone(),
             offline: self.offline,
             speed_m_s: self.speed_m_s,
-            ignore_speed_column: self.no_speed,
-        }
-    }
-
-    /// A JSON description of the setting (for reports).
-    pub fn describe(&self) -> serde_json::Value {
-        match self.spec() {
-            Ok(s) => json!({
-                "filter": s.name,
-                "motion_profile": s.profile.map(MotionProfile::name),
-                "params": s.params,
-                "integrator": s.integrator.name()
-            }),
-            Err(_) => json!({"filter": self.filter.as_deref().unwrap_or("default")}),
-        }
-    }
-
-    /// A short human label of the setting.
-    pub fn label(&self) -> String {
-        let Ok(s) = self.spec() else {
-            return self.filter.clone().unwrap_or_else(|| "default".into());
-        };
-        let defaults = info(&s.name)
-            .map(|i| {
-                i.iter()
-                    .map(|p| (p.name, p.default))
-                    .collect::<BTreeMap<_, _>>()
-            })
-            .unwrap_or_default();
-        let changed: Vec<String> = s
-            .params
-            .iter()
-            .filter(|(k, v)| defaults.get(k.as_str()).is_some_and(|d| d != *v))
-            .map(|(k, v)| format!("{k}={v}"))
-            .collect();
-        if s.name == "complementary" && changed.is_empty() {
-            return "complementary k=0.05".into();
-        }
-        let name = match s.profile {
-            Some(p) => format!("default ({} profile)", p.name()),
-            None => s.name,
-        };
-        let base = if changed.is_empty() {
-            name
-        } else {
-            format!("{name} {}", changed.join(" "))
-        };
-        if self.offline {
-            format!("{base} (offline)")
-        } else {
-            base
-        }
-    }
-}
-
-impl FilterSpec {
-    /// A filter's settings from these parameters: its defaults, each parameter set by name (the
-    /// values were checked against the ranges when the spec was made).
-    pub fn params_of<P: ParamTable>(&self) -> P {
-        let mut p = P::default();
-        for (name, &v) in &self.params {
-            let set = p.set(name, v);
-            debug_assert!(set.is_ok(), "{name} = {v}: {set:?}");
-        }
-        p
-    }
-
-    /// The `vehicle` filter's settings from these parameters.
-    pub fn vehicle_params(&self) -> VehicleTiltParams {
-        self.params_of()
-    }
-
-    /// The filter.
-    pub fn build(&self) -> Box<dyn Filter + Send> {
-        match self.name.as_str() {
-            "default" => Box::new(InertialTilt::new(self.params_of())),
-            "vehicle" => Box::new(VehicleTilt::new(self.params_of())),
-            "madgwick" => Box::new(Madgwick::new(self.params_of())),
-            "mahony" => Box::new(Mahony::new(self.params_of())),
-            "kalman" => Box::new(Kalman::new(self.params_of())),
-            name => {
-                let mut p: ComplementaryParams = self.params_of();
-                p.integrator = self.integrator;
-                match name {
-                    "accel-only" => p.gain = Gain::PerStep(1.0),
-                    "gyro-only" => p.gain = Gain::PerStep(0.0),
-                    _ => {}
-                }
-                Box::new(Complementary::new(p))
-            }
+            no_speed: self.no_speed,
         }
     }
 }
@@ -567,27 +100,23 @@ pub enum SpeedInput {
 /// the project's `default` with each motion profile (the drive is a vehicle: `vehicle` is the
 /// profile a user would choose; `general` shows what the platform knowledge is worth) and every
 /// other filter at its defaults; then both profiles again with the drive's speed as input.
-pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions, SpeedInput)> {
+pub fn vehicle_experiment_filters() -> Vec<(String, FilterChoice, SpeedInput)> {
     let none = SpeedInput::None;
-    let mut v: Vec<(String, FilterOptions, SpeedInput)> = vec![
-        (
-            "accel-only".into(),
-            FilterOptions::named("accel-only"),
-            none,
-        ),
-        ("gyro-only".into(), FilterOptions::named("gyro-only"), none),
+    let mut v: Vec<(String, FilterChoice, SpeedInput)> = vec![
+        ("accel-only".into(), FilterChoice::named("accel-only"), none),
+        ("gyro-only".into(), FilterChoice::named("gyro-only"), none),
         (
             "seed complementary, k = 0.05".into(),
-            FilterOptions::seed(),
+            FilterChoice::seed(),
             none,
         ),
     ];
     let profiles = [MotionProfile::Vehicle, MotionProfile::General];
     for p in profiles {
-        let o = FilterOptions::project_default_for(p);
+        let o = FilterChoice::project_default_for(p);
         v.push((o.label(), o, none));
     }
-    for FilterEntry { name, .. } in FILTERS {
+    for name in filter_names() {
         if ![
             "accel-only",
             "gyro-only",
@@ -595,13 +124,13 @@ pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions, SpeedInput)> 
             "default",
             "vehicle",
         ]
-        .contains(name)
+        .contains(&name)
         {
-            v.push((name.to_string(), FilterOptions::named(name), none));
+            v.push((name.to_string(), FilterChoice::named(name), none));
         }
     }
     for p in profiles {
-        let o = FilterOptions::project_default_for(p);
+        let o = FilterChoice::project_default_for(p);
         v.push((format!("{} + speed input", o.label()), o, SpeedInput::Drive));
     }
     v
@@ -611,8 +140,8 @@ pub fn vehicle_experiment_filters() -> Vec<(String, FilterOptions, SpeedInput)> 
 /// profile told the source's age (`speed_delay_s`).
 pub fn speed_source_experiment_filters(
     sources: &[(&str, inclino_sim::speed_sensor::SpeedSensor)],
-) -> Vec<(String, FilterOptions)> {
-    let vehicle = FilterOptions::project_default_for(MotionProfile::Vehicle);
+) -> Vec<(String, FilterChoice)> {
+    let vehicle = FilterChoice::project_default_for(MotionProfile::Vehicle);
     sources
         .iter()
         .map(|(name, src)| {
@@ -628,7 +157,7 @@ pub fn speed_source_experiment_filters(
                     src.rate_hz,
                     src.delay_s
                 ),
-                FilterOptions {
+                FilterChoice {
                     params: vec![format!("speed_delay_s={}", src.delay_s)],
                     ..vehicle.clone()
                 },
@@ -643,10 +172,10 @@ pub fn speed_source_experiment_filters(
 /// holds it until the next).
 pub fn gnss_experiment_filters(
     gnss: &inclino_sim::speed_sensor::SpeedSensor,
-) -> Vec<(String, FilterOptions)> {
+) -> Vec<(String, FilterChoice)> {
     let source = format!("GNSS speed ({} Hz, {} s late)", gnss.rate_hz, gnss.delay_s);
-    let vehicle = FilterOptions::project_default_for(MotionProfile::Vehicle);
-    let general = FilterOptions::project_default_for(MotionProfile::General);
+    let vehicle = FilterChoice::project_default_for(MotionProfile::Vehicle);
+    let general = FilterChoice::project_default_for(MotionProfile::General);
     vec![
         (
             format!("{} + {source}, taken as current", vehicle.label()),

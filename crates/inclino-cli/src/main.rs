@@ -4,11 +4,8 @@ mod commands;
 mod drift_fit;
 mod filter_choice;
 mod live_view;
-mod loaded;
 mod number_arg;
-mod pipeline;
 mod progress;
-mod scoring;
 
 use clap::{Parser, Subcommand};
 
@@ -158,7 +155,7 @@ fn main() {
             if a.markdown {
                 print!("{}", filter_choice::filters_markdown());
             } else {
-                filter_choice::print_filters();
+                print!("{}", filter_choice::filters_text());
             }
             Ok(())
         }

@@ -7,8 +7,8 @@ use inclino_io::plot::BarChart;
 use serde_json::json;
 
 use super::CalibrationOption;
-use crate::filter_choice::{filter_names, FilterOptions};
-use crate::loaded::{score_all, LoadedLog};
+use crate::filter_choice::{filter_names, FilterChoice};
+use inclino_runner::loaded::{score_all, LoadedLog};
 
 /// Arguments of `inclino compare`.
 #[derive(Debug, Args)]
@@ -64,9 +64,9 @@ pub fn run(args: &CompareArgs) -> Result<()> {
             Some(b) => (b, true),
             None => (n.as_str(), false),
         };
-        let opts = FilterOptions {
+        let opts = FilterChoice {
             offline,
-            ..FilterOptions::named(base)
+            ..FilterChoice::named(base)
         };
         opts.spec()?;
         settings.push((n.clone(), opts));

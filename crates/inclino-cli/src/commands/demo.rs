@@ -10,7 +10,7 @@ use inclino_core::Calibration;
 use inclino_io::{LogReader, Sidecar};
 
 use super::evaluate::{evaluate_reader, table};
-use crate::filter_choice::FilterOptions;
+use crate::filter_choice::FilterChoice;
 
 const TRIAL: &[u8] = include_bytes!("../../../../data/broad/01_undisturbed_slow_rotation_A.csv.gz");
 const SIDECAR: &str = include_str!("../../../../data/broad/01_undisturbed_slow_rotation_A.json");
@@ -26,18 +26,18 @@ pub fn run(_args: &DemoArgs) -> Result<()> {
     let settings = [
         (
             "seed: complementary, k = 0.05 per step",
-            FilterOptions::seed(),
+            FilterChoice::seed(),
         ),
         (
             "complementary, tau = 3 s",
-            FilterOptions {
+            FilterChoice {
                 tau: Some(3.0),
-                ..FilterOptions::seed()
+                ..FilterChoice::seed()
             },
         ),
         (
             "default: the project's filter",
-            FilterOptions::project_default(),
+            FilterChoice::project_default(),
         ),
     ];
     println!("{NAME}: 199 s of hand-held rotations at 285.7 Hz, optical truth.\n");

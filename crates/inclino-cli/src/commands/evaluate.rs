@@ -9,9 +9,9 @@ use inclino_io::{LogReader, Sidecar};
 use serde_json::json;
 
 use super::CalibrationOption;
-use crate::filter_choice::FilterOptions;
-use crate::pipeline::{run_log, Summary};
-use crate::scoring::{FileScore, Scorer};
+use crate::filter_choice::{FilterChoice, FilterOptions};
+use inclino_runner::log_run::{run_log, Summary};
+use inclino_runner::scoring::{FileScore, Scorer};
 
 /// Arguments of `inclino evaluate`.
 #[derive(Debug, Args)]
@@ -34,7 +34,7 @@ pub fn evaluate_reader(
     name: &str,
     reader: LogReader,
     sidecar: Option<Sidecar>,
-    filter: &FilterOptions,
+    filter: &FilterChoice,
     calibration: &Calibration,
 ) -> Result<(FileScore, Summary)> {
     if !reader.has_truth() {
@@ -55,7 +55,7 @@ pub fn evaluate_reader(
 /// Score one log file.
 pub fn evaluate_file(
     path: &Path,
-    filter: &FilterOptions,
+    filter: &FilterChoice,
     calibration: &Calibration,
 ) -> Result<(FileScore, Summary)> {
     let sidecar = Sidecar::load_for(path)?;
@@ -72,7 +72,7 @@ pub fn evaluate_file(
 /// Score several files on all cores, keeping the input order.
 pub fn evaluate_files(
     paths: &[PathBuf],
-    filter: &FilterOptions,
+    filter: &FilterChoice,
     calibration: &Calibration,
 ) -> Result<Vec<(FileScore, Summary)>> {
     type Slot = Mutex<Option<Result<(FileScore, Summary)>>>;
@@ -133,9 +133,9 @@ pub fn mean_rmse(scores: &[FileScore]) -> f64 {
 
 /// Run `inclino evaluate`.
 pub fn run(args: &EvaluateArgs) -> Result<()> {
-    args.filter.build()?; // refuse bad settings before reading anything
+    args.filter.choice().build()?; // refuse bad settings before reading anything
     let calibration = args.calibration.load()?;
-    let results = evaluate_files(&args.inputs, &args.filter, &calibration)?;
+    let results = evaluate_files(&args.inputs, &args.filter.choice(), &calibration)?;
     for (score, summary) in &results {
         eprint!("{}", summary.report(&score.file));
     }
@@ -143,13 +143,13 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     let mean = mean_rmse(&scores);
     if args.json {
         let out = json!({
-            "filter": args.filter.describe(),
+            "filter": args.filter.choice().describe(),
             "files": scores,
             "mean_inclination_rmse_deg": mean,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!("Filter: {}\n", args.filter.label());
+        println!("Filter: {}\n", args.filter.choice().label());
         print!("{}", table(&scores));
         println!(
             "\nMean inclination RMSE over {} files: {mean:.3}°",

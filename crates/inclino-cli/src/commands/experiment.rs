@@ -22,9 +22,10 @@ use serde_json::json;
 use crate::drift_fit::slope_with_ci;
 use crate::filter_choice::{
     gnss_experiment_filters, speed_source_experiment_filters, vehicle_experiment_filters,
-    FilterOptions, SpeedInput,
+    FilterChoice, SpeedInput,
 };
 use crate::progress;
+use inclino_runner::scoring::SETTLE_S;
 
 /// `inclino experiment` subcommands.
 #[derive(Debug, Subcommand)]
@@ -83,23 +84,23 @@ pub struct Common {
 
 impl Common {
     /// The rows `--tau` and `--filter` (with its parameters) add, checked.
-    fn extra_settings(&self) -> Result<Vec<(String, FilterOptions)>> {
+    fn extra_settings(&self) -> Result<Vec<(String, FilterChoice)>> {
         let mut v = Vec::new();
         if let Some(t) = self.tau {
             v.push((
                 format!("complementary, tau = {t} s"),
-                FilterOptions {
+                FilterChoice {
                     tau: Some(t),
-                    ..FilterOptions::seed()
+                    ..FilterChoice::seed()
                 },
             ));
         }
         if self.filter.is_some() || self.filter_config.is_some() {
-            let opts = FilterOptions {
+            let opts = FilterChoice {
                 filter: self.filter.clone(),
                 params: self.params.clone(),
                 filter_config: self.filter_config.clone(),
-                ..FilterOptions::default()
+                ..FilterChoice::default()
             };
             opts.spec()?;
             v.push((opts.label(), opts));
@@ -339,21 +340,21 @@ fn run_static(a: &StaticArgs) -> Result<()> {
         None => inclino_core::Calibration::default(),
     };
     let run = simulate_run("static", &o, c, truth_cal, apply_cal)?;
-    let mut settings: Vec<(String, FilterOptions)> = vec![
-        ("seed complementary, k = 0.05".into(), FilterOptions::seed()),
+    let mut settings: Vec<(String, FilterChoice)> = vec![
+        ("seed complementary, k = 0.05".into(), FilterChoice::seed()),
         (
             format!(
                 "project default ({})",
-                FilterOptions::project_default().label()
+                FilterChoice::project_default().label()
             ),
-            FilterOptions::project_default(),
+            FilterChoice::project_default(),
         ),
-        ("gyro-only".into(), FilterOptions::named("gyro-only")),
+        ("gyro-only".into(), FilterChoice::named("gyro-only")),
     ];
     settings.extend(c.extra_settings()?);
     let (true_roll, true_pitch) = (a.roll_deg, a.pitch_deg);
     let times: Vec<f64> = run.samples.iter().map(|s| s.t_s).collect();
-    let settle = 10.0;
+    let settle = SETTLE_S;
     let idx: Vec<usize> = (0..times.len()).filter(|&i| times[i] >= settle).collect();
     let mut rows = Vec::new();
     let mut angle_series = Vec::new();
@@ -508,6 +509,9 @@ struct RowStats {
     settle_after_turn_s: Option<f64>,
 }
 
+/// How long the error must stay below 0.5° to count as settled, s.
+const SETTLED_HOLD_S: f64 = 10.0;
+
 /// How long after the first turn (true yaw rate above 0.03 rad/s) the inclination error of a
 /// drive that starts in motion first falls below 0.5° and stays there for 10 s, s (the end of
 /// the drive where it never does).
@@ -525,7 +529,7 @@ fn settle_after_first_turn(run: &Run, incl_deg: &[f64]) -> Option<f64> {
         match (since, *e < 0.5) {
             (None, true) => since = Some(s.t_s),
             (Some(_), false) => since = None,
-            (Some(t0), true) if s.t_s - t0 >= 10.0 => return Some(t0 - turn),
+            (Some(t0), true) if s.t_s - t0 >= SETTLED_HOLD_S => return Some(t0 - turn),
             _ => {}
         }
     }
@@ -565,7 +569,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         .filter_map(|n| SpeedSensor::named(n).map(|s| (*n, s)))
         .collect();
     let gnss_index = sources.iter().position(|(n, _)| *n == "gnss").unwrap_or(0);
-    let mut settings: Vec<(String, FilterOptions, SpeedFeed)> = vehicle_experiment_filters()
+    let mut settings: Vec<(String, FilterChoice, SpeedFeed)> = vehicle_experiment_filters()
         .into_iter()
         .map(|(label, o, speed)| {
             let feed = match speed {
@@ -589,7 +593,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             .into_iter()
             .map(|(label, o)| (label, o, SpeedFeed::None)),
     );
-    let settle = 10.0;
+    let settle = SETTLE_S;
     let mut stats: Vec<RowStats> = settings.iter().map(|_| RowStats::default()).collect();
     let mut traces = Vec::new();
     let mut starts_in_motion = false;

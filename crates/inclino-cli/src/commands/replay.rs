@@ -10,7 +10,7 @@ use inclino_io::{LogReader, LogUnits};
 
 use super::CalibrationOption;
 use crate::filter_choice::FilterOptions;
-use crate::pipeline::run_log;
+use inclino_runner::log_run::run_log;
 
 /// Arguments of `inclino replay`.
 #[derive(Debug, Args)]
@@ -41,7 +41,7 @@ pub const STATUS_COLUMNS: [&str; 6] = [
 
 /// Run `inclino replay`.
 pub fn run(args: &ReplayArgs) -> Result<()> {
-    let spec = args.filter.spec()?;
+    let spec = args.filter.choice().spec()?;
     let calibration = args.calibration.load()?;
     // The output has no use for the truth columns.
     let reader = LogReader::open(&args.input)?.without_truth();
@@ -78,10 +78,10 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         reader.read_ahead(4096),
         &spec,
         &calibration,
-        crate::pipeline::RunMode {
+        inclino_runner::log_run::RunMode {
             // Only `--with-status` writes it.
             status: args.with_status,
-            ..args.filter.mode()
+            ..args.filter.choice().mode()
         },
         |step| {
             let q = step.attitude;

@@ -12,7 +12,6 @@ use clap::Args;
 use inclino_core::angles::EulerZyx;
 use inclino_core::metrics::{inclination_error_rad, roll_pitch_errors_rad, ErrorStats};
 use inclino_core::nalgebra::{UnitQuaternion, Vector3};
-use inclino_core::sample_clock::SampleClock;
 use inclino_core::servo_dial::Dial;
 use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
 use inclino_io::gnss_serial::{GnssEvent, GnssSpeedReader};
@@ -24,6 +23,8 @@ use inclino_sim::sensor::{Sensor, SensorProfile};
 
 use super::CalibrationOption;
 use crate::filter_choice::FilterOptions;
+use inclino_runner::log_run::SampleFeed;
+use inclino_runner::scoring::SETTLE_S;
 
 /// Arguments of `inclino run`.
 #[derive(Debug, Args)]
@@ -151,7 +152,7 @@ fn gnss_fix(g: &mut GnssSpeedReader, path: &Path) -> Option<f64> {
 }
 
 /// The dials' accuracy against the source's truth (a simulation, or a log with truth columns),
-/// from [`TruthScore::SETTLE_S`] after the first sample, as the experiments score it.
+/// from [`SETTLE_S`] after the first sample, as the experiments score it.
 #[derive(Default)]
 struct TruthScore {
     pitch: ErrorStats,
@@ -160,11 +161,8 @@ struct TruthScore {
 }
 
 impl TruthScore {
-    /// Errors are counted from this long after the first sample, s (the initial alignment).
-    const SETTLE_S: f64 = 10.0;
-
     fn add(&mut self, since_start_s: f64, truth: &UnitQuaternion<f64>, q: &UnitQuaternion<f64>) {
-        if since_start_s >= Self::SETTLE_S {
+        if since_start_s >= SETTLE_S {
             let (roll, pitch) = roll_pitch_errors_rad(truth, q);
             self.roll.add(roll.to_degrees());
             self.pitch.add(pitch.to_degrees());
@@ -179,7 +177,7 @@ impl TruthScore {
             format!(
                 "against the source's truth (t ≥ {} s, {} samples): pitch RMSE {:.3}° (max {:.3}°), \
                  roll RMSE {:.3}° (max {:.3}°), inclination RMSE {:.3}°",
-                Self::SETTLE_S,
+                SETTLE_S,
                 self.inclination.count(),
                 self.pitch.rms(),
                 self.pitch.max_abs(),
@@ -649,7 +647,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             "--offline needs the whole log: use it with `inclino replay` or `evaluate`, not `run`"
         );
     }
-    let mut spec = args.filter.spec()?;
+    let mut spec = args.filter.choice().spec()?;
     let calibration = args.calibration.load()?;
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -680,8 +678,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         None => None,
     };
-    let mut filter = spec.build();
-    let mode = args.filter.mode();
+    let mut feed = SampleFeed::new(spec.build(), &calibration);
+    let mode = args.filter.choice().mode();
     let dial_params = args.dial.params()?;
     let pitch_params = args.dial.params_for(super::dial_face::Axis::Pitch)?;
     let roll_params = args.dial.params_for(super::dial_face::Axis::Roll)?;
@@ -737,9 +735,6 @@ pub fn run(args: &RunArgs) -> Result<()> {
         None => None,
     };
     let src_name = src.name();
-    let mut clock = SampleClock::default();
-    // Rows skipped (time, NaN, beyond range) and time gaps, reported at the end.
-    let mut summary = crate::pipeline::Summary::default();
     let mut last_flush = Instant::now();
     let (mut n, mut gaps, mut gap_samples) = (0u64, 0u64, 0u64);
     let mut latencies: Vec<f64> = Vec::new();
@@ -751,19 +746,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             if stop.load(Ordering::Relaxed) {
                 break;
             }
-            summary.rows += 1;
-            let line = r.line.unwrap_or(summary.rows);
-            let Some(dt) = crate::pipeline::classify(&mut clock, r.t_s, line, &mut summary) else {
-                continue;
-            };
-            if dt == 0.0 && summary.rows > 1 {
-                filter.reset();
-            }
-            if r.gap > 0 {
-                gaps += 1;
-                gap_samples += r.gap;
-            }
-            let sample = calibration.apply(&r.gyro, &r.accel);
+            let line = r.line.unwrap_or(feed.summary().rows + 1);
             // The GNSS receiver's newest fix where there is one; else the source's speed unless
             // --no-speed, else a constant --speed-m-s.
             let speed = match gnss.as_mut() {
@@ -771,10 +754,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 None if mode.ignore_speed_column => mode.speed_m_s,
                 None => r.speed_m_s.or(mode.speed_m_s),
             };
-            if let Some(v) = speed {
-                filter.set_speed(v);
+            // The one time policy (skips, gaps, resumptions), the calibration and the filter.
+            let Some(dt) = feed.feed(r.t_s, &r.gyro, &r.accel, speed, line) else {
+                continue;
+            };
+            if r.gap > 0 {
+                gaps += 1;
+                gap_samples += r.gap;
             }
-            summary.count(filter.update(&sample, dt), line);
+            let filter = feed.filter();
             let q = filter.attitude();
             let e = EulerZyx::from_quaternion(&q);
             let st = filter.status();
@@ -900,6 +888,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     } else {
         0.0
     };
+    let summary = feed.summary();
     eprint!("{}", summary.report(&src_name));
     if summary.rows == 0 && args.replay.is_some() && result.is_ok() {
         anyhow::bail!("{src_name}: no data rows (the file has a header only)");

@@ -18,7 +18,7 @@ use inclino_io::LogReader;
 use serde_json::json;
 
 use super::CalibrationOption;
-use crate::filter_choice::FilterOptions;
+use crate::filter_choice::FilterChoice;
 
 /// Arguments of `inclino calibrate speed-delay`.
 #[derive(Debug, Args)]
@@ -121,9 +121,9 @@ pub fn run(args: &SpeedDelayArgs) -> Result<()> {
             args.max_s / MOST_AGES
         );
     }
-    let spec = FilterOptions {
+    let spec = FilterChoice {
         params: args.params.clone(),
-        ..FilterOptions::named("vehicle")
+        ..FilterChoice::named("vehicle")
     }
     .spec()?;
     let drives: Vec<Drive> = args

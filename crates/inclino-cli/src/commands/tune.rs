@@ -11,9 +11,9 @@ use clap::Args;
 use serde_json::json;
 
 use super::CalibrationOption;
-use crate::filter_choice::FilterOptions;
-use crate::loaded::{score_all, LoadedLog};
+use crate::filter_choice::FilterChoice;
 use crate::progress;
+use inclino_runner::loaded::{score_all, LoadedLog};
 
 /// Arguments of `inclino tune`.
 #[derive(Debug, Args)]
@@ -92,9 +92,9 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         .iter()
         .map(|p| parse(p))
         .collect::<Result<_>>()?;
-    let base = FilterOptions {
+    let base = FilterChoice {
         offline: args.offline,
-        ..FilterOptions::named(&args.filter)
+        ..FilterChoice::named(&args.filter)
     };
     let defaults = base.spec()?.params;
     for (i, r) in ranges.iter().enumerate() {
@@ -120,7 +120,7 @@ pub fn run(args: &TuneArgs) -> Result<()> {
         .map(|r| defaults[&r.name].clamp(r.lo, r.hi))
         .collect();
     let names: Vec<String> = ranges.iter().map(|r| r.name.clone()).collect();
-    let opts = |values: &[f64]| FilterOptions {
+    let opts = |values: &[f64]| FilterChoice {
         params: names
             .iter()
             .zip(values)

@@ -6,7 +6,7 @@ use inclino_core::metrics::{inclination_error_rad, roll_pitch_errors_rad, ErrorS
 use inclino_io::Sidecar;
 use serde::Serialize;
 
-use crate::pipeline::Step;
+use crate::log_run::Step;
 
 /// Rows earlier than this after the first row are not scored (the filter settles), s.
 pub const SETTLE_S: f64 = 10.0;

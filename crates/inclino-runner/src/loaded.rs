@@ -7,8 +7,8 @@ use inclino_core::Calibration;
 use inclino_io::{LogReader, LogRecord, Sidecar};
 use rayon::prelude::*;
 
-use crate::filter_choice::FilterOptions;
-use crate::pipeline::run_log;
+use crate::filter_choice::FilterChoice;
+use crate::log_run::run_log;
 use crate::scoring::{FileScore, Scorer};
 
 /// One log in memory.
@@ -45,7 +45,7 @@ impl LoadedLog {
     }
 
     /// Score a filter setting on this log.
-    pub fn score(&self, filter: &FilterOptions, calibration: &Calibration) -> Result<FileScore> {
+    pub fn score(&self, filter: &FilterChoice, calibration: &Calibration) -> Result<FileScore> {
         let spec = filter.spec()?;
         let mut scorer = Scorer::new(self.sidecar.clone());
         run_log(
@@ -65,7 +65,7 @@ impl LoadedLog {
 /// Score one setting on every log (in parallel); returns the per-file scores in order.
 pub fn score_all(
     logs: &[LoadedLog],
-    filter: &FilterOptions,
+    filter: &FilterChoice,
     calibration: &Calibration,
 ) -> Result<Vec<FileScore>> {
     logs.par_iter()

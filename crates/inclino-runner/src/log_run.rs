@@ -4,10 +4,10 @@
 use std::fmt::Write as _;
 
 use anyhow::Result;
-use inclino_core::nalgebra::UnitQuaternion;
+use inclino_core::nalgebra::{UnitQuaternion, Vector3};
 use inclino_core::offline::forward_backward;
 use inclino_core::sample_clock::{SampleClock, TimeStep};
-use inclino_core::{Calibration, FilterStatus, ImuSample, UpdateOutcome};
+use inclino_core::{Calibration, Filter, FilterStatus, ImuSample, UpdateOutcome};
 use inclino_io::{LogError, LogRecord};
 
 use crate::filter_choice::FilterSpec;
@@ -152,6 +152,75 @@ fn speed_of(r: &LogRecord, mode: &RunMode) -> Option<f64> {
     col.or(mode.speed_m_s)
 }
 
+/// One filter fed sample by sample under the one time policy ([`SampleClock`]: a repeated or
+/// NaN stamp is skipped, a gap re-aligns the filter, a corrupt stamp is resumed from), with the
+/// calibration applied and every skip counted: what every causal run of the project does, from a
+/// log, a live sensor or a simulation.
+pub struct SampleFeed<'c> {
+    filter: Box<dyn Filter + Send>,
+    clock: SampleClock,
+    summary: Summary,
+    calibration: &'c Calibration,
+    identity: bool,
+}
+
+impl<'c> SampleFeed<'c> {
+    /// A feed into `filter`, with `calibration` applied to every sample.
+    pub fn new(filter: Box<dyn Filter + Send>, calibration: &'c Calibration) -> Self {
+        Self {
+            filter,
+            clock: SampleClock::default(),
+            summary: Summary::default(),
+            calibration,
+            identity: calibration.is_identity(),
+        }
+    }
+
+    /// Feed one row (sensor values as read, `line` for the reports) with the speed input of its
+    /// time, if any. Returns the step the filter was given (0 for the first sample and after a
+    /// gap, where the filter was reset), or `None` where the clock skipped the row.
+    pub fn feed(
+        &mut self,
+        t_s: f64,
+        gyro: &Vector3<f64>,
+        accel: &Vector3<f64>,
+        speed_m_s: Option<f64>,
+        line: u64,
+    ) -> Option<f64> {
+        self.summary.rows += 1;
+        let dt_s = classify(&mut self.clock, t_s, line, &mut self.summary)?;
+        if dt_s == 0.0 && self.summary.rows > 1 {
+            self.filter.reset();
+        }
+        let sample = if self.identity {
+            ImuSample::new(*gyro, *accel)
+        } else {
+            self.calibration.apply(gyro, accel)
+        };
+        if let Some(v) = speed_m_s {
+            self.filter.set_speed(v);
+        }
+        let outcome = self.filter.update(&sample, dt_s);
+        self.summary.count(outcome, line);
+        Some(dt_s)
+    }
+
+    /// The filter.
+    pub fn filter(&self) -> &(dyn Filter + Send) {
+        self.filter.as_ref()
+    }
+
+    /// The filter, to change it between samples (its speed input, its time direction).
+    pub fn filter_mut(&mut self) -> &mut (dyn Filter + Send) {
+        self.filter.as_mut()
+    }
+
+    /// What was fed and skipped so far.
+    pub fn summary(&self) -> &Summary {
+        &self.summary
+    }
+}
+
 fn run_causal(
     rows: impl Iterator<Item = Result<LogRecord, LogError>>,
     spec: &FilterSpec,
@@ -159,28 +228,12 @@ fn run_causal(
     mode: RunMode,
     mut consume: impl FnMut(&Step) -> Result<()>,
 ) -> Result<Summary> {
-    let mut filter = spec.build();
-    let mut clock = SampleClock::default();
-    let mut summary = Summary::default();
-    let identity = calibration.is_identity();
+    let mut feed = SampleFeed::new(spec.build(), calibration);
     for row in rows {
         let record = row?;
-        summary.rows += 1;
-        let dt_s = classify(&mut clock, record.t_s, record.line, &mut summary);
-        if let Some(dt_s) = dt_s {
-            if dt_s == 0.0 && summary.rows > 1 {
-                filter.reset();
-            }
-            let sample = if identity {
-                ImuSample::new(record.gyro, record.accel)
-            } else {
-                calibration.apply(&record.gyro, &record.accel)
-            };
-            if let Some(v) = speed_of(&record, &mode) {
-                filter.set_speed(v);
-            }
-            summary.count(filter.update(&sample, dt_s), record.line);
-        }
+        let speed = speed_of(&record, &mode);
+        feed.feed(record.t_s, &record.gyro, &record.accel, speed, record.line);
+        let filter = feed.filter();
         consume(&Step {
             record: &record,
             attitude: filter.attitude(),
@@ -191,19 +244,14 @@ fn run_causal(
             },
         })?;
     }
-    if summary.rows == 0 {
+    if feed.summary.rows == 0 {
         anyhow::bail!("no data rows (the file has a header only)");
     }
-    Ok(summary)
+    Ok(feed.summary)
 }
 
 /// The clock's verdict on a row: `Some(dt)` to feed it (0 after a gap: re-align), `None` to skip.
-pub fn classify(
-    clock: &mut SampleClock,
-    t_s: f64,
-    line: u64,
-    summary: &mut Summary,
-) -> Option<f64> {
+fn classify(clock: &mut SampleClock, t_s: f64, line: u64, summary: &mut Summary) -> Option<f64> {
     match clock.advance(t_s) {
         TimeStep::First => Some(0.0),
         TimeStep::Step { dt_s } => Some(dt_s),

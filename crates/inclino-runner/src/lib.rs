@@ -1,0 +1,19 @@
+//! Runs logs through inclino's filters, for every front end (the `inclino` command, and the
+//! Python package and web page that build on it):
+//!
+//! * [`filter_choice`]: the registry of filters, each by name with its parameters (the core's
+//!   parameter tables), and the resolution of what a front end asks for into a checked
+//!   [`FilterSpec`] that builds the filter;
+//! * [`log_run`]: one log through one filter under one time policy (repeats and NaN skipped, a
+//!   gap re-aligns, a corrupt stamp is resumed from), causal or forward–backward, with a summary
+//!   of what was skipped;
+//! * [`scoring`]: the BROAD inclination metric against the log's truth, from one settling time;
+//! * [`loaded`]: logs held in memory for the commands that run many filters over them.
+pub mod filter_choice;
+pub mod loaded;
+pub mod log_run;
+pub mod scoring;
+
+pub use filter_choice::{FilterChoice, FilterSpec, MotionProfile};
+pub use log_run::{run_log, RunMode, Step, Summary};
+pub use scoring::{FileScore, Scorer};

@@ -1,0 +1,81 @@
+//! The one time policy as every causal run applies it: a repeated or NaN stamp is skipped and
+//! counted, a gap re-aligns the filter, a corrupt far-future stamp is resumed from, and a sample
+//! no sensor can give is skipped by the filter and counted; a filter chosen by name is built with
+//! its parameters, and an out-of-range one is refused naming it.
+use inclino_core::nalgebra::Vector3;
+use inclino_core::Calibration;
+use inclino_runner::log_run::SampleFeed;
+use inclino_runner::{FilterChoice, FilterSpec};
+
+fn level() -> (Vector3<f64>, Vector3<f64>) {
+    (Vector3::zeros(), Vector3::new(0.0, 0.0, 9.81))
+}
+
+#[test]
+fn the_feed_applies_the_time_policy_and_counts_every_skip() {
+    let calibration = Calibration::default();
+    let spec: FilterSpec = FilterChoice::named("complementary").spec().unwrap();
+    let mut feed = SampleFeed::new(spec.build(), &calibration);
+    let (g, a) = level();
+    let mut line = 1;
+    let mut feed_at = |feed: &mut SampleFeed, t: f64, a: &Vector3<f64>| {
+        line += 1;
+        feed.feed(t, &g, a, None, line)
+    };
+    for i in 0..200 {
+        assert!(feed_at(&mut feed, f64::from(i) * 0.01, &a).is_some());
+    }
+    assert!(!feed.filter().status().initialising, "aligned after 2 s");
+    assert_eq!(feed_at(&mut feed, 1.0, &a), None, "a repeat is skipped");
+    assert_eq!(
+        feed_at(&mut feed, f64::NAN, &a),
+        None,
+        "a NaN stamp is skipped"
+    );
+    assert_eq!(feed_at(&mut feed, 1e9, &a), Some(0.0), "a gap re-aligns");
+    assert!(feed.filter().status().initialising);
+    assert_eq!(
+        feed_at(&mut feed, 2.0, &a),
+        Some(0.0),
+        "the time resumes, re-aligning"
+    );
+    let huge = Vector3::new(0.0, 0.0, 1e300);
+    assert!(
+        feed_at(&mut feed, 2.01, &huge).is_some(),
+        "the clock takes it..."
+    );
+    let s = feed.summary();
+    assert_eq!(s.rows, 205);
+    assert_eq!(s.bad_time, 2);
+    assert_eq!(s.gaps.len(), 1);
+    assert_eq!(s.resumed, vec![205], "the line of the resumption");
+    assert_eq!(s.implausible, 1, "...and the filter skips it: {s:?}");
+    assert!(feed
+        .filter()
+        .attitude()
+        .coords
+        .iter()
+        .all(|v| v.is_finite()));
+}
+
+#[test]
+fn a_filter_by_name_takes_its_parameters_and_refuses_one_out_of_range() {
+    let choice = FilterChoice {
+        params: vec!["beta=0.1".into()],
+        ..FilterChoice::named("madgwick")
+    };
+    let spec = choice.spec().unwrap();
+    assert_eq!(spec.params["beta"], 0.1);
+    assert_eq!(spec.build().name(), "madgwick");
+    let bad = FilterChoice {
+        params: vec!["beta=inf".into()],
+        ..FilterChoice::named("madgwick")
+    };
+    let e = bad.spec().unwrap_err().to_string();
+    assert!(e.contains("`beta`") && e.contains("finite"), "{e}");
+    let unknown = FilterChoice::named("kalmann")
+        .spec()
+        .unwrap_err()
+        .to_string();
+    assert!(unknown.contains("valid filters"), "{unknown}");
+}
