@@ -448,16 +448,6 @@ impl FilterChoice {
         Ok(self.spec()?.build())
     }
 
-    /// How logs are run with these options.
-    pub fn mode(&self) -> crate::log_run::RunMode {
-        crate::log_run::RunMode {
-            status: true,
-            offline: self.offline,
-            speed_m_s: self.speed_m_s,
-            ignore_speed_column: self.no_speed,
-        }
-    }
-
     /// A JSON description of the setting (for reports).
     pub fn describe(&self) -> serde_json::Value {
         match self.spec() {

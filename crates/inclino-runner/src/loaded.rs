@@ -52,7 +52,7 @@ impl LoadedLog {
             self.records.iter().map(|r| Ok(*r)),
             &spec,
             calibration,
-            filter.mode(),
+            crate::log_run::RunMode::for_choice(filter),
             |s| scorer.add(s),
         )
         .with_context(|| self.name.clone())?;

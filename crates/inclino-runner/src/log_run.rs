@@ -25,6 +25,18 @@ pub struct RunMode {
     pub status: bool,
 }
 
+impl RunMode {
+    /// How a front end's choice asks logs to be run.
+    pub fn for_choice(choice: &crate::filter_choice::FilterChoice) -> Self {
+        Self {
+            status: true,
+            offline: choice.offline,
+            speed_m_s: choice.speed_m_s,
+            ignore_speed_column: choice.no_speed,
+        }
+    }
+}
+
 /// What the pipeline skipped or re-aligned on, with the first line of each kind.
 #[derive(Debug, Default, Clone)]
 pub struct Summary {

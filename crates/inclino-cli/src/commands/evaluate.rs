@@ -10,7 +10,7 @@ use serde_json::json;
 
 use super::CalibrationOption;
 use crate::filter_choice::{FilterChoice, FilterOptions};
-use inclino_runner::log_run::{run_log, Summary};
+use inclino_runner::log_run::{run_log, RunMode, Summary};
 use inclino_runner::scoring::{FileScore, Scorer};
 
 /// Arguments of `inclino evaluate`.
@@ -42,9 +42,13 @@ pub fn evaluate_reader(
     }
     let spec = filter.spec()?;
     let mut scorer = Scorer::new(sidecar);
-    let summary = run_log(reader, &spec, calibration, filter.mode(), |step| {
-        scorer.add(step)
-    })
+    let summary = run_log(
+        reader,
+        &spec,
+        calibration,
+        RunMode::for_choice(filter),
+        |step| scorer.add(step),
+    )
     .with_context(|| name.to_string())?;
     let score = scorer.finish(name.to_string()).with_context(|| {
         format!("{name}: no row with truth to score (after the first 10 s, in movement phases)")

@@ -81,7 +81,7 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         inclino_runner::log_run::RunMode {
             // Only `--with-status` writes it.
             status: args.with_status,
-            ..args.filter.choice().mode()
+            ..inclino_runner::RunMode::for_choice(&args.filter.choice())
         },
         |step| {
             let q = step.attitude;

@@ -679,7 +679,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         None => None,
     };
     let mut feed = SampleFeed::new(spec.build(), &calibration);
-    let mode = args.filter.choice().mode();
+    let mode = inclino_runner::RunMode::for_choice(&args.filter.choice());
     let dial_params = args.dial.params()?;
     let pitch_params = args.dial.params_for(super::dial_face::Axis::Pitch)?;
     let roll_params = args.dial.params_for(super::dial_face::Axis::Roll)?;
