@@ -168,22 +168,22 @@ fn speed_of(r: &LogRecord, mode: &RunMode) -> Option<f64> {
 /// NaN stamp is skipped, a gap re-aligns the filter, a corrupt stamp is resumed from), with the
 /// calibration applied and every skip counted: what every causal run of the project does, from a
 /// log, a live sensor or a simulation.
-pub struct SampleFeed<'c> {
+pub struct SampleFeed {
     filter: Box<dyn Filter + Send>,
     clock: SampleClock,
     summary: Summary,
-    calibration: &'c Calibration,
+    calibration: Calibration,
     identity: bool,
 }
 
-impl<'c> SampleFeed<'c> {
+impl SampleFeed {
     /// A feed into `filter`, with `calibration` applied to every sample.
-    pub fn new(filter: Box<dyn Filter + Send>, calibration: &'c Calibration) -> Self {
+    pub fn new(filter: Box<dyn Filter + Send>, calibration: &Calibration) -> Self {
         Self {
             filter,
             clock: SampleClock::default(),
             summary: Summary::default(),
-            calibration,
+            calibration: *calibration,
             identity: calibration.is_identity(),
         }
     }

@@ -1,0 +1,66 @@
+"""Type stubs of inclino (the filters, the offline smoother and the metric on numpy arrays)."""
+from os import PathLike
+from typing import Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+Array = npt.NDArray[np.float64]
+Path = Union[str, PathLike]
+
+class Filter:
+    """An attitude filter by name with its parameters as keyword arguments (`inclino filters`)."""
+
+    def __init__(
+        self,
+        name: str = "default",
+        rate_hz: Optional[float] = None,
+        motion_profile: Optional[str] = None,
+        integrator: Optional[str] = None,
+        **params: float,
+    ) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def params(self) -> dict[str, float]: ...
+    def update(
+        self,
+        gyr: Array,
+        acc: Array,
+        dt: Optional[float] = None,
+        speed: Optional[float] = None,
+        t: Optional[float] = None,
+    ) -> None: ...
+    def update_batch(
+        self,
+        gyr: Array,
+        acc: Array,
+        t: Optional[Array] = None,
+        speed: Optional[Array] = None,
+    ) -> dict[str, np.ndarray]: ...
+    def quat(self) -> Array: ...
+    def status(self) -> dict[str, Union[bool, float, None]]: ...
+    def report(self) -> str: ...
+    def reset(self) -> None: ...
+
+def offline(
+    gyr: Array,
+    acc: Array,
+    t: Optional[Array] = None,
+    rate_hz: Optional[float] = None,
+    speed: Optional[Array] = None,
+    filter: str = "default",
+    motion_profile: Optional[str] = None,
+    **params: float,
+) -> dict[str, np.ndarray]: ...
+def inclination_error_deg(q_true: Array, q_est: Array) -> Array: ...
+def read_log(path: Path) -> dict[str, Array]: ...
+def evaluate(
+    path: Path,
+    filter: str = "default",
+    motion_profile: Optional[str] = None,
+    offline: bool = False,
+    **params: float,
+) -> dict[str, float]: ...
+def filters() -> list[str]: ...
+def describe_filters() -> str: ...

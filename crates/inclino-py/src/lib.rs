@@ -1,0 +1,607 @@
+//! `inclino` for Python: a thin layer over the library code the `inclino` command runs
+//! (`inclino-runner`'s filter registry, time policy and scorer; `inclino-core`'s metric). Arrays
+//! are numpy, `float64`, C-contiguous; units SI (rad/s, m/s², s); the attitude is the body →
+//! level quaternion `[w, x, y, z]`, level frame Z up.
+use std::path::PathBuf;
+
+use inclino_core::angles::EulerZyx;
+use inclino_core::metrics::inclination_error_rad;
+use inclino_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use inclino_core::Calibration;
+use inclino_io::{LogReader, LogRecord};
+use inclino_runner::filter_choice::{filter_names, filters_text};
+use inclino_runner::loaded::LoadedLog;
+use inclino_runner::log_run::{run_log, RunMode, SampleFeed};
+use inclino_runner::{FilterChoice, FilterSpec, MotionProfile};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The filter a name, a motion profile and keyword parameters ask for, checked as the CLI
+/// checks `--filter NAME --param NAME=VALUE`.
+fn choice(
+    name: &str,
+    motion_profile: Option<&str>,
+    integrator: Option<String>,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<FilterChoice> {
+    let motion_profile = match motion_profile {
+        None => None,
+        Some(p) => Some(MotionProfile::from_name(p).ok_or_else(|| {
+            value_error(format!(
+                "unknown motion profile `{p}`; valid profiles: general, vehicle"
+            ))
+        })?),
+    };
+    let mut given = Vec::new();
+    if let Some(d) = params {
+        for (k, v) in d.iter() {
+            let k: String = k.extract()?;
+            let v: f64 = v.extract().map_err(|_| {
+                PyTypeError::new_err(format!("parameter `{k}`: a number is needed"))
+            })?;
+            // Display of an f64 is its shortest round-trip form: the CLI reads the same value.
+            given.push(format!("{k}={v}"));
+        }
+    }
+    Ok(FilterChoice {
+        params: given,
+        motion_profile,
+        integrator,
+        ..FilterChoice::named(name)
+    })
+}
+
+/// A float64 array argument, or a `TypeError` that says what is needed.
+fn floats_2d<'py>(
+    obj: &Bound<'py, PyAny>,
+    what: &str,
+    cols: usize,
+) -> PyResult<PyReadonlyArray2<'py, f64>> {
+    obj.extract().map_err(|_| {
+        let dtype = obj
+            .getattr("dtype")
+            .map(|d| d.to_string())
+            .unwrap_or_else(|_| obj.get_type().to_string());
+        PyTypeError::new_err(format!(
+            "{what} must be a float64 array of shape (N, {cols}), got {dtype}; convert it with numpy.asarray({what}, dtype=numpy.float64)"
+        ))
+    })
+}
+
+fn floats_1d<'py>(
+    obj: Option<&Bound<'py, PyAny>>,
+    what: &str,
+) -> PyResult<Option<PyReadonlyArray1<'py, f64>>> {
+    match obj {
+        None => Ok(None),
+        Some(o) if o.is_none() => Ok(None),
+        Some(o) => o.extract().map(Some).map_err(|_| {
+            let dtype = o
+                .getattr("dtype")
+                .map(|d| d.to_string())
+                .unwrap_or_else(|_| o.get_type().to_string());
+            PyTypeError::new_err(format!(
+                "{what} must be a float64 array of shape (N,), got {dtype}; convert it with numpy.asarray({what}, dtype=numpy.float64)"
+            ))
+        }),
+    }
+}
+
+/// An `(N, 3)` float64 array as rows.
+fn triads(a: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
+    let view = a.as_array();
+    if view.ncols() != 3 {
+        return Err(value_error(format!(
+            "{what} must have shape (N, 3), got {:?}",
+            view.shape()
+        )));
+    }
+    Ok(view
+        .rows()
+        .into_iter()
+        .map(|r| Vector3::new(r[0], r[1], r[2]))
+        .collect())
+}
+
+fn column(
+    a: Option<PyReadonlyArray1<'_, f64>>,
+    n: usize,
+    what: &str,
+) -> PyResult<Option<Vec<f64>>> {
+    match a {
+        None => Ok(None),
+        Some(a) => {
+            let v = a.as_array().to_vec();
+            if v.len() != n {
+                return Err(value_error(format!(
+                    "{what} must have {n} entries (one per sample), got {}",
+                    v.len()
+                )));
+            }
+            Ok(Some(v))
+        }
+    }
+}
+
+/// The time stamps: `t`, or `i / rate_hz`.
+fn stamps(t: Option<Vec<f64>>, rate_hz: Option<f64>, n: usize) -> PyResult<Vec<f64>> {
+    match (t, rate_hz) {
+        (Some(t), _) => Ok(t),
+        (None, Some(r)) if r.is_finite() && r > 0.0 => Ok((0..n).map(|i| i as f64 / r).collect()),
+        (None, Some(r)) => Err(value_error(format!(
+            "rate_hz must be a positive number, got {r}"
+        ))),
+        (None, None) => Err(value_error(
+            "give the time stamps t (s) or the filter's rate_hz",
+        )),
+    }
+}
+
+/// Per-sample outputs, gathered for numpy.
+#[derive(Default)]
+struct Outputs {
+    quat: Vec<f64>,
+    roll_deg: Vec<f64>,
+    pitch_deg: Vec<f64>,
+    sigma_roll_deg: Vec<f64>,
+    sigma_pitch_deg: Vec<f64>,
+    initialising: Vec<bool>,
+    at_rest: Vec<bool>,
+    accel_rejected: Vec<bool>,
+}
+
+impl Outputs {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            quat: Vec::with_capacity(4 * n),
+            roll_deg: Vec::with_capacity(n),
+            pitch_deg: Vec::with_capacity(n),
+            sigma_roll_deg: Vec::with_capacity(n),
+            sigma_pitch_deg: Vec::with_capacity(n),
+            initialising: Vec::with_capacity(n),
+            at_rest: Vec::with_capacity(n),
+            accel_rejected: Vec::with_capacity(n),
+        }
+    }
+
+    fn push(&mut self, q: &UnitQuaternion<f64>, st: &inclino_core::FilterStatus) {
+        self.quat.extend([q.w, q.i, q.j, q.k]);
+        // As `inclino replay` writes them.
+        let (roll, pitch) = EulerZyx::roll_pitch_from_quaternion(q);
+        self.roll_deg.push(roll.to_degrees());
+        self.pitch_deg.push(pitch.to_degrees());
+        self.sigma_roll_deg.push(st.roll_sigma_rad.to_degrees());
+        self.sigma_pitch_deg.push(st.pitch_sigma_rad.to_degrees());
+        self.initialising.push(st.initialising);
+        self.at_rest.push(st.at_rest);
+        self.accel_rejected.push(st.accel_rejected);
+    }
+
+    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let n = self.roll_deg.len();
+        let d = PyDict::new(py);
+        let quat =
+            numpy::ndarray::Array2::from_shape_vec((n, 4), self.quat).map_err(value_error)?;
+        d.set_item("quat", quat.into_pyarray(py))?;
+        d.set_item("roll_deg", self.roll_deg.into_pyarray(py))?;
+        d.set_item("pitch_deg", self.pitch_deg.into_pyarray(py))?;
+        d.set_item("sigma_roll_deg", self.sigma_roll_deg.into_pyarray(py))?;
+        d.set_item("sigma_pitch_deg", self.sigma_pitch_deg.into_pyarray(py))?;
+        d.set_item("initialising", self.initialising.into_pyarray(py))?;
+        d.set_item("at_rest", self.at_rest.into_pyarray(py))?;
+        d.set_item("accel_rejected", self.accel_rejected.into_pyarray(py))?;
+        Ok(d)
+    }
+}
+
+/// An attitude filter by name, with its parameters as keyword arguments (the names, units and
+/// defaults of `inclino filters`), fed sample by sample or in batches; the state carries over
+/// from call to call. Time stamps follow the CLI's policy: a stamp that does not increase is
+/// skipped, a gap over 1 s re-aligns the filter, a corrupt far-future stamp is resumed from; a
+/// NaN or impossible sample is skipped with the state held.
+///
+/// `Filter("default", rate_hz=285.7)`, `Filter("vehicle", rate_hz=100, speed_delay_s=0.2)`,
+/// `Filter("default", motion_profile="vehicle")`, `Filter("complementary", k=0.05,
+/// integrator="trapezoid")`.
+#[pyclass(name = "Filter", module = "inclino", unsendable)]
+struct PyFilter {
+    spec: FilterSpec,
+    feed: SampleFeed,
+    rate_hz: Option<f64>,
+    t_s: f64,
+    rows: u64,
+}
+
+#[pymethods]
+impl PyFilter {
+    #[new]
+    #[pyo3(signature = (name = "default", rate_hz = None, motion_profile = None, integrator = None, **params))]
+    fn new(
+        name: &str,
+        rate_hz: Option<f64>,
+        motion_profile: Option<&str>,
+        integrator: Option<String>,
+        params: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        if let Some(r) = rate_hz {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(value_error(format!(
+                    "rate_hz must be a positive number, got {r}"
+                )));
+            }
+        }
+        let spec = choice(name, motion_profile, integrator, params)?
+            .spec()
+            .map_err(value_error)?;
+        let feed = SampleFeed::new(spec.build(), &Calibration::default());
+        Ok(Self {
+            spec,
+            feed,
+            rate_hz,
+            t_s: 0.0,
+            rows: 0,
+        })
+    }
+
+    /// The filter's name (`default` with the vehicle profile is `vehicle`).
+    #[getter]
+    fn name(&self) -> String {
+        self.spec.name.clone()
+    }
+
+    /// Every parameter with its value.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in &self.spec.params {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// One sample: `gyr` (rad/s) and `acc` (m/s²) of 3 each; `dt` (s) since the last sample,
+    /// default `1/rate_hz`, or its time stamp `t` (s) as a log has it; `speed` along body X, m/s,
+    /// for the filters that take one (`default`, `vehicle`).
+    #[pyo3(signature = (gyr, acc, dt = None, speed = None, t = None))]
+    fn update(
+        &mut self,
+        gyr: PyReadonlyArray1<'_, f64>,
+        acc: PyReadonlyArray1<'_, f64>,
+        dt: Option<f64>,
+        speed: Option<f64>,
+        t: Option<f64>,
+    ) -> PyResult<()> {
+        let (g, a) = (gyr.as_array(), acc.as_array());
+        if g.len() != 3 || a.len() != 3 {
+            return Err(value_error(format!(
+                "gyr and acc must have 3 entries each, got {} and {}",
+                g.len(),
+                a.len()
+            )));
+        }
+        // A time stamp as a log has it (the policy of every log applies), or the step since the
+        // last sample.
+        let t = match t {
+            Some(t) => t,
+            None => {
+                let d = dt
+                    .or(self.rate_hz.map(|r| 1.0 / r))
+                    .ok_or_else(|| value_error("give dt (s), t (s) or the filter's rate_hz"))?;
+                if !(d.is_finite() && d > 0.0) {
+                    return Err(value_error(format!("dt must be > 0 s, got {d}")));
+                }
+                if self.rows == 0 {
+                    0.0
+                } else {
+                    self.t_s + d
+                }
+            }
+        };
+        self.rows += 1;
+        self.t_s = t;
+        let g = Vector3::new(g[0], g[1], g[2]);
+        let a = Vector3::new(a[0], a[1], a[2]);
+        self.feed.feed(t, &g, &a, speed, self.rows);
+        Ok(())
+    }
+
+    /// Many samples in one call (the GIL released): `gyr`, `acc` of shape (N, 3); `t` (N,) time
+    /// stamps, s, default `i / rate_hz`; `speed` (N,) m/s, NaN where none. Returns a dict of
+    /// arrays: `quat` (N, 4), `roll_deg`, `pitch_deg`, `sigma_roll_deg`, `sigma_pitch_deg`,
+    /// `initialising`, `at_rest`, `accel_rejected`.
+    #[pyo3(signature = (gyr, acc, t = None, speed = None))]
+    fn update_batch<'py>(
+        &mut self,
+        py: Python<'py>,
+        gyr: &Bound<'py, PyAny>,
+        acc: &Bound<'py, PyAny>,
+        t: Option<&Bound<'py, PyAny>>,
+        speed: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let g = triads(&floats_2d(gyr, "gyr", 3)?, "gyr")?;
+        let a = triads(&floats_2d(acc, "acc", 3)?, "acc")?;
+        let (t, speed) = (floats_1d(t, "t")?, floats_1d(speed, "speed")?);
+        if g.len() != a.len() {
+            return Err(value_error(format!(
+                "gyr and acc must have the same number of rows, got {} and {}",
+                g.len(),
+                a.len()
+            )));
+        }
+        let n = g.len();
+        let t = column(t, n, "t")?;
+        let offset = if self.rows == 0 {
+            0.0
+        } else {
+            self.t_s + 1.0 / self.rate_hz.unwrap_or(1.0)
+        };
+        let t = match (t, self.rate_hz) {
+            (Some(t), _) => t,
+            (None, r) => stamps(None, r, n)?
+                .into_iter()
+                .map(|x| x + offset)
+                .collect(),
+        };
+        let speed = column(speed, n, "speed")?;
+        let feed = &mut self.feed;
+        let first_row = self.rows;
+        let out = py.allow_threads(|| {
+            let mut out = Outputs::with_capacity(n);
+            for i in 0..n {
+                let v = speed.as_ref().map(|s| s[i]).filter(|v| !v.is_nan());
+                feed.feed(t[i], &g[i], &a[i], v, first_row + i as u64 + 1);
+                let f = feed.filter();
+                out.push(&f.attitude(), &f.status());
+            }
+            out
+        });
+        self.rows += n as u64;
+        if let Some(&last) = t.last() {
+            self.t_s = last;
+        }
+        out.into_dict(py)
+    }
+
+    /// The attitude, body → level, `[w, x, y, z]`.
+    fn quat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let q = self.feed.filter().attitude();
+        vec![q.w, q.i, q.j, q.k].into_pyarray(py)
+    }
+
+    /// The filter's health: `initialising`, `at_rest`, `accel_rejected`, `accel_weight`,
+    /// `sigma_roll_deg`, `sigma_pitch_deg`, and the speed estimate (m/s) where it has one.
+    fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let f = self.feed.filter();
+        let st = f.status();
+        let d = PyDict::new(py);
+        d.set_item("initialising", st.initialising)?;
+        d.set_item("at_rest", st.at_rest)?;
+        d.set_item("accel_rejected", st.accel_rejected)?;
+        d.set_item("accel_weight", st.accel_weight)?;
+        d.set_item("sigma_roll_deg", st.roll_sigma_rad.to_degrees())?;
+        d.set_item("sigma_pitch_deg", st.pitch_sigma_rad.to_degrees())?;
+        d.set_item("speed_m_s", f.speed_estimate_m_s())?;
+        Ok(d)
+    }
+
+    /// Rows fed and skipped so far (the CLI's report, one line a kind; empty when none).
+    fn report(&self) -> String {
+        self.feed.summary().report("samples")
+    }
+
+    /// Forget the attitude and start again (the filter re-aligns).
+    fn reset(&mut self) {
+        self.feed = SampleFeed::new(self.spec.build(), &Calibration::default());
+        self.rows = 0;
+        self.t_s = 0.0;
+    }
+
+    fn __repr__(&self) -> String {
+        format!("inclino.Filter({:?})", self.spec.name)
+    }
+}
+
+/// Rows of a log as the runner takes them.
+fn records(
+    g: &[Vector3<f64>],
+    a: &[Vector3<f64>],
+    t: &[f64],
+    speed: Option<&[f64]>,
+) -> Vec<LogRecord> {
+    (0..g.len())
+        .map(|i| LogRecord {
+            index: i as u64,
+            line: i as u64 + 2,
+            t_s: t[i],
+            gyro: g[i],
+            accel: a[i],
+            truth: None,
+            speed_m_s: speed.map(|s| s[i]).filter(|v| !v.is_nan()),
+        })
+        .collect()
+}
+
+/// The acausal forward–backward smoother of the whole record (`inclino replay --offline`):
+/// `gyr`, `acc` (N, 3), `t` (N,) or `rate_hz`, `speed` (N,); returns the dict of
+/// `Filter.update_batch`.
+#[pyfunction]
+#[pyo3(signature = (gyr, acc, t = None, rate_hz = None, speed = None, filter = "default", motion_profile = None, **params))]
+#[allow(clippy::too_many_arguments)]
+fn offline<'py>(
+    py: Python<'py>,
+    gyr: &Bound<'py, PyAny>,
+    acc: &Bound<'py, PyAny>,
+    t: Option<&Bound<'py, PyAny>>,
+    rate_hz: Option<f64>,
+    speed: Option<&Bound<'py, PyAny>>,
+    filter: &str,
+    motion_profile: Option<&str>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let g = triads(&floats_2d(gyr, "gyr", 3)?, "gyr")?;
+    let a = triads(&floats_2d(acc, "acc", 3)?, "acc")?;
+    let (t, speed) = (floats_1d(t, "t")?, floats_1d(speed, "speed")?);
+    if g.len() != a.len() {
+        return Err(value_error("gyr and acc must have the same number of rows"));
+    }
+    let n = g.len();
+    let t = stamps(column(t, n, "t")?, rate_hz, n)?;
+    let speed = column(speed, n, "speed")?;
+    let c = FilterChoice {
+        offline: true,
+        ..choice(filter, motion_profile, None, params)?
+    };
+    let spec = c.spec().map_err(value_error)?;
+    let rows = records(&g, &a, &t, speed.as_deref());
+    let out = py.allow_threads(|| {
+        let mut out = Outputs::default();
+        run_log(
+            rows.into_iter().map(Ok),
+            &spec,
+            &Calibration::default(),
+            RunMode::for_choice(&c),
+            |step| {
+                out.push(&step.attitude, &step.status);
+                Ok(())
+            },
+        )
+        .map(|_| out)
+    });
+    out.map_err(value_error)?.into_dict(py)
+}
+
+/// The inclination error (the angle between the true and the estimated up direction, BROAD's
+/// metric), degrees: `q_true`, `q_est` (N, 4) `[w, x, y, z]`, body → level.
+#[pyfunction]
+fn inclination_error_deg<'py>(
+    py: Python<'py>,
+    q_true: PyReadonlyArray2<'py, f64>,
+    q_est: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (a, b) = (q_true.as_array(), q_est.as_array());
+    if a.ncols() != 4 || b.shape() != a.shape() {
+        return Err(value_error(format!(
+            "q_true and q_est must both have shape (N, 4), got {:?} and {:?}",
+            a.shape(),
+            b.shape()
+        )));
+    }
+    let unit = |r: numpy::ndarray::ArrayView1<'_, f64>| {
+        UnitQuaternion::from_quaternion(Quaternion::new(r[0], r[1], r[2], r[3]))
+    };
+    let e: Vec<f64> = a
+        .rows()
+        .into_iter()
+        .zip(b.rows())
+        .map(|(x, y)| inclination_error_rad(&unit(x), &unit(y)).to_degrees())
+        .collect();
+    Ok(e.into_pyarray(py))
+}
+
+/// A log in the project's format (canonical CSV, optionally gzipped): a dict of `t` (N,),
+/// `gyr`, `acc` (N, 3) as stored, `quat` (N, 4) truth (NaN where none) and `speed` (N,) where
+/// the log has them, and `movement` (N,) where its sidecar marks the movement phases.
+#[pyfunction]
+fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
+    let reader = LogReader::open(&path).map_err(value_error)?;
+    let (mut t, mut g, mut a, mut q, mut v) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut has_truth, mut has_speed) = (false, false);
+    for row in reader {
+        let r = row.map_err(value_error)?;
+        t.push(r.t_s);
+        g.extend(r.gyro.iter());
+        a.extend(r.accel.iter());
+        match r.truth {
+            Some(u) => {
+                has_truth = true;
+                q.extend([u.w, u.i, u.j, u.k]);
+            }
+            None => q.extend([f64::NAN; 4]),
+        }
+        has_speed |= r.speed_m_s.is_some();
+        v.push(r.speed_m_s.unwrap_or(f64::NAN));
+    }
+    let n = t.len();
+    let d = PyDict::new(py);
+    let arr = |data: Vec<f64>, cols: usize| numpy::ndarray::Array2::from_shape_vec((n, cols), data);
+    d.set_item("t", t.into_pyarray(py))?;
+    d.set_item("gyr", arr(g, 3).map_err(value_error)?.into_pyarray(py))?;
+    d.set_item("acc", arr(a, 3).map_err(value_error)?.into_pyarray(py))?;
+    if has_truth {
+        d.set_item("quat", arr(q, 4).map_err(value_error)?.into_pyarray(py))?;
+    }
+    if has_speed {
+        d.set_item("speed", v.into_pyarray(py))?;
+    }
+    // The rows BROAD's metric scores, where the sidecar (`name.json`) has movement phases.
+    if let Some(sidecar) = inclino_io::Sidecar::load_for(&path).map_err(value_error)? {
+        if sidecar.movement_index_ranges.is_some() {
+            let movement: Vec<bool> = (0..n as u64).map(|i| sidecar.in_movement(i)).collect();
+            d.set_item("movement", movement.into_pyarray(py))?;
+        }
+    }
+    Ok(d)
+}
+
+/// `inclino evaluate` on one log with truth: the same scorer (movement phases from the sidecar,
+/// 10 s of settling), the same figures. Returns a dict: `inclination_rmse_deg`,
+/// `inclination_p95_deg`, `inclination_max_deg`, `roll_rmse_deg`, `pitch_rmse_deg`,
+/// `scored_samples`.
+#[pyfunction]
+#[pyo3(signature = (path, filter = "default", motion_profile = None, offline = false, **params))]
+fn evaluate<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    filter: &str,
+    motion_profile: Option<&str>,
+    offline: bool,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = FilterChoice {
+        offline,
+        ..choice(filter, motion_profile, None, params)?
+    };
+    c.spec().map_err(value_error)?;
+    let score = py
+        .allow_threads(|| LoadedLog::load(&path).and_then(|l| l.score(&c, &Calibration::default())))
+        .map_err(|e| value_error(format!("{e:#}")))?;
+    let d = PyDict::new(py);
+    d.set_item("inclination_rmse_deg", score.inclination_rmse_deg)?;
+    d.set_item("inclination_p95_deg", score.inclination_p95_deg)?;
+    d.set_item("inclination_max_deg", score.inclination_max_deg)?;
+    d.set_item("roll_rmse_deg", score.roll_rmse_deg)?;
+    d.set_item("pitch_rmse_deg", score.pitch_rmse_deg)?;
+    d.set_item("scored_samples", score.scored_samples)?;
+    Ok(d)
+}
+
+/// The filters' names.
+#[pyfunction]
+fn filters() -> Vec<&'static str> {
+    filter_names()
+}
+
+/// Every filter with its parameters, defaults and meanings (as `inclino filters` prints them).
+#[pyfunction]
+fn describe_filters() -> String {
+    filters_text()
+}
+
+#[pymodule]
+fn _inclino(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyFilter>()?;
+    m.add_function(wrap_pyfunction!(offline, m)?)?;
+    m.add_function(wrap_pyfunction!(inclination_error_deg, m)?)?;
+    m.add_function(wrap_pyfunction!(read_log, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(filters, m)?)?;
+    m.add_function(wrap_pyfunction!(describe_filters, m)?)?;
+    Ok(())
+}

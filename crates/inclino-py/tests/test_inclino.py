@@ -1,0 +1,132 @@
+"""The Python package against the `inclino` command on the vendored recordings: the same
+numbers, every filter through both APIs, and bad input raising, never crashing."""
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import inclino
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+TRIALS = sorted((ROOT / "data" / "broad").glob("*.csv.gz"))
+DRIVE = ROOT / "data" / "vehicle" / "comma2k19_rav4_highway_60s.csv.gz"
+CLI = os.environ.get("INCLINO_BIN", str(ROOT / "target" / "debug" / "inclino"))
+
+
+def cli(*args):
+    return subprocess.run([CLI, *map(str, args)], check=True, capture_output=True, text=True).stdout
+
+
+def cli_replay(path, *args):
+    out = cli("replay", path, "-o", "-", *args)
+    rows = [l.split(",") for l in out.strip().splitlines()]
+    return rows[0], np.array([[float(x) for x in r] for r in rows[1:]])
+
+
+@pytest.mark.parametrize("trial", TRIALS, ids=lambda p: p.name)
+def test_evaluate_gives_the_cli_figures(trial):
+    for args, kwargs in [((), {}), (("--offline",), {"offline": True}), (("--filter", "madgwick"), {"filter": "madgwick"})]:
+        want = json.loads(cli("evaluate", trial, "--json", *args))["files"][0]
+        got = inclino.evaluate(trial, **kwargs)
+        for key in ["inclination_rmse_deg", "inclination_p95_deg", "inclination_max_deg", "roll_rmse_deg", "pitch_rmse_deg"]:
+            assert got[key] == pytest.approx(want[key], abs=1e-9), (args, key)
+        assert got["scored_samples"] == want["scored_samples"]
+
+
+@pytest.mark.parametrize("name", inclino.filters())
+def test_every_filter_matches_the_cli_replay_and_both_apis_agree(name):
+    log = inclino.read_log(TRIALS[0])
+    n = 4000
+    gyr, acc, t = log["gyr"][:n], log["acc"][:n], log["t"][:n]
+    batch = inclino.Filter(name).update_batch(gyr, acc, t=t)
+    header, want = cli_replay(TRIALS[0], "--filter", name)
+    # The CLI prints 10 decimals of the quaternion and 8 of the angles.
+    np.testing.assert_allclose(batch["quat"], want[:n, 1:5], rtol=0, atol=6e-11)
+    np.testing.assert_allclose(batch["roll_deg"], want[:n, 5], rtol=0, atol=6e-9)
+    np.testing.assert_allclose(batch["pitch_deg"], want[:n, 6], rtol=0, atol=6e-9)
+    f = inclino.Filter(name)
+    one = []
+    for i in range(n):
+        f.update(gyr[i], acc[i], t=t[i])
+        one.append(f.quat())
+    assert np.array_equal(np.array(one), batch["quat"]), "per sample and batch: the same bits"
+    # Two batches carry the state over: the same as one.
+    f = inclino.Filter(name)
+    first = f.update_batch(gyr[: n // 2], acc[: n // 2], t=t[: n // 2])
+    second = f.update_batch(gyr[n // 2 :], acc[n // 2 :], t=t[n // 2 :])
+    assert np.array_equal(np.vstack([first["quat"], second["quat"]]), batch["quat"])
+
+
+def test_the_offline_smoother_and_the_vehicle_profile_with_its_speed_match_the_cli():
+    log = inclino.read_log(TRIALS[0])
+    out = inclino.offline(log["gyr"], log["acc"], t=log["t"])
+    _, want = cli_replay(TRIALS[0], "--offline")
+    np.testing.assert_allclose(out["quat"], want[:, 1:5], rtol=0, atol=6e-11)
+    drive = inclino.read_log(DRIVE)
+    f = inclino.Filter("default", motion_profile="vehicle")
+    out = f.update_batch(drive["gyr"], drive["acc"], t=drive["t"], speed=drive["speed"])
+    _, want = cli_replay(DRIVE, "--motion-profile", "vehicle")
+    np.testing.assert_allclose(out["quat"], want[:, 1:5], rtol=0, atol=6e-11)
+    assert f.name == "vehicle" and f.status()["speed_m_s"] > 5
+
+
+def test_parameters_are_keyword_arguments_with_the_cli_names_and_checks():
+    f = inclino.Filter("complementary", tau_s=3.0, integrator="trapezoid")
+    assert f.params["tau_s"] == 3.0 and f.params["k"] == 0.05
+    assert inclino.Filter("default").params["tau_acc_s"] == 2.5
+    assert "tau_acc_s" in inclino.describe_filters()
+    with pytest.raises(ValueError, match="valid filters"):
+        inclino.Filter("kalmann")
+    with pytest.raises(ValueError, match="has no parameter `beat`; its parameters: beta"):
+        inclino.Filter("madgwick", beat=0.1)
+    with pytest.raises(ValueError, match="`kp` must be a finite number"):
+        inclino.Filter("mahony", kp=float("inf"))
+    with pytest.raises(ValueError, match="must be ≥ 0"):
+        inclino.Filter("complementary", k=-0.1)
+    with pytest.raises(ValueError, match="valid profiles"):
+        inclino.Filter("default", motion_profile="car")
+    with pytest.raises(TypeError, match="a number is needed"):
+        inclino.Filter("madgwick", beta="fast")
+
+
+def test_bad_input_raises_a_clear_exception_and_nan_rows_are_skipped():
+    f = inclino.Filter("default", rate_hz=100.0)
+    z = np.zeros((10, 3))
+    with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
+        f.update_batch(np.zeros((10, 2)), z)
+    with pytest.raises(ValueError, match="same number of rows"):
+        f.update_batch(z, np.zeros((9, 3)))
+    with pytest.raises(TypeError, match="float64"):
+        f.update_batch(z.astype(np.float32), z)
+    with pytest.raises(TypeError, match="float64"):
+        f.update_batch([[0, 0, 0]], z[:1])
+    with pytest.raises(ValueError, match="t must have 10 entries"):
+        f.update_batch(z, z, t=np.zeros(3))
+    with pytest.raises(ValueError, match="dt must be > 0"):
+        g = inclino.Filter("default")
+        g.update(np.zeros(3), np.array([0, 0, 9.81]), dt=0.01)
+        g.update(np.zeros(3), np.array([0, 0, 9.81]), dt=-1.0)
+    with pytest.raises(ValueError, match="rate_hz"):
+        inclino.Filter("default").update_batch(z, z)
+    acc = np.tile([0.0, 0.0, 9.81], (500, 1))
+    gyr = np.zeros((500, 3))
+    gyr[100:110] = np.nan
+    acc[200] = 1e300
+    out = f.update_batch(gyr[:, ::1], acc[::1])
+    assert np.isfinite(out["quat"]).all()
+    assert "NaN/infinite" in f.report() and "beyond any MEMS IMU" in f.report()
+    # A strided (non-contiguous) view is read as it is.
+    strided = inclino.Filter("default", rate_hz=50.0).update_batch(gyr[::2], acc[::2])
+    assert strided["quat"].shape == (250, 4)
+
+
+def test_the_metric_is_the_clis():
+    log = inclino.read_log(TRIALS[0])
+    est = inclino.Filter("default").update_batch(log["gyr"], log["acc"], t=log["t"])
+    e = inclino.inclination_error_deg(log["quat"], est["quat"])
+    assert e.shape == (len(log["t"]),) and np.nanmax(e) < 10
+    with pytest.raises(ValueError, match=r"\(N, 4\)"):
+        inclino.inclination_error_deg(log["quat"][:, :3], est["quat"][:, :3])
