@@ -2798,6 +2798,25 @@ fn tune_refuses_a_parameter_given_twice_before_any_work() {
         "{}",
         stderr_of(&a)
     );
+    // An interval the parameter cannot take is refused before any log is read (it failed after
+    // the search had begun): the log here does not even exist.
+    let a = inclino()
+        .args([
+            "tune",
+            "no-such-log.csv",
+            "--filter",
+            "complementary",
+            "--param",
+            "k=0:1",
+        ])
+        .assert()
+        .failure()
+        .code(1);
+    let e = stderr_of(&a);
+    assert!(
+        e.contains("--param k=0:1") && e.contains("must be below 1"),
+        "{e}"
+    );
 }
 
 /// `calibrate accel` with one 1e308 sample in a pose wrote K = −1.6e304 and exited 0: a sample

@@ -113,6 +113,18 @@ pub fn run(args: &TuneArgs) -> Result<()> {
             );
         }
     }
+    // Both ends of every interval must be values the parameter takes: refused now, not after
+    // the logs are read and the search has begun.
+    for r in &ranges {
+        for end in [r.lo, r.hi] {
+            FilterChoice {
+                params: vec![format!("{}={end}", r.name)],
+                ..base.clone()
+            }
+            .spec()
+            .with_context(|| format!("--param {}={}:{}", r.name, r.lo, r.hi))?;
+        }
+    }
     let calibration = args.calibration.load()?;
     let logs = LoadedLog::load_all(&args.inputs)?;
     let mut current: Vec<f64> = ranges
