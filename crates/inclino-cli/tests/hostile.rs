@@ -131,11 +131,25 @@ fn every_hostile_profile_and_filter_config_is_refused_on_one_line() {
         } else {
             "--filter-config"
         };
-        for args in [
-            vec!["evaluate", good, flag, p],
-            vec!["replay", good, "-o", &replayed, flag, p],
-            vec!["run", "--replay", good, "--speed", "0", "--no-tui", flag, p],
-        ] {
+        let runs = if name.starts_with("sensor_") {
+            vec![vec![
+                "simulate",
+                "static",
+                "--duration",
+                "1",
+                "--sensor",
+                p,
+                "-o",
+                &replayed,
+            ]]
+        } else {
+            vec![
+                vec!["evaluate", good, flag, p],
+                vec!["replay", good, "-o", &replayed, flag, p],
+                vec!["run", "--replay", good, "--speed", "0", "--no-tui", flag, p],
+            ]
+        };
+        for args in runs {
             let o = check(&args, &f);
             assert_eq!(o.code, 1, "{args:?} is refused\n{}{}", o.stdout, o.stderr);
             assert!(

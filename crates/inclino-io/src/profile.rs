@@ -271,12 +271,16 @@ impl ProfileFile {
     }
 }
 
-/// A TOML error on one line: `line L, column C: message`.
-fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
+/// A TOML error on one line: `line L, column C: message` (`text` is what was parsed).
+pub fn one_line_toml_error(text: &str, e: &toml::de::Error) -> String {
     let message = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
     match e.span() {
         Some(span) => {
-            let before = &text[..span.start.min(text.len())];
+            let mut end = span.start.min(text.len());
+            while !text.is_char_boundary(end) {
+                end -= 1;
+            }
+            let before = &text[..end];
             let line = before.matches('\n').count() + 1;
             let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
             format!("line {line}, column {column}: {message}")

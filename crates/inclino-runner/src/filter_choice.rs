@@ -337,8 +337,13 @@ impl FilterChoice {
         if let Some(p) = &self.filter_config {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("cannot read {}", p.display()))?;
-            let cfg: ConfigFile =
-                toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+            let cfg: ConfigFile = toml::from_str(&text).map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: {}",
+                    p.display(),
+                    inclino_io::profile::one_line_toml_error(&text, &e)
+                )
+            })?;
             if let (Some(n), None) = (cfg.filter, &self.filter) {
                 name = n;
             }

@@ -151,9 +151,18 @@ impl SensorProfile {
 
     /// Parse and check a profile.
     pub fn parse(text: &str, path: &str) -> Result<Self, SensorError> {
-        let p: Self = toml::from_str(text).map_err(|e| SensorError::Read {
-            path: path.to_string(),
-            message: e.to_string(),
+        let p: Self = toml::from_str(text).map_err(|e| {
+            // On one line: where, then what.
+            let line = e
+                .span()
+                .and_then(|s| text.get(..s.start))
+                .map(|before| format!("line {}: ", before.matches('\n').count() + 1))
+                .unwrap_or_default();
+            let what = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+            SensorError::Read {
+                path: path.to_string(),
+                message: format!("{line}{what}"),
+            }
         })?;
         p.check(path)?;
         Ok(p)
