@@ -130,3 +130,36 @@ def test_the_metric_is_the_clis():
     assert e.shape == (len(log["t"]),) and np.nanmax(e) < 10
     with pytest.raises(ValueError, match=r"\(N, 4\)"):
         inclino.inclination_error_deg(log["quat"][:, :3], est["quat"][:, :3])
+
+
+def test_simulate_gives_the_clis_log(tmp_path):
+    log = tmp_path / "drive.csv"
+    cli("simulate", "vehicle", "--duration", "60", "--seed", "3", "--sensor", "mpu6050-calibrated", "-o", log)
+    want = inclino.read_log(log)
+    got = inclino.simulate("vehicle", duration_s=60, seed=3, sensor="mpu6050-calibrated")
+    for key in ["t", "gyr", "acc", "speed"]:
+        assert np.array_equal(got[key], want[key]), key
+    np.testing.assert_allclose(got["quat"], want["quat"], rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match="valid scenarios"):
+        inclino.simulate("moon")
+    with pytest.raises(ValueError, match="at most"):
+        inclino.simulate("static", duration_s=1e6, rate_hz=1000)
+
+
+def test_a_calibration_profile_applies_the_seeds_model():
+    tomllib = pytest.importorskip("tomllib")
+
+    path = ROOT / "profiles" / "seed-kpi-2020.toml"
+    cal = inclino.Calibration.from_toml(path)
+    prof = tomllib.loads(path.read_text())
+    raw_g = np.array([[10.0, -5.0, 3.0], [0.0, 0.0, 0.0]])
+    raw_a = np.array([[0.1, 9.8, -0.3], [9.81, 0.0, 0.0]])
+    g, a = cal.apply(raw_g, raw_a)
+    k = np.array(prof["accelerometer"]["scale"])
+    want_a = np.linalg.solve(k, (raw_a - prof["accelerometer"]["offset"]).T).T
+    np.testing.assert_allclose(a, want_a, rtol=1e-12, atol=1e-12)
+    assert g.shape == (2, 3) and np.isfinite(g).all()
+    same_g, same_a = inclino.Calibration.identity().apply(raw_g, raw_a)
+    assert np.array_equal(same_g, raw_g) and np.array_equal(same_a, raw_a)
+    with pytest.raises(ValueError, match="no-such.toml"):
+        inclino.Calibration.from_toml("no-such.toml")

@@ -3,6 +3,7 @@ smoother and BROAD's inclination metric, on numpy arrays (float64, SI units, qua
 body → level as [w, x, y, z], level frame Z up). A thin layer over the Rust library the
 `inclino` command runs: the same filters, parameters and figures."""
 from ._inclino import (
+    Calibration,
     Filter,
     describe_filters,
     evaluate,
@@ -10,9 +11,11 @@ from ._inclino import (
     inclination_error_deg,
     offline,
     read_log,
+    simulate,
 )
 
 __all__ = [
+    "Calibration",
     "Filter",
     "describe_filters",
     "evaluate",
@@ -20,4 +23,5 @@ __all__ = [
     "inclination_error_deg",
     "offline",
     "read_log",
+    "simulate",
 ]
