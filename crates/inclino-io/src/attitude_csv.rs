@@ -93,7 +93,7 @@ pub struct AttitudeRow {
 /// `inclino_core::angles::EulerZyx::roll_pitch_from_quaternion`, with the platform's `atan2`
 /// (the core's `libm` one is portable but slower, and this runs for every output row).
 #[inline]
-fn roll_pitch_rad(q: &[f64; 4]) -> (f64, f64) {
+pub fn roll_pitch_rad(q: &[f64; 4]) -> (f64, f64) {
     let [w, x, y, z] = *q;
     let c31 = 2.0 * (x * z - w * y);
     let c32 = 2.0 * (y * z + w * x);

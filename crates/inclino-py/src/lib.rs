@@ -4,7 +4,6 @@
 //! level quaternion `[w, x, y, z]`, level frame Z up.
 use std::path::PathBuf;
 
-use inclino_core::angles::EulerZyx;
 use inclino_core::metrics::inclination_error_rad;
 use inclino_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use inclino_core::Calibration;
@@ -171,9 +170,10 @@ impl Outputs {
     }
 
     fn push(&mut self, q: &UnitQuaternion<f64>, st: &inclino_core::FilterStatus) {
-        self.quat.extend([q.w, q.i, q.j, q.k]);
-        // As `inclino replay` writes them.
-        let (roll, pitch) = EulerZyx::roll_pitch_from_quaternion(q);
+        let q = [q.w, q.i, q.j, q.k];
+        self.quat.extend(q);
+        // As `inclino replay` writes them (the same function).
+        let (roll, pitch) = inclino_io::attitude_csv::roll_pitch_rad(&q);
         self.roll_deg.push(roll.to_degrees());
         self.pitch_deg.push(pitch.to_degrees());
         self.sigma_roll_deg.push(st.roll_sigma_rad.to_degrees());
