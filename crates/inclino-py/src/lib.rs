@@ -56,44 +56,35 @@ fn choice(
     })
 }
 
-/// A float64 array argument, or a `TypeError` that says what is needed.
-fn floats_2d<'py>(
-    obj: &Bound<'py, PyAny>,
-    what: &str,
-    cols: usize,
-) -> PyResult<PyReadonlyArray2<'py, f64>> {
-    obj.extract().map_err(|_| {
-        let dtype = obj
-            .getattr("dtype")
-            .map(|d| d.to_string())
-            .unwrap_or_else(|_| obj.get_type().to_string());
-        PyTypeError::new_err(format!(
-            "{what} must be a float64 array of shape (N, {cols}), got {dtype}; convert it with numpy.asarray({what}, dtype=numpy.float64)"
-        ))
-    })
+/// The `TypeError` of an argument that is not a float64 array of `shape`.
+fn not_floats(obj: &Bound<'_, PyAny>, what: &str, shape: &str) -> PyErr {
+    let dtype = obj
+        .getattr("dtype")
+        .map(|d| d.to_string())
+        .unwrap_or_else(|_| obj.get_type().to_string());
+    PyTypeError::new_err(format!(
+        "{what} must be a float64 array of shape {shape}, got {dtype}; convert it with numpy.asarray({what}, dtype=numpy.float64)"
+    ))
 }
 
+/// An optional `(N,)` float64 array argument (`None` for none).
 fn floats_1d<'py>(
     obj: Option<&Bound<'py, PyAny>>,
     what: &str,
 ) -> PyResult<Option<PyReadonlyArray1<'py, f64>>> {
     match obj {
-        None => Ok(None),
-        Some(o) if o.is_none() => Ok(None),
-        Some(o) => o.extract().map(Some).map_err(|_| {
-            let dtype = o
-                .getattr("dtype")
-                .map(|d| d.to_string())
-                .unwrap_or_else(|_| o.get_type().to_string());
-            PyTypeError::new_err(format!(
-                "{what} must be a float64 array of shape (N,), got {dtype}; convert it with numpy.asarray({what}, dtype=numpy.float64)"
-            ))
-        }),
+        Some(o) if !o.is_none() => o
+            .extract()
+            .map(Some)
+            .map_err(|_| not_floats(o, what, "(N,)")),
+        _ => Ok(None),
     }
 }
 
-/// An `(N, 3)` float64 array as rows.
-fn triads(a: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
+/// An `(N, 3)` float64 array argument as rows.
+fn triads(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
+    let a: PyReadonlyArray2<'_, f64> =
+        obj.extract().map_err(|_| not_floats(obj, what, "(N, 3)"))?;
     let view = a.as_array();
     if view.ncols() != 3 {
         return Err(value_error(format!(
@@ -324,8 +315,8 @@ impl PyFilter {
         t: Option<&Bound<'py, PyAny>>,
         speed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let g = triads(&floats_2d(gyr, "gyr", 3)?, "gyr")?;
-        let a = triads(&floats_2d(acc, "acc", 3)?, "acc")?;
+        let g = triads(gyr, "gyr")?;
+        let a = triads(acc, "acc")?;
         let (t, speed) = (floats_1d(t, "t")?, floats_1d(speed, "speed")?);
         if g.len() != a.len() {
             return Err(value_error(format!(
@@ -336,17 +327,17 @@ impl PyFilter {
         }
         let n = g.len();
         let t = column(t, n, "t")?;
-        let offset = if self.rows == 0 {
-            0.0
-        } else {
-            self.t_s + 1.0 / self.rate_hz.unwrap_or(1.0)
-        };
-        let t = match (t, self.rate_hz) {
-            (Some(t), _) => t,
-            (None, r) => stamps(None, r, n)?
-                .into_iter()
-                .map(|x| x + offset)
-                .collect(),
+        let t = match t {
+            Some(t) => t,
+            None => {
+                // Continuing a stream: one step after the last sample.
+                let start = match (self.rows, self.rate_hz) {
+                    (0, _) | (_, None) => 0.0,
+                    (_, Some(r)) => self.t_s + 1.0 / r,
+                };
+                let t = stamps(None, self.rate_hz, n)?;
+                t.into_iter().map(|x| x + start).collect()
+            }
         };
         let speed = column(speed, n, "speed")?;
         let feed = &mut self.feed;
@@ -444,8 +435,8 @@ fn offline<'py>(
     motion_profile: Option<&str>,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let g = triads(&floats_2d(gyr, "gyr", 3)?, "gyr")?;
-    let a = triads(&floats_2d(acc, "acc", 3)?, "acc")?;
+    let g = triads(gyr, "gyr")?;
+    let a = triads(acc, "acc")?;
     let (t, speed) = (floats_1d(t, "t")?, floats_1d(speed, "speed")?);
     if g.len() != a.len() {
         return Err(value_error("gyr and acc must have the same number of rows"));
@@ -614,8 +605,8 @@ impl PyCalibration {
         gyr_raw: &Bound<'py, PyAny>,
         acc_raw: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let g = triads(&floats_2d(gyr_raw, "gyr_raw", 3)?, "gyr_raw")?;
-        let a = triads(&floats_2d(acc_raw, "acc_raw", 3)?, "acc_raw")?;
+        let g = triads(gyr_raw, "gyr_raw")?;
+        let a = triads(acc_raw, "acc_raw")?;
         if g.len() != a.len() {
             return Err(value_error(
                 "gyr_raw and acc_raw must have the same number of rows",
