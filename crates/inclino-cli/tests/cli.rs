@@ -1201,7 +1201,7 @@ fn calibrate_refuses_data_that_cannot_determine_the_answer() {
 mod instrument {
     use super::*;
     use inclino_io::firmata::fake::{run_fake_board, FakeBoard, FakeLog};
-    use inclino_io::mpu6050::{to_si, Config, RawSample};
+    use inclino_mpu6050::{to_si, Config, RawSample};
     use serialport::SerialPort;
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::{Arc, Mutex};
@@ -1301,9 +1301,9 @@ mod instrument {
         let cfg = Config::default();
         for (row, burst) in rows.iter().zip(&fl.bursts) {
             let s = to_si(&RawSample::from_bytes(burst), &cfg);
-            assert_eq!(row[1], s.gyro_rad_s.x);
-            assert_eq!(row[5], s.accel_m_s2.y);
-            assert_eq!(row[6], s.accel_m_s2.z);
+            assert_eq!(row[1], s.gyro_rad_s[0]);
+            assert_eq!(row[5], s.accel_m_s2[1]);
+            assert_eq!(row[6], s.accel_m_s2[2]);
         }
         // Servos: both attached, pitch pulses follow the logged pitch within 1° of dial angle.
         assert!(

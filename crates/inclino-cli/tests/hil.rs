@@ -19,7 +19,7 @@ use assert_cmd::Command;
 use inclino_core::angles::EulerZyx;
 use inclino_core::nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use inclino_core::servo_dial::DialParams;
-use inclino_io::mpu6050::{to_si, Config, RawSample};
+use inclino_mpu6050::{to_si, Config, RawSample};
 
 fn work() -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hil");
@@ -312,12 +312,12 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         let s = to_si(&traj.raw[latches[k].1], &cfg);
         assert_eq!(
             [row[1], row[2], row[3]],
-            [s.gyro_rad_s.x, s.gyro_rad_s.y, s.gyro_rad_s.z],
+            [s.gyro_rad_s[0], s.gyro_rad_s[1], s.gyro_rad_s[2]],
             "row {k}"
         );
         assert_eq!(
             [row[4], row[5], row[6]],
-            [s.accel_m_s2.x, s.accel_m_s2.y, s.accel_m_s2.z],
+            [s.accel_m_s2[0], s.accel_m_s2[1], s.accel_m_s2[2]],
             "row {k}"
         );
     }

@@ -7,17 +7,16 @@
 #![warn(missing_docs)]
 
 pub mod attitude_csv;
-pub mod dial_face;
 pub mod firmata;
 pub mod fixed_decimal;
 pub mod gnss_serial;
+#[cfg(target_os = "linux")]
+pub mod i2c_dev;
 pub mod log_csv;
 pub mod log_writer;
-pub mod mpu6050;
 pub mod nmea;
 pub mod output_file;
 pub mod plain_decimal;
-pub mod plot;
 pub mod profile;
 pub mod pwm_sysfs;
 pub mod sidecar;

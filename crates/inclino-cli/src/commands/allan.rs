@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use inclino_core::STANDARD_GRAVITY_M_S2 as G;
-use inclino_io::plot::{LineChart, Series};
 use inclino_io::LogReader;
+use inclino_plot::{LineChart, Series};
 use inclino_sim::allan::{allan_deviation, noise_terms};
 use serde_json::json;
 

@@ -3,7 +3,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::Args;
-use inclino_io::plot::BarChart;
+use inclino_plot::BarChart;
 use serde_json::json;
 
 use super::CalibrationOption;

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use inclino_io::plot::{LineChart, Series};
+use inclino_plot::{LineChart, Series};
 use inclino_sim::coning::Coning;
 use inclino_sim::coning_study::{
     drift_run, effective_coefficient, study, Algorithm, AlgorithmResult, StudyGrid, ROUNDOFF_FLOORS,

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use inclino_core::servo_dial::DialParams;
-use inclino_io::dial_face::dial_face_svg;
+use inclino_plot::dial_face::dial_face_svg;
 
 /// Which dial.
 #[derive(Debug, Clone, Copy, ValueEnum)]

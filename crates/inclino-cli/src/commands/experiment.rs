@@ -10,7 +10,7 @@ use inclino_core::angles::{wrap_pi, EulerZyx};
 use inclino_core::metrics::{inclination_error_rad, ErrorStats};
 use inclino_core::nalgebra::UnitQuaternion;
 use inclino_core::{Filter, ImuSample};
-use inclino_io::plot::{LineChart, Series};
+use inclino_plot::{LineChart, Series};
 use inclino_sim::scenario::{
     build, refuse_more_samples_than, simulate, ScenarioOptions, SimSample,
 };

@@ -15,9 +15,9 @@ use inclino_core::nalgebra::{UnitQuaternion, Vector3};
 use inclino_core::servo_dial::Dial;
 use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
 use inclino_io::gnss_serial::{GnssEvent, GnssSpeedReader};
-use inclino_io::mpu6050::{self, Mpu6050, RawSample};
 use inclino_io::pwm_sysfs::PwmChannel;
 use inclino_io::{LogReader, LogUnits, LogWriter};
+use inclino_mpu6050::{self as mpu6050, Mpu6050, RawSample};
 use inclino_sim::scenario::{build, simulate, ScenarioOptions, SimSample};
 use inclino_sim::sensor::{Sensor, SensorProfile};
 
@@ -454,8 +454,8 @@ impl Source for FirmataSource {
                     self.n += 1 + gap;
                     return Ok(Some(Reading {
                         t_s: self.n as f64 * dt,
-                        gyro: si.gyro_rad_s,
-                        accel: si.accel_m_s2,
+                        gyro: Vector3::from(si.gyro_rad_s),
+                        accel: Vector3::from(si.accel_m_s2),
                         truth: None,
                         speed_m_s: None,
                         arrived,
@@ -508,7 +508,7 @@ struct LinuxI2cSource {
 
 #[cfg(target_os = "linux")]
 mod linux_i2c {
-    pub use linux_embedded_hal::I2cdev;
+    pub use inclino_io::i2c_dev::I2cdev;
 }
 
 #[cfg(target_os = "linux")]
@@ -527,8 +527,8 @@ impl Source for LinuxI2cSource {
         let s = self.dev.read().map_err(|e| anyhow::anyhow!("{e}"))?;
         Ok(Some(Reading {
             t_s: self.n as f64 * self.dt,
-            gyro: s.gyro_rad_s,
-            accel: s.accel_m_s2,
+            gyro: Vector3::from(s.gyro_rad_s),
+            accel: Vector3::from(s.accel_m_s2),
             truth: None,
             speed_m_s: None,
             arrived: Instant::now(),
@@ -551,8 +551,8 @@ fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
     if let Some(dev) = &args.i2c {
         #[cfg(target_os = "linux")]
         {
-            let mut m =
-                mpu6050::open_linux(&dev.to_string_lossy()).map_err(|e| anyhow::anyhow!(e))?;
+            let mut m = inclino_io::i2c_dev::open_mpu6050(&dev.to_string_lossy())
+                .map_err(|e| anyhow::anyhow!(e))?;
             let id = m
                 .init(mpu6050::Config::default())
                 .map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -313,7 +313,7 @@ impl<P: Read + Write> embedded_hal::i2c::I2c for FirmataI2c<'_, P> {
 mod tests {
     use super::*;
     use crate::firmata::fake::{run_fake_board, FakeBoard, FakeLog};
-    use crate::mpu6050::{Config, Mpu6050, RawSample};
+    use inclino_mpu6050::{Config, Mpu6050, RawSample};
     use serialport::SerialPort;
     use std::sync::atomic::AtomicBool;
     use std::sync::{Arc, Mutex};
@@ -367,7 +367,7 @@ mod tests {
             let id = m.init(Config::default()).unwrap();
             assert!(id.genuine);
             let s = m.read().unwrap();
-            assert!((s.accel_m_s2.z - 9.80665).abs() < 1e-9);
+            assert!((s.accel_m_s2[2] - 9.80665).abs() < 1e-9);
         }
         c.sampling_interval(10).unwrap();
         c.i2c_read_continuous(0x68, 0x3B, 14).unwrap();

@@ -5,6 +5,7 @@
 //! LSB group first, 8-bit bytes inside sysex go as two 7-bit bytes.
 pub mod client;
 pub mod codec;
+#[cfg(any(test, feature = "fake-board"))]
 pub mod fake;
 
 pub use client::{FirmataClient, FirmataError, FirmataI2c};

@@ -305,7 +305,7 @@ fn save(path: &Path, svg: &str, width: u32, height: u32) -> Result<(), PlotError
         }
     };
     if !png {
-        return crate::output_file::write_file(path, svg).map_err(|e| err(path, e));
+        return inclino_io::output_file::write_file(path, svg).map_err(|e| err(path, e));
     }
     let mut opt = resvg::usvg::Options::default();
     {
@@ -324,7 +324,7 @@ fn save(path: &Path, svg: &str, width: u32, height: u32) -> Result<(), PlotError
         &mut pixmap.as_mut(),
     );
     let bytes = pixmap.encode_png().map_err(|e| err(path, e))?;
-    crate::output_file::write_file(path, bytes).map_err(|e| err(path, e))
+    inclino_io::output_file::write_file(path, bytes).map_err(|e| err(path, e))
 }
 
 #[cfg(test)]

@@ -1,11 +1,19 @@
-//! MPU6050 driver, generic over `embedded_hal::i2c::I2c` (1.0): typed configuration, WHO_AM_I
-//! check, wake, sample-rate divider, digital low-pass filter, full scales, the 14-byte burst, and
-//! raw → SI conversion with the datasheet sensitivities and standard gravity.
+//! # inclino-mpu6050
+//!
+//! MPU6050 driver, generic over `embedded_hal::i2c::I2c` (1.0), `no_std` and without allocation:
+//! typed configuration, WHO_AM_I check, wake, sample-rate divider, digital low-pass filter, full
+//! scales, the 14-byte burst, and raw → SI conversion with the datasheet sensitivities and
+//! standard gravity. Axes as the chip's (X, Y, Z printed on the board).
+#![cfg_attr(not(test), no_std)]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
 pub mod registers;
 
 use embedded_hal::i2c::I2c;
-use inclino_core::nalgebra::Vector3;
-use inclino_core::STANDARD_GRAVITY_M_S2;
+
+/// Standard gravity (the datasheet's g), m/s².
+pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
 
 use registers as reg;
 
@@ -185,10 +193,10 @@ impl RawSample {
 /// A sample in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SiSample {
-    /// Body rate, rad/s.
-    pub gyro_rad_s: Vector3<f64>,
-    /// Specific force, m/s².
-    pub accel_m_s2: Vector3<f64>,
+    /// Body rate, rad/s, `[x, y, z]`.
+    pub gyro_rad_s: [f64; 3],
+    /// Specific force, m/s², `[x, y, z]`.
+    pub accel_m_s2: [f64; 3],
     /// Die temperature, °C.
     pub temperature_c: f64,
 }
@@ -198,13 +206,7 @@ pub struct SiSample {
 pub fn to_si(raw: &RawSample, config: &Config) -> SiSample {
     let a = config.accel_range.lsb_per_g();
     let g = config.gyro_range.lsb_per_deg_s();
-    let v = |x: [i16; 3], s: f64| {
-        Vector3::new(
-            f64::from(x[0]) * s,
-            f64::from(x[1]) * s,
-            f64::from(x[2]) * s,
-        )
-    };
+    let v = |x: [i16; 3], s: f64| x.map(|c| f64::from(c) * s);
     SiSample {
         accel_m_s2: v(raw.accel, STANDARD_GRAVITY_M_S2 / a),
         gyro_rad_s: v(raw.gyro, (1.0 / g).to_radians()),
@@ -327,15 +329,6 @@ impl<I: I2c> Mpu6050<I> {
     }
 }
 
-/// The MPU6050 on a Linux i2c-dev bus (a Raspberry Pi's `/dev/i2c-1`).
-#[cfg(target_os = "linux")]
-pub fn open_linux(path: &str) -> Result<Mpu6050<linux_embedded_hal::I2cdev>, String> {
-    let dev = linux_embedded_hal::I2cdev::new(path).map_err(|e| {
-        format!("cannot open {path}: {e} (enable I2C with raspi-config, check the path)")
-    })?;
-    Ok(Mpu6050::new(dev))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -363,9 +356,9 @@ mod tests {
         assert!(id.genuine);
         assert_eq!(m.config().output_rate_hz(), 100.0);
         let s = m.read().unwrap();
-        assert!((s.accel_m_s2.z - 9.80665).abs() < 1e-12);
-        assert!((s.gyro_rad_s.x - 1f64.to_radians()).abs() < 1e-12);
-        assert!((s.gyro_rad_s.y + 2f64.to_radians()).abs() < 1e-12);
+        assert!((s.accel_m_s2[2] - 9.80665).abs() < 1e-12);
+        assert!((s.gyro_rad_s[0] - 1f64.to_radians()).abs() < 1e-12);
+        assert!((s.gyro_rad_s[1] + 2f64.to_radians()).abs() < 1e-12);
         assert!((s.temperature_c - 25.0).abs() < 0.01);
         i2c.done();
     }
@@ -384,8 +377,8 @@ mod tests {
             gyro: [164, 0, 0],
         };
         let s = to_si(&raw, &c);
-        assert!((s.accel_m_s2.x - 9.80665).abs() < 1e-12);
-        assert!((s.gyro_rad_s.x - 10f64.to_radians()).abs() < 1e-12);
+        assert!((s.accel_m_s2[0] - 9.80665).abs() < 1e-12);
+        assert!((s.gyro_rad_s[0] - 10f64.to_radians()).abs() < 1e-12);
         assert_eq!(c.output_rate_hz(), 1000.0);
         let mut i2c = Mock::new(&[
             T::write_read(0x68, vec![0x75], vec![0x68]),
