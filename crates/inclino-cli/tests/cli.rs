@@ -2728,7 +2728,13 @@ fn numeric_options_are_finite_and_options_that_would_do_nothing_are_refused() {
         ),
         (
             vec!["evaluate", log, "--filter", "madgwick", "--speed-m-s", "3"],
-            "no speed input",
+            "`madgwick` has no speed input (drop it, or use one of: default, vehicle)",
+        ),
+        (
+            vec![
+                "run", "--replay", log, "--no-tui", "--filter", "mahony", "--gnss", log,
+            ],
+            "--gnss: `mahony` has no speed input (drop --gnss, or use one of: default, vehicle)",
         ),
         (
             vec![

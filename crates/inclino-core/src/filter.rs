@@ -62,25 +62,54 @@ pub trait Filter {
     fn status(&self) -> FilterStatus;
     /// Back to the state before the first sample (the next samples re-align).
     fn reset(&mut self);
-    /// The gyro bias estimate, rad/s, for filters that estimate one.
-    fn gyro_bias(&self) -> Option<nalgebra::Vector3<f64>> {
+    /// The filter as one that takes a speed input (`default`, `vehicle`); `None` for the others,
+    /// which cannot use one.
+    fn speed_aided(&self) -> Option<&dyn SpeedAided> {
         None
     }
-    /// Start from a known gyro bias (rad/s) with its 1σ uncertainty; ignored by filters without
-    /// a bias estimate.
-    fn set_gyro_bias(&mut self, _bias_rad_s: nalgebra::Vector3<f64>, _sigma_rad_s: f64) {}
-    /// The vehicle's speed along body X for the next sample, m/s; filters that can use it remove
-    /// the longitudinal and centripetal accelerations it implies. Ignored by the others.
-    fn set_speed(&mut self, _speed_m_s: f64) {}
-    /// The filter's own estimate of the speed along body X, m/s, for filters that estimate one
-    /// (`vehicle`).
-    fn speed_estimate_m_s(&self) -> Option<f64> {
+    /// [`Filter::speed_aided`], to give it a speed.
+    fn speed_aided_mut(&mut self) -> Option<&mut dyn SpeedAided> {
         None
     }
+    /// The filter as one that estimates the gyro bias and can start from a known one.
+    fn bias_estimating(&self) -> Option<&dyn BiasEstimating> {
+        None
+    }
+    /// [`Filter::bias_estimating`], to give it a bias.
+    fn bias_estimating_mut(&mut self) -> Option<&mut dyn BiasEstimating> {
+        None
+    }
+    /// The filter as one whose equations depend on the time order (a speed's sign, a delay
+    /// compensation), which must be told when it is fed the samples backwards; `None` for
+    /// filters that run backwards unchanged.
+    fn time_reversible_mut(&mut self) -> Option<&mut dyn TimeReversible> {
+        None
+    }
+}
+
+/// A filter that takes the vehicle's speed as an input.
+pub trait SpeedAided {
+    /// The vehicle's speed along body X for the next sample, m/s: the filter removes the
+    /// longitudinal and centripetal accelerations it implies. An implausible value is ignored.
+    fn set_speed(&mut self, speed_m_s: f64);
+    /// The filter's own estimate of the speed along body X, m/s, where it keeps one
+    /// (`vehicle`); `None` where it only takes the input.
+    fn speed_estimate_m_s(&self) -> Option<f64>;
+}
+
+/// A filter with a gyro bias estimate.
+pub trait BiasEstimating {
+    /// The gyro bias estimate, rad/s.
+    fn gyro_bias(&self) -> nalgebra::Vector3<f64>;
+    /// Start from a known gyro bias (rad/s) with its 1σ uncertainty.
+    fn set_gyro_bias(&mut self, bias_rad_s: nalgebra::Vector3<f64>, sigma_rad_s: f64);
+}
+
+/// A filter that must know the direction of time (see [`Filter::time_reversible_mut`]).
+pub trait TimeReversible {
     /// Tell the filter it is fed the samples in reverse time order (the backward pass of the
-    /// offline smoother), so that anything it does with the time order (delay compensation)
-    /// runs the other way. Ignored by filters that do nothing of the kind.
-    fn set_time_reversed(&mut self, _reversed: bool) {}
+    /// offline smoother), so that what it does with the time order runs the other way.
+    fn set_time_reversed(&mut self, reversed: bool);
 }
 
 /// True when an accelerometer axis is at or beyond the sensor's full scale `full_scale_m_s2`

@@ -29,7 +29,10 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{
+    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, SpeedAided,
+    TimeReversible, UpdateOutcome,
+};
 use crate::lowpass::Butterworth2;
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
@@ -466,22 +469,6 @@ impl Filter for InertialTilt {
         }
     }
 
-    fn gyro_bias(&self) -> Option<Vector3<f64>> {
-        Some(self.state.bias_rad_s)
-    }
-
-    fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
-        self.set_bias(bias_rad_s, sigma_rad_s);
-    }
-
-    fn set_speed(&mut self, speed_m_s: f64) {
-        InertialTilt::set_speed(self, speed_m_s);
-    }
-
-    fn set_time_reversed(&mut self, reversed: bool) {
-        self.time_sign = if reversed { -1.0 } else { 1.0 };
-    }
-
     fn reset(&mut self) {
         let sign = self.time_sign;
         let bias = self.state.bias_rad_s;
@@ -491,6 +478,52 @@ impl Filter for InertialTilt {
         self.state.bias_rad_s = bias;
         self.state.bias_var = var;
         self.time_sign = sign;
+    }
+
+    fn speed_aided(&self) -> Option<&dyn SpeedAided> {
+        Some(self)
+    }
+
+    fn speed_aided_mut(&mut self) -> Option<&mut dyn SpeedAided> {
+        Some(self)
+    }
+
+    fn bias_estimating(&self) -> Option<&dyn BiasEstimating> {
+        Some(self)
+    }
+
+    fn bias_estimating_mut(&mut self) -> Option<&mut dyn BiasEstimating> {
+        Some(self)
+    }
+
+    fn time_reversible_mut(&mut self) -> Option<&mut dyn TimeReversible> {
+        Some(self)
+    }
+}
+
+impl SpeedAided for InertialTilt {
+    fn set_speed(&mut self, speed_m_s: f64) {
+        InertialTilt::set_speed(self, speed_m_s);
+    }
+
+    fn speed_estimate_m_s(&self) -> Option<f64> {
+        None
+    }
+}
+
+impl BiasEstimating for InertialTilt {
+    fn gyro_bias(&self) -> Vector3<f64> {
+        self.state.bias_rad_s
+    }
+
+    fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
+        self.set_bias(bias_rad_s, sigma_rad_s);
+    }
+}
+
+impl TimeReversible for InertialTilt {
+    fn set_time_reversed(&mut self, reversed: bool) {
+        self.time_sign = if reversed { -1.0 } else { 1.0 };
     }
 }
 

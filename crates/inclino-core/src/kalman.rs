@@ -22,7 +22,9 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{
+    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, UpdateOutcome,
+};
 use crate::lowpass::Butterworth2;
 use crate::metrics::up_in_body_from_quaternion;
 use crate::param_table::Param;
@@ -234,8 +236,18 @@ impl Filter for Kalman {
         self.bias_rad_s = b;
     }
 
-    fn gyro_bias(&self) -> Option<Vector3<f64>> {
-        Some(self.bias_rad_s)
+    fn bias_estimating(&self) -> Option<&dyn BiasEstimating> {
+        Some(self)
+    }
+
+    fn bias_estimating_mut(&mut self) -> Option<&mut dyn BiasEstimating> {
+        Some(self)
+    }
+}
+
+impl BiasEstimating for Kalman {
+    fn gyro_bias(&self) -> Vector3<f64> {
+        self.bias_rad_s
     }
 
     fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {

@@ -117,9 +117,12 @@ impl Filter for Mahony {
     fn reset(&mut self) {
         *self = Self::new(self.params);
     }
+}
 
-    fn gyro_bias(&self) -> Option<Vector3<f64>> {
-        Some(-self.integral_rad_s)
+impl Mahony {
+    /// The gyro bias that the integral feedback has learnt, rad/s (its negation).
+    pub fn gyro_bias(&self) -> Vector3<f64> {
+        -self.integral_rad_s
     }
 }
 

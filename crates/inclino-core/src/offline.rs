@@ -30,7 +30,7 @@ fn weight(sigma_roll: f64, sigma_pitch: f64) -> f64 {
 
 /// Smooth one continuous segment. `dt_s[i]` is the time from sample `i − 1` to sample `i`
 /// (`dt_s[0]` is ignored); `speed_m_s[i]` is the speed input of sample `i` (see
-/// [`Filter::set_speed`]; NaN, or a slice shorter than the samples: none), given to both
+/// [`SpeedAided::set_speed`](crate::filter::SpeedAided::set_speed); NaN, or a slice shorter than the samples: none), given to both
 /// passes (a filter negates it when played backwards). `forward` and `backward` must be fresh
 /// filters of the same kind and settings; `out` receives one attitude per sample (body → level).
 pub fn forward_backward(
@@ -49,8 +49,8 @@ pub fn forward_backward(
         .min(forward_weight.len());
     let speed = |i: usize| speed_m_s.get(i).copied().filter(|v| v.is_finite());
     for i in 0..n {
-        if let Some(v) = speed(i) {
-            forward.set_speed(v);
+        if let (Some(v), Some(f)) = (speed(i), forward.speed_aided_mut()) {
+            f.set_speed(v);
         }
         forward.update(&samples[i], if i == 0 { 0.0 } else { dt_s[i] });
         out[i] = forward.attitude();
@@ -61,9 +61,11 @@ pub fn forward_backward(
             weight(st.roll_sigma_rad, st.pitch_sigma_rad)
         };
     }
-    backward.set_time_reversed(true);
-    if let Some(b) = forward.gyro_bias() {
-        backward.set_gyro_bias(-b, 0.05f64.to_radians());
+    if let Some(b) = backward.time_reversible_mut() {
+        b.set_time_reversed(true);
+    }
+    if let (Some(f), Some(b)) = (forward.bias_estimating(), backward.bias_estimating_mut()) {
+        b.set_gyro_bias(-f.gyro_bias(), 0.05f64.to_radians());
     }
     for i in (0..n).rev() {
         // Going from sample i + 1 back to sample i covers the interval the forward pass covered
@@ -74,8 +76,8 @@ pub fn forward_backward(
             (samples[i].gyro_rad_s, 0.0)
         };
         let s = ImuSample::new(-gyro, samples[i].accel_m_s2);
-        if let Some(v) = speed(i) {
-            backward.set_speed(v);
+        if let (Some(v), Some(b)) = (speed(i), backward.speed_aided_mut()) {
+            b.set_speed(v);
         }
         backward.update(&s, dt);
         let st = backward.status();

@@ -37,7 +37,7 @@
 //!   and every [`VERTICAL_STEP_S`] the band-passed vertical residual, `H[δv] = −ω_y` (band);
 //! * at rest: `v = 0` at every sample; gravity `f − g û` (3 measurements) and the bias `ω − b̂ = 0`
 //!   from the means of 0.5 s windows, each used one window late ([`REST_WINDOW_S`]);
-//! * with a speed input (see [`Filter::set_speed`]): `v` measured directly, against the estimate
+//! * with a speed input (see [`SpeedAided::set_speed`]): `v` measured directly, against the estimate
 //!   of the input's own time where it is late, signed by the estimate where it is unsigned.
 //!
 //! The filter does not assume it starts at rest: the speed starts unknown and `initialising`
@@ -51,7 +51,10 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{
+    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, SpeedAided,
+    TimeReversible, UpdateOutcome,
+};
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
 use crate::rotation::{dcm_from_quaternion, quaternion_from_dcm, quaternion_from_rotation_vector};
@@ -932,36 +935,6 @@ impl Filter for VehicleTilt {
         }
     }
 
-    fn gyro_bias(&self) -> Option<Vector3<f64>> {
-        Some(self.state.bias_rad_s)
-    }
-
-    fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
-        self.state.bias_rad_s = bias_rad_s;
-        for i in 0..3 {
-            for j in 0..N {
-                self.state.covariance[(DB + i, j)] = 0.0;
-                self.state.covariance[(j, DB + i)] = 0.0;
-            }
-            self.state.covariance[(DB + i, DB + i)] = sigma_rad_s * sigma_rad_s;
-        }
-    }
-
-    fn set_speed(&mut self, speed_m_s: f64) {
-        if crate::sample::plausible_speed(speed_m_s) {
-            self.speed_input_m_s = Some(speed_m_s);
-        }
-    }
-
-    fn speed_estimate_m_s(&self) -> Option<f64> {
-        Some(self.time_sign * self.state.speed_m_s)
-    }
-
-    fn set_time_reversed(&mut self, reversed: bool) {
-        // Played backwards the body moves along −X: the same equations hold with −v.
-        self.time_sign = if reversed { -1.0 } else { 1.0 };
-    }
-
     fn reset(&mut self) {
         let (sign, bias, yaw) = (
             self.time_sign,
@@ -986,6 +959,62 @@ impl Filter for VehicleTilt {
         self.state.lever_arm_m = lever;
         self.state.covariance[(DL, DL)] = lever_var;
         self.time_sign = sign;
+    }
+
+    fn speed_aided(&self) -> Option<&dyn SpeedAided> {
+        Some(self)
+    }
+
+    fn speed_aided_mut(&mut self) -> Option<&mut dyn SpeedAided> {
+        Some(self)
+    }
+
+    fn bias_estimating(&self) -> Option<&dyn BiasEstimating> {
+        Some(self)
+    }
+
+    fn bias_estimating_mut(&mut self) -> Option<&mut dyn BiasEstimating> {
+        Some(self)
+    }
+
+    fn time_reversible_mut(&mut self) -> Option<&mut dyn TimeReversible> {
+        Some(self)
+    }
+}
+
+impl SpeedAided for VehicleTilt {
+    fn set_speed(&mut self, speed_m_s: f64) {
+        if crate::sample::plausible_speed(speed_m_s) {
+            self.speed_input_m_s = Some(speed_m_s);
+        }
+    }
+
+    fn speed_estimate_m_s(&self) -> Option<f64> {
+        Some(self.time_sign * self.state.speed_m_s)
+    }
+}
+
+impl BiasEstimating for VehicleTilt {
+    fn gyro_bias(&self) -> Vector3<f64> {
+        self.state.bias_rad_s
+    }
+
+    fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
+        self.state.bias_rad_s = bias_rad_s;
+        for i in 0..3 {
+            for j in 0..N {
+                self.state.covariance[(DB + i, j)] = 0.0;
+                self.state.covariance[(j, DB + i)] = 0.0;
+            }
+            self.state.covariance[(DB + i, DB + i)] = sigma_rad_s * sigma_rad_s;
+        }
+    }
+}
+
+impl TimeReversible for VehicleTilt {
+    fn set_time_reversed(&mut self, reversed: bool) {
+        // Played backwards the body moves along −X: the same equations hold with −v.
+        self.time_sign = if reversed { -1.0 } else { 1.0 };
     }
 }
 

@@ -149,7 +149,9 @@ proptest! {
             }
             for (i, (v, dt)) in samples.iter().enumerate() {
                 let s = ImuSample::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]));
-                f.set_speed(v[0]);
+                if let Some(a) = f.speed_aided_mut() {
+                    a.set_speed(v[0]);
+                }
                 f.update(&s, *dt);
                 let q = f.attitude();
                 prop_assert!(q.coords.iter().all(|x| x.is_finite()), "{} at {i}: {s:?} dt {dt}", f.name());
@@ -160,4 +162,46 @@ proptest! {
             }
         }
     }
+}
+
+/// Each filter says what it can do: a speed input only where it uses one, a bias only where it
+/// estimates one, and a given bias is the one it then reports.
+#[test]
+fn capabilities_are_what_the_filters_do() {
+    let expect = [
+        ("default", true, true, true),
+        ("complementary", false, false, false),
+        ("madgwick", false, false, false),
+        ("mahony", false, false, false),
+        ("kalman", false, true, false),
+        ("vehicle", true, true, true),
+    ];
+    for (mut f, (name, speed, bias, reversible)) in filters().into_iter().zip(expect) {
+        assert_eq!(f.name(), name);
+        assert_eq!(f.speed_aided().is_some(), speed, "{name}: speed aid");
+        assert_eq!(f.speed_aided_mut().is_some(), speed, "{name}: speed aid");
+        assert_eq!(f.bias_estimating().is_some(), bias, "{name}: bias");
+        assert_eq!(
+            f.time_reversible_mut().is_some(),
+            reversible,
+            "{name}: time order"
+        );
+        if let Some(b) = f.bias_estimating_mut() {
+            let given = Vector3::new(0.01, -0.02, 0.003);
+            b.set_gyro_bias(given, 0.001);
+            assert_eq!(
+                f.bias_estimating().map(|b| b.gyro_bias()),
+                Some(given),
+                "{name}"
+            );
+        }
+    }
+    // Only the vehicle filter keeps its own speed estimate.
+    let v = VehicleTilt::default();
+    assert_eq!(
+        v.speed_aided().and_then(|s| s.speed_estimate_m_s()),
+        Some(0.0)
+    );
+    let d = InertialTilt::default();
+    assert_eq!(d.speed_aided().and_then(|s| s.speed_estimate_m_s()), None);
 }

@@ -268,6 +268,11 @@ impl PyFilter {
         speed: Option<f64>,
         t: Option<f64>,
     ) -> PyResult<()> {
+        no_speed_input(
+            &self.spec.name,
+            self.feed.filter().speed_aided().is_some(),
+            speed.is_some(),
+        )?;
         let (g, a) = (gyr.as_array(), acc.as_array());
         if g.len() != 3 || a.len() != 3 {
             return Err(value_error(format!(
@@ -340,6 +345,11 @@ impl PyFilter {
             }
         };
         let speed = column(speed, n, "speed")?;
+        no_speed_input(
+            &self.spec.name,
+            self.feed.filter().speed_aided().is_some(),
+            speed.is_some(),
+        )?;
         let feed = &mut self.feed;
         let first_row = self.rows;
         let out = py.allow_threads(|| {
@@ -377,7 +387,10 @@ impl PyFilter {
         d.set_item("accel_weight", st.accel_weight)?;
         d.set_item("sigma_roll_deg", st.roll_sigma_rad.to_degrees())?;
         d.set_item("sigma_pitch_deg", st.pitch_sigma_rad.to_degrees())?;
-        d.set_item("speed_m_s", f.speed_estimate_m_s())?;
+        d.set_item(
+            "speed_m_s",
+            f.speed_aided().and_then(|s| s.speed_estimate_m_s()),
+        )?;
         Ok(d)
     }
 
@@ -396,6 +409,17 @@ impl PyFilter {
     fn __repr__(&self) -> String {
         format!("inclino.Filter({:?})", self.spec.name)
     }
+}
+
+/// A speed given to a filter that has no speed input: the CLI's error (it would be ignored).
+fn no_speed_input(name: &str, takes_speed: bool, given: bool) -> PyResult<()> {
+    if given && !takes_speed {
+        return Err(value_error(format!(
+            "`{name}` has no speed input (drop speed, or use one of: {})",
+            inclino_runner::filter_choice::speed_aided_filters().join(", ")
+        )));
+    }
+    Ok(())
 }
 
 /// Rows of a log as the runner takes them.
@@ -449,6 +473,7 @@ fn offline<'py>(
         ..choice(filter, motion_profile, None, params)?
     };
     let spec = c.spec().map_err(value_error)?;
+    no_speed_input(&spec.name, spec.takes_speed(), speed.is_some())?;
     let rows = records(&g, &a, &t, speed.as_deref());
     let out = py.allow_threads(|| {
         let mut out = Outputs::default();

@@ -111,6 +111,14 @@ def test_bad_input_raises_a_clear_exception_and_nan_rows_are_skipped():
         g.update(np.zeros(3), np.array([0, 0, 9.81]), dt=-1.0)
     with pytest.raises(ValueError, match="rate_hz"):
         inclino.Filter("default").update_batch(z, z)
+    # A speed for a filter that cannot use one is refused, not ignored.
+    no_speed = "`madgwick` has no speed input \\(drop speed, or use one of: default, vehicle\\)"
+    with pytest.raises(ValueError, match=no_speed):
+        inclino.Filter("madgwick", rate_hz=100.0).update_batch(z, z, speed=np.zeros(10))
+    with pytest.raises(ValueError, match=no_speed):
+        inclino.Filter("madgwick", rate_hz=100.0).update(np.zeros(3), np.zeros(3), speed=1.0)
+    with pytest.raises(ValueError, match=no_speed):
+        inclino.offline(z, z, rate_hz=100.0, speed=np.zeros(10), filter="madgwick")
     acc = np.tile([0.0, 0.0, 9.81], (500, 1))
     gyr = np.zeros((500, 3))
     gyr[100:110] = np.nan

@@ -167,7 +167,20 @@ fn entry_params(f: &FilterEntry) -> Vec<ParamInfo> {
         .collect()
 }
 
-/// The names `--filter` accepts.
+/// The filters that take a speed input (they say so: [`Filter::speed_aided`]).
+pub fn speed_aided_filters() -> Vec<&'static str> {
+    FILTERS
+        .iter()
+        .filter(|f| {
+            FilterChoice::named(f.name)
+                .build()
+                .is_ok_and(|b| b.speed_aided().is_some())
+        })
+        .map(|f| f.name)
+        .collect()
+}
+
+/// The names `--filter` takes.
 pub fn filter_names() -> Vec<&'static str> {
     FILTERS.iter().map(|f| f.name).collect()
 }
@@ -412,11 +425,6 @@ impl FilterChoice {
             if v.abs() > most {
                 bail!("--speed-m-s must be within ±{most} m/s, got {v}");
             }
-            if !matches!(name.as_str(), "default" | "vehicle") {
-                bail!(
-                    "--speed-m-s is used by `default` and `vehicle` only; `{name}` has no speed input (drop it, or use --filter default)"
-                );
-            }
         }
         let mut params = BTreeMap::new();
         for i in &infos {
@@ -440,12 +448,20 @@ impl FilterChoice {
                 "--integrator chooses the complementary filter's Poisson integrator; `{name}` has none (drop it, or use --filter complementary)"
             );
         }
-        Ok(FilterSpec {
+        let spec = FilterSpec {
             name,
             params,
             integrator,
             profile,
-        })
+        };
+        if self.speed_m_s.is_some() && !spec.takes_speed() {
+            bail!(
+                "--speed-m-s: `{}` has no speed input (drop it, or use one of: {})",
+                spec.name,
+                speed_aided_filters().join(", ")
+            );
+        }
+        Ok(spec)
     }
 
     /// Build the filter these options describe, refusing bad names and values.
@@ -519,6 +535,11 @@ impl FilterSpec {
     /// The `vehicle` filter's settings from these parameters.
     pub fn vehicle_params(&self) -> VehicleTiltParams {
         self.params_of()
+    }
+
+    /// Whether the filter takes a speed input.
+    pub fn takes_speed(&self) -> bool {
+        self.build().speed_aided().is_some()
     }
 
     /// The filter.

@@ -209,8 +209,10 @@ impl SampleFeed {
         } else {
             self.calibration.apply(gyro, accel)
         };
-        if let Some(v) = speed_m_s {
-            self.filter.set_speed(v);
+        // (A log's speed column goes to the filters that take one; `compare` runs every filter
+        // on the same log.)
+        if let (Some(v), Some(f)) = (speed_m_s, self.filter.speed_aided_mut()) {
+            f.set_speed(v);
         }
         let outcome = self.filter.update(&sample, dt_s);
         self.summary.count(outcome, line);

@@ -1,11 +1,11 @@
 //! A speed source as a vehicle has one: a GNSS receiver's speed over ground (or an OBD-II or CAN
 //! speed), sampled at a few hertz, some fraction of a second old when it is read, with noise.
 //!
-//! The filters take a speed input per IMU sample ([`Filter::set_speed`]); a real source gives
+//! The filters take a speed input per IMU sample ([`SpeedAided::set_speed`]); a real source gives
 //! one *fix* now and then. [`SpeedSensor::fixes`] turns a drive's exact speed into what such a
 //! source delivers at each IMU sample: the fix that arrived since the previous sample, or NaN.
 //!
-//! [`Filter::set_speed`]: inclino_core::filter::Filter::set_speed
+//! [`SpeedAided::set_speed`]: inclino_core::filter::SpeedAided::set_speed
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};

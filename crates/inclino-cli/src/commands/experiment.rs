@@ -269,8 +269,8 @@ fn run_filter(
                     .copied()
                     .filter(|v| v.is_finite()),
             };
-            if let Some(v) = v {
-                f.set_speed(v);
+            if let (Some(v), Some(s)) = (v, f.speed_aided_mut()) {
+                s.set_speed(v);
             }
             f.update(x, dt);
             let st = f.status();

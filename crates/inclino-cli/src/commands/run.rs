@@ -666,6 +666,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     let mut gnss = match &args.gnss {
         Some(path) => {
+            if !spec.takes_speed() {
+                bail!(
+                    "--gnss: `{}` has no speed input (drop --gnss, or use one of: {})",
+                    spec.name,
+                    inclino_runner::filter_choice::speed_aided_filters().join(", ")
+                );
+            }
             if spec.name != "vehicle" {
                 eprintln!(
                     "--gnss: `{}` takes each fix as the speed of now and holds it until the next; \
@@ -837,7 +844,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                         st.roll_sigma_rad.to_degrees(),
                     ),
                     t_s: r.t_s,
-                    speed_estimate_m_s: filter.speed_estimate_m_s(),
+                    speed_estimate_m_s: filter.speed_aided().and_then(|s| s.speed_estimate_m_s()),
                 };
                 if v.frame(&state)? {
                     break;
@@ -862,7 +869,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
                         ""
                     },
                     filter
-                        .speed_estimate_m_s()
+                        .speed_aided()
+                        .and_then(|s| s.speed_estimate_m_s())
                         .map(|v| format!(" speed≈{v:.1}m/s"))
                         .unwrap_or_default()
                 );

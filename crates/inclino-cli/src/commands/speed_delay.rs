@@ -11,6 +11,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use inclino_core::filter::SpeedAided;
 use inclino_core::sample_clock::{SampleClock, TimeStep};
 use inclino_core::vehicle_tilt::{VehicleTilt, SPEED_HISTORY_S};
 use inclino_core::{Filter, ImuSample};
