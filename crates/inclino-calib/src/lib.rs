@@ -11,7 +11,9 @@
 //!   rotations between static poses (the integrated rotation must carry one pose's gravity onto
 //!   the next);
 //! * [`g_sensitivity_fit`]: the gyro's sensitivity to specific force (3×3) from the static poses,
-//!   beyond the seed's model.
+//!   beyond the seed's model;
+//! * [`mount_fit`]: how the sensor sits in the vehicle — roll and pitch at rest, yaw from a drive;
+//! * [`speed_delay`]: how old a speed source's fixes are when they arrive.
 //!
 //! Every fit returns its residuals, condition numbers, 1σ uncertainties and warnings, and refuses
 //! data that cannot determine the answer with a message that says what to record next.
@@ -22,7 +24,9 @@ pub mod accel_fit;
 pub mod g_sensitivity_fit;
 pub mod gyro_fit;
 pub mod matrix_report;
+pub mod mount_fit;
 pub mod series;
+pub mod speed_delay;
 pub mod static_detect;
 
 pub use series::RawSeries;

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 pub use inclino_runner::filter_choice::{
-    filter_names, filters_markdown, filters_text, FilterChoice, FilterSpec, MotionProfile,
+    filter_names, filters_markdown, filters_text, FilterChoice, MotionProfile,
 };
 
 /// `--motion-profile`: `general` or `vehicle` (listed in the help).

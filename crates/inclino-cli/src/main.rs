@@ -1,7 +1,6 @@
 //! `inclino`: MEMS-IMU inclinometer and attitude-estimation tools. Thin: parses arguments and
 //! wires the library crates together.
 mod commands;
-mod drift_fit;
 mod filter_choice;
 mod live_view;
 mod number_arg;

@@ -8,11 +8,16 @@
 //!   gap re-aligns, a corrupt stamp is resumed from), causal or forward–backward, with a summary
 //!   of what was skipped;
 //! * [`scoring`]: the BROAD inclination metric against the log's truth, from one settling time;
-//! * [`loaded`]: logs held in memory for the commands that run many filters over them.
+//! * [`loaded`]: logs held in memory for the commands that run many filters over them;
+//! * [`tune`]: the parameter search of `inclino tune`;
+//! * [`drift_fit`]: the drift of an angle over a static test, with its interval under correlated
+//!   noise.
+pub mod drift_fit;
 pub mod filter_choice;
 pub mod loaded;
 pub mod log_run;
 pub mod scoring;
+pub mod tune;
 
 pub use filter_choice::{FilterChoice, FilterSpec, MotionProfile};
 pub use log_run::{run_log, RunMode, Step, Summary};

@@ -19,12 +19,12 @@ use inclino_sim::speed_sensor::{SpeedSensor, SPEED_SOURCE_NAMES};
 use inclino_sim::trajectory::VEHICLE_VARIANTS;
 use serde_json::json;
 
-use crate::drift_fit::slope_with_ci;
 use crate::filter_choice::{
     gnss_experiment_filters, speed_source_experiment_filters, vehicle_experiment_filters,
     FilterChoice, SpeedInput,
 };
 use crate::progress;
+use inclino_runner::drift_fit::slope_with_ci;
 use inclino_runner::scoring::SETTLE_S;
 
 /// `inclino experiment` subcommands.

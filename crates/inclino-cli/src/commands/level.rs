@@ -5,12 +5,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use inclino_core::filter::Filter;
+use inclino_calib::mount_fit::{drive_yaw, DriveRow, RestMean, StaticMean};
 use inclino_core::mount::Mount;
-use inclino_core::nalgebra::Vector3;
-use inclino_core::sample_clock::SampleClock;
-use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
-use inclino_core::{Calibration, STANDARD_GRAVITY_M_S2 as G};
+use inclino_core::Calibration;
 use inclino_io::profile::{MountSection, ProfileFile};
 use inclino_io::{LogReader, LogUnits};
 use serde_json::json;
@@ -55,19 +52,7 @@ pub struct LevelArgs {
     pub calibration: CalibrationOption,
 }
 
-/// Largest standard deviation of the accelerometer (norm over the axes) accepted as rest, m/s²
-/// (an idling engine shakes a car by a few tenths).
-const MAX_ACCEL_STD_M_S2: f64 = 0.5;
-/// Largest standard deviation of the gyro (norm over the axes) accepted as rest, °/s.
-const MAX_GYRO_STD_DEG_S: f64 = 2.0;
-
-/// The mean specific force of a static log in sensor axes, its 1σ tilt (rad) and sample count.
-struct StaticMean {
-    accel_m_s2: Vector3<f64>,
-    tilt_sigma_rad: f64,
-    n: usize,
-}
-
+/// The mean at rest of a static log (within --from-s/--to-s).
 fn static_mean(path: &Path, args: &LevelArgs, cal: &Calibration) -> Result<StaticMean> {
     let reader = LogReader::open(path)?;
     if reader.units() == LogUnits::Raw && args.calibration.calibration.is_none() {
@@ -80,126 +65,23 @@ fn static_mean(path: &Path, args: &LevelArgs, cal: &Calibration) -> Result<Stati
         args.from_s.unwrap_or(f64::NEG_INFINITY),
         args.to_s.unwrap_or(f64::INFINITY),
     );
-    let (mut n, mut sum_f, mut sum_ff, mut sum_w, mut sum_ww) = (
-        0usize,
-        Vector3::zeros(),
-        Vector3::zeros(),
-        Vector3::zeros(),
-        Vector3::zeros(),
-    );
+    let mut mean = RestMean::default();
     for row in reader {
         let r = row?;
-        if !(r.t_s >= from && r.t_s <= to) {
-            continue;
+        if r.t_s >= from && r.t_s <= to {
+            mean.add(&cal.apply(&r.gyro, &r.accel));
         }
-        let s = cal.apply(&r.gyro, &r.accel);
-        if !s.is_finite() {
-            continue;
-        }
-        n += 1;
-        sum_f += s.accel_m_s2;
-        sum_ff += s.accel_m_s2.component_mul(&s.accel_m_s2);
-        sum_w += s.gyro_rad_s;
-        sum_ww += s.gyro_rad_s.component_mul(&s.gyro_rad_s);
     }
-    if n < 50 {
-        bail!(
-            "{}: {n} usable rows in the chosen time range; record at least a few seconds at rest",
-            path.display()
-        );
-    }
-    let nf = n as f64;
-    let std = |sum: &Vector3<f64>, sum_sq: &Vector3<f64>| {
-        let mean = sum / nf;
-        // √(Σ per-axis variance): the scatter of the vector about its mean.
-        (sum_sq / nf - mean.component_mul(&mean))
-            .map(|v| v.max(0.0))
-            .sum()
-            .sqrt()
-    };
-    let (accel_std, gyro_std) = (std(&sum_f, &sum_ff), std(&sum_w, &sum_ww).to_degrees());
-    if accel_std > MAX_ACCEL_STD_M_S2 || gyro_std > MAX_GYRO_STD_DEG_S {
-        bail!(
-            "{}: the sensor was not at rest (accelerometer scatter {accel_std:.2} m/s², gyro \
-             {gyro_std:.2} °/s; at most {MAX_ACCEL_STD_M_S2} and {MAX_GYRO_STD_DEG_S}): record the \
-             vehicle standing still, or choose a still part with --from-s/--to-s",
-            path.display()
-        );
-    }
-    let mean = sum_f / nf;
-    if (mean.norm() - G).abs() > 0.1 * G {
-        bail!(
-            "{}: the mean acceleration is {:.2} m/s², not gravity: is the calibration right?",
-            path.display(),
-            mean.norm()
-        );
-    }
-    Ok(StaticMean {
-        accel_m_s2: mean,
-        // White-noise standard error of the mean direction (optimistic for slow vibration).
-        tilt_sigma_rad: accel_std / nf.sqrt() / G,
-        n,
-    })
+    mean.finish()
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
-/// The sensor's yaw in the vehicle (rad) and its 1σ from the `vehicle` filter's estimate of the
-/// direction of travel over a drive, the levelled roll and pitch applied. The filter's estimate
-/// is linearised about its prior (0 ± 5°): a mount turned further is found in a few passes, each
-/// starting from the last one's yaw, until it moves by less than 0.02°.
-fn drive_yaw(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
-    let mut yaw = cal.mount.angles().yaw_rad;
-    for _ in 0..6 {
-        let (residual, sigma) = drive_yaw_pass(
-            path,
-            &Calibration {
-                mount: cal.mount.with_yaw(yaw),
-                ..*cal
-            },
-        )?;
-        // The samples were turned by `yaw` already: the pass sees what is left.
-        yaw += residual;
-        if residual.abs() < 0.02f64.to_radians() {
-            return Ok((yaw, sigma));
-        }
-    }
-    bail!(
-        "{}: the yaw estimate from the drive does not settle; drive with more turns, braking and \
-         accelerating, or give --yaw-deg",
-        path.display()
-    )
-}
-
-/// One pass of [`drive_yaw`]: the residual yaw and its 1σ, rad.
-fn drive_yaw_pass(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
-    let mut f = VehicleTilt::new(VehicleTiltParams::default());
-    let reader = LogReader::open(path)?;
-    let mut clock = SampleClock::default();
-    let mut moving_s = 0.0;
-    for row in reader {
-        let r = row?;
-        // The time policy of every log: skip a stamp that does not increase, re-align after a
-        // gap (the filter keeps what it learnt of the mount).
-        let Some(dt) = clock.advance(r.t_s).dt_for(&mut f) else {
-            continue;
-        };
-        f.update(&cal.apply(&r.gyro, &r.accel), dt);
-        if !f.status().at_rest {
-            moving_s += dt;
-        }
-    }
-    let st = f.state();
-    let (yaw, sigma) = (st.mount_yaw_in_vehicle_rad(), st.mount_yaw_sigma_rad());
-    // The prior is 5°: an estimate that has not narrowed much did not see the motion it needs.
-    if moving_s < 30.0 || sigma > 2f64.to_radians() {
-        bail!(
-            "{}: the drive does not show the direction of travel well enough ({moving_s:.0} s of \
-             motion, yaw ± {:.1}°): drive for a minute or more with turns, braking and \
-             accelerating, or give --yaw-deg",
-            path.display(),
-            sigma.to_degrees()
-        );
-    }
-    Ok((yaw, sigma))
+/// The sensor's yaw in the vehicle and its 1σ, rad, from a drive (see [`drive_yaw`]).
+fn yaw_from_drive(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
+    let rows: Vec<DriveRow> = LogReader::open(path)?
+        .map(|r| r.map(|r| (r.t_s, r.gyro, r.accel)))
+        .collect::<Result<_, _>>()?;
+    drive_yaw(&rows, cal).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
 /// Run `inclino level`.
@@ -229,7 +111,7 @@ pub fn run(args: &LevelArgs) -> Result<()> {
                 .to_string()
         })?;
     let from_drive = match &args.drive {
-        Some(p) => Some(drive_yaw(
+        Some(p) => Some(yaw_from_drive(
             p,
             &Calibration {
                 mount: levelling.mount,

@@ -9,12 +9,11 @@
 //! `--param speed_delay_s`.
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
-use inclino_core::filter::SpeedAided;
-use inclino_core::sample_clock::{SampleClock, TimeStep};
-use inclino_core::vehicle_tilt::{VehicleTilt, SPEED_HISTORY_S};
-use inclino_core::{Filter, ImuSample};
+use inclino_calib::speed_delay::{check_ages, fit_speed_delay, Drive, SpeedDelayFit};
+use inclino_core::sample_clock::SampleClock;
+use inclino_core::vehicle_tilt::SPEED_HISTORY_S;
 use inclino_io::LogReader;
 use serde_json::json;
 
@@ -44,13 +43,7 @@ pub struct SpeedDelayArgs {
     pub json: bool,
 }
 
-/// A log's usable samples: the calibrated sample, its time step (none that does not increase),
-/// and the speed fix that arrived with it.
-struct Drive {
-    samples: Vec<(ImuSample, TimeStep, Option<f64>)>,
-    fixes: usize,
-}
-
+/// A drive logged with its speed source, through the time policy of every log.
 fn read_drive(path: &PathBuf, calibration: &CalibrationOption) -> Result<Drive> {
     let cal = calibration.load()?;
     let reader = LogReader::open(path)?.without_truth();
@@ -61,67 +54,21 @@ fn read_drive(path: &PathBuf, calibration: &CalibrationOption) -> Result<Drive> 
         );
     }
     let mut clock = SampleClock::default();
-    let (mut samples, mut fixes) = (Vec::new(), 0);
+    let mut drive = Drive::default();
     for row in reader {
         let r = row?;
-        let step = clock.advance(r.t_s);
-        if matches!(step, TimeStep::NotIncreasing { .. }) {
-            continue;
-        }
-        let s = cal.apply(&r.gyro, &r.accel);
-        if !s.is_finite() {
-            continue;
-        }
-        let fix = r.speed_m_s.filter(|v| v.is_finite());
-        fixes += usize::from(fix.is_some());
-        samples.push((s, step, fix));
+        drive.push(
+            cal.apply(&r.gyro, &r.accel),
+            clock.advance(r.t_s),
+            r.speed_m_s,
+        );
     }
-    Ok(Drive { samples, fixes })
-}
-
-/// Mean square speed residual and its count over the drives, with the fixes taken as `age_s`
-/// old.
-fn residuals(drives: &[Drive], spec: &crate::filter_choice::FilterSpec, age_s: f64) -> (f64, u64) {
-    let mut params = spec.vehicle_params();
-    params.speed_delay_s = age_s;
-    let (mut sum, mut n) = (0.0, 0u64);
-    for d in drives {
-        // (A reset after a gap keeps the residuals: they are the run's.)
-        let mut f = VehicleTilt::new(params);
-        for &(s, step, fix) in &d.samples {
-            let Some(dt) = step.dt_for(&mut f) else {
-                continue;
-            };
-            if let Some(v) = fix {
-                f.set_speed(v);
-            }
-            f.update(&s, dt);
-        }
-        let (a, b) = f.state().speed_residuals;
-        sum += a;
-        n += b;
-    }
-    (if n > 0 { sum / n as f64 } else { f64::NAN }, n)
+    Ok(drive)
 }
 
 /// Run `inclino calibrate speed-delay`.
 pub fn run(args: &SpeedDelayArgs) -> Result<()> {
-    if !(args.step_s > 0.0 && args.max_s >= 0.0 && args.max_s <= SPEED_HISTORY_S + 1e-9) {
-        bail!(
-            "--step-s must be > 0 and --max-s within 0…{SPEED_HISTORY_S} s (the filter's speed history), got {} and {}",
-            args.step_s,
-            args.max_s
-        );
-    }
-    // Each candidate age runs the filter over every drive once.
-    const MOST_AGES: f64 = 1000.0;
-    if args.max_s / args.step_s > MOST_AGES {
-        bail!(
-            "--max-s / --step-s is {:.0} candidate ages: at most {MOST_AGES} (a step of at least {} s here)",
-            args.max_s / args.step_s,
-            args.max_s / MOST_AGES
-        );
-    }
+    check_ages(args.step_s, args.max_s)?;
     let spec = FilterChoice {
         params: args.params.clone(),
         ..FilterChoice::named("vehicle")
@@ -132,24 +79,14 @@ pub fn run(args: &SpeedDelayArgs) -> Result<()> {
         .iter()
         .map(|p| read_drive(p, &args.calibration))
         .collect::<Result<_>>()?;
-    let fixes: usize = drives.iter().map(|d| d.fixes).sum();
-    if fixes < 20 {
-        bail!("only {fixes} speed fixes in the logs: at least 20 are needed (a few minutes of driving with speed changes)");
-    }
-    let steps = (args.max_s / args.step_s).round() as usize;
-    let table: Vec<(f64, f64)> = (0..=steps)
-        .map(|k| {
-            let age = (k as f64 * args.step_s).min(args.max_s);
-            (age, residuals(&drives, &spec, age).0)
-        })
-        .collect();
-    let (best_age, best_ms) = table
-        .iter()
-        .copied()
-        .filter(|(_, r)| r.is_finite())
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .context("no residuals (no fix was used)")?;
-    let at_zero = table.first().map_or(f64::NAN, |r| r.1);
+    let fit = fit_speed_delay(&drives, &spec.vehicle_params(), args.step_s, args.max_s)?;
+    let SpeedDelayFit {
+        ages: table,
+        best_age_s: best_age,
+        best_ms,
+        at_zero_ms: at_zero,
+        fixes,
+    } = fit;
     if args.json {
         let rows: Vec<_> = table
             .iter()
