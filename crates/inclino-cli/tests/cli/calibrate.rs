@@ -1,0 +1,351 @@
+//! `inclino calibrate`: round trips through the simulator, refusals, g-sensitivity, the speed source's age.
+use super::*;
+
+#[test]
+fn calibrate_round_trip_then_the_static_test_reads_the_table_tilt() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n);
+    let seed_profile =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../profiles/seed-kpi-2020.toml");
+    inclino()
+        .args([
+            "simulate",
+            "positions",
+            "--poses",
+            "12",
+            "--seed",
+            "3",
+            "--calibration-truth",
+        ])
+        .arg(&seed_profile)
+        .arg("-o")
+        .arg(p("pos.csv"))
+        .assert()
+        .success();
+    let mut runs = Vec::new();
+    for (i, (axis, rate)) in [
+        ("x", "90"),
+        ("x", "-90"),
+        ("y", "90"),
+        ("y", "-90"),
+        ("z", "90"),
+        ("z", "-45"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let f = p(&format!("tt{i}.csv"));
+        inclino()
+            .args([
+                "simulate",
+                "turntable",
+                "--axis",
+                axis,
+                "--rate-deg-s",
+                rate,
+                "--duration",
+                "25",
+                "--seed",
+                &format!("{}", 20 + i),
+                "--calibration-truth",
+            ])
+            .arg(&seed_profile)
+            .arg("-o")
+            .arg(&f)
+            .assert()
+            .success();
+        runs.push(format!("{}:{axis}:{rate}", f.display()));
+    }
+    let mut cmd = inclino();
+    cmd.args(["calibrate", "all", "--accel"])
+        .arg(p("pos.csv"))
+        .arg("--poses")
+        .arg(p("pos.json"));
+    for r in &runs {
+        cmd.args(["--turntable", r]);
+    }
+    cmd.arg("-o").arg(p("rec.toml")).arg("--json");
+    let v = json_of(&cmd.assert().success());
+    let k = &v["profile"]["accelerometer"]["scale"];
+    assert!((k[0][1].as_f64().unwrap() - 1.01).abs() < 0.002, "K01 {k}");
+    assert!((k[1][0].as_f64().unwrap() + 0.99).abs() < 0.002, "K10 {k}");
+    let r = &v["profile"]["gyroscope"]["scale"];
+    assert!((r[0][0].as_f64().unwrap() - 58.159).abs() < 0.06, "R00 {r}");
+    assert!((v["profile"]["gyroscope"]["offset"][0].as_f64().unwrap() - 0.034).abs() < 0.01);
+    // The profile loads and the static test with it reads the table's tilt within 0.05°.
+    let st = json_of(
+        &inclino()
+            .args([
+                "experiment",
+                "static",
+                "--duration",
+                "120",
+                "--sensor",
+                "mpu6050",
+                "--json",
+                "--calibration-truth",
+            ])
+            .arg(&seed_profile)
+            .arg("--calibration")
+            .arg(p("rec.toml"))
+            .assert()
+            .success(),
+    );
+    let d = &st["filters"][1];
+    assert!(
+        d["pitch_mean_error_deg"].as_f64().unwrap().abs() < 0.05
+            && d["roll_mean_error_deg"].as_f64().unwrap().abs() < 0.05,
+        "{d}"
+    );
+    // Uncalibrated (identity): the raw °/s gyro and the swapped accelerometer axes ruin it.
+    let st = json_of(
+        &inclino()
+            .args([
+                "experiment",
+                "static",
+                "--duration",
+                "120",
+                "--sensor",
+                "mpu6050",
+                "--json",
+                "--calibration-truth",
+            ])
+            .arg(&seed_profile)
+            .assert()
+            .success(),
+    );
+    assert!(
+        st["filters"][1]["pitch_mean_error_deg"]
+            .as_f64()
+            .unwrap()
+            .abs()
+            > 1.0
+    );
+}
+
+#[test]
+fn calibrate_refuses_data_that_cannot_determine_the_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n);
+    let err = |cmd: &mut Command| {
+        String::from_utf8_lossy(&cmd.assert().failure().get_output().stderr).to_string()
+    };
+    // Too few poses without known poses.
+    inclino()
+        .args(["simulate", "positions", "--poses", "4", "-o"])
+        .arg(p("few.csv"))
+        .assert()
+        .success();
+    let e = err(inclino().args(["calibrate", "accel"]).arg(p("few.csv")));
+    assert!(e.contains("at least 9"), "{e}");
+    // Poses all on one hemisphere (the same Z-up pose listed for each interval).
+    std::fs::write(p("ups.json"), "[[0,0,1],[0.1,0,1],[0,0.1,1],[0.1,0.1,1]]").unwrap();
+    let e = err(inclino()
+        .args(["calibrate", "accel"])
+        .arg(p("few.csv"))
+        .arg("--poses")
+        .arg(p("ups.json")));
+    assert!(
+        e.contains("record at least 6") || e.contains("Z down"),
+        "{e}"
+    );
+    // A file with no static interval at all: a long coning motion.
+    inclino()
+        .args(["simulate", "coning", "--duration", "20", "-o"])
+        .arg(p("cone.csv"))
+        .assert()
+        .success();
+    let e = err(inclino().args(["calibrate", "accel"]).arg(p("cone.csv")));
+    assert!(
+        e.contains("no static interval") || e.contains("poses"),
+        "{e}"
+    );
+    // A turntable run that is not at a constant rate (coning is anything but).
+    let e = err(inclino()
+        .args(["calibrate", "gyro", "--turntable"])
+        .arg(format!("{}:z:90", p("cone.csv").display())));
+    assert!(
+        e.contains("not constant") || e.contains("no steady") || e.contains("constant rate"),
+        "{e}"
+    );
+    let e = err(inclino().args(["calibrate", "gyro", "--turntable", "x.csv:w:90"]));
+    assert!(e.contains("axis `w`"), "{e}");
+}
+
+/// `calibrate gsens` finds the gyro's g-sensitivity of a simulated MPU6050 (0.1 °/s/g on each
+/// axis, through the seed's K and R) from 12 static poses, and a drive read with it is closer to
+/// the truth than with the seed's model alone.
+#[test]
+fn the_gyro_g_sensitivity_is_calibrated_from_static_poses() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name);
+    let seed = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../profiles/seed-kpi-2020.toml");
+    let sim = |args: &[&str], out: &str| {
+        inclino()
+            .arg("simulate")
+            .args(args)
+            .arg("--calibration-truth")
+            .arg(&seed)
+            .args(["--g-sensitivity", "-o"])
+            .arg(p(out))
+            .assert()
+            .success();
+    };
+    sim(&["positions", "--poses", "12"], "poses.csv");
+    let out = inclino()
+        .args(["calibrate", "gsens"])
+        .arg(p("poses.csv"))
+        .arg("--base")
+        .arg(&seed)
+        .arg("-o")
+        .arg(p("gs.toml"))
+        .arg("--json")
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let s = &v["report"]["gyro_g_sensitivity"]["g_sensitivity_deg_s_per_g"];
+    for i in 0..3 {
+        for j in 0..3 {
+            let want = if i == j { 0.1 } else { 0.0 };
+            let got = s[i][j].as_f64().unwrap();
+            assert!((got - want).abs() < 0.015, "S[{i}][{j}] = {got}: {v}");
+        }
+    }
+    // The seed's K and R are kept; the profile loads.
+    let text = std::fs::read_to_string(p("gs.toml")).unwrap();
+    assert!(
+        text.contains("g_sensitivity_deg_s_per_g") && text.contains("58.159"),
+        "{text}"
+    );
+    sim(&["vehicle", "--duration", "120"], "drive.csv");
+    let rmse = |cal: &std::path::Path| {
+        let out = inclino()
+            .arg("evaluate")
+            .arg(p("drive.csv"))
+            .args([
+                "--filter",
+                "vehicle",
+                "--no-speed",
+                "--json",
+                "--calibration",
+            ])
+            .arg(cal)
+            .assert()
+            .success();
+        let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+        v["mean_inclination_rmse_deg"].as_f64().unwrap()
+    };
+    let (plain, with) = (rmse(&seed), rmse(&p("gs.toml")));
+    assert!(with < 0.9 * plain, "with S {with}°, without {plain}°");
+    // Six poses are the least; fewer are refused with what to record.
+    let bad = inclino()
+        .args(["calibrate", "gsens"])
+        .arg(p("drive.csv"))
+        .arg("--base")
+        .arg(&seed)
+        .assert()
+        .failure();
+    let e = String::from_utf8_lossy(&bad.get_output().stderr).to_string();
+    assert!(e.contains("poses") || e.contains("static"), "{e}");
+}
+
+/// `calibrate speed-delay` finds the age of a speed source's fixes from the drive alone: a
+/// simulated drive whose speed column is rewritten as 5 Hz fixes, each 0.2 s old on arrival.
+#[test]
+fn calibrate_speed_delay_finds_the_age_of_gnss_fixes() {
+    let dir = tempfile::tempdir().unwrap();
+    let exact = dir.path().join("exact.csv");
+    inclino()
+        .args(["simulate", "vehicle", "--sensor", "mpu6050-calibrated"])
+        .args(["--duration", "150", "-o"])
+        .arg(&exact)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&exact).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    assert!(header.ends_with(",speed_m_s"), "{header}");
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let t_v: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (r[0].parse().unwrap(), r[r.len() - 1].parse().unwrap()))
+        .collect();
+    let fixes = inclino_sim::speed_sensor::SpeedSensor::gnss().fixes(&t_v, 3);
+    let mut out = header + "\n";
+    for (r, f) in rows.iter().zip(&fixes) {
+        let n = r.len();
+        out += &format!("{},{f}\n", r[..n - 1].join(","));
+    }
+    let gnss = write_tmp(&dir, "gnss.csv", &out);
+    let v = json_of(
+        &inclino()
+            .args(["calibrate", "speed-delay", "--json"])
+            .arg(&gnss)
+            .assert()
+            .success(),
+    );
+    let age = v["speed_delay_s"].as_f64().unwrap();
+    // Measured here: 0.18 s (the fixes are 0.20–0.21 s old; also 0.18 s on the 300 s drive).
+    assert!((0.12..=0.28).contains(&age), "{v}");
+    assert!(v["residual_rms_m_s"].as_f64() < v["residual_rms_at_zero_m_s"].as_f64());
+    // A log without a speed column is refused, naming it and what to do.
+    let e = inclino()
+        .args(["calibrate", "speed-delay"])
+        .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+        .assert()
+        .failure();
+    let e = String::from_utf8_lossy(&e.get_output().stderr).to_string();
+    assert!(e.contains("01_undisturbed") && e.contains("--gnss"), "{e}");
+}
+
+/// `calibrate accel` with one 1e308 sample in a pose wrote K = −1.6e304 and exited 0: a sample
+/// beyond any sensor's range is skipped and reported.
+#[test]
+fn calibration_skips_and_reports_a_sample_beyond_the_sensors_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let pos = dir.path().join("pos.csv");
+    inclino()
+        .args(["simulate", "positions", "-o"])
+        .arg(&pos)
+        .assert()
+        .success();
+    let poses = dir.path().join("pos.json");
+    let text = std::fs::read_to_string(&pos).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // In the middle of a pose.
+    let hold = lines.len() / 12;
+    let mut f: Vec<String> = lines[hold].split(',').map(String::from).collect();
+    f[4] = "1e308".into();
+    lines[hold] = f.join(",");
+    let huge = write_tmp(&dir, "huge.csv", &(lines.join("\n") + "\n"));
+    let fit = |log: &PathBuf| {
+        let a = inclino()
+            .args(["calibrate", "accel"])
+            .arg(log)
+            .arg("--poses")
+            .arg(&poses)
+            .args(["--json"])
+            .assert()
+            .success();
+        (json_of(&a), stderr_of(&a))
+    };
+    let (clean, _) = fit(&pos);
+    let (with_huge, e) = fit(&huge);
+    assert!(
+        e.contains("1 rows not finite or beyond the sensor's range skipped"),
+        "{e}"
+    );
+    let k = |j: &serde_json::Value| {
+        j["profile"]["accelerometer"]["scale"][0][0]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        (k(&clean) - k(&with_huge)).abs() < 1e-3,
+        "{} vs {}",
+        k(&clean),
+        k(&with_huge)
+    );
+}

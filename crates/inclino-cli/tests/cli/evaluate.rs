@@ -1,0 +1,298 @@
+//! `inclino evaluate`: the pinned figures of every filter on the vendored trials and the real drive, the motion profiles, and the settling.
+use super::*;
+
+#[test]
+fn evaluate_pins_the_seed_filter_on_the_vendored_trials() {
+    let files = [
+        "01_undisturbed_slow_rotation_A.csv.gz",
+        "15_undisturbed_fast_translation_A.csv.gz",
+        "24_disturbed_tapping_A.csv.gz",
+    ];
+    let out = inclino()
+        .arg("evaluate")
+        .args(files.iter().map(|f| data(f)))
+        .args(["--filter", "complementary", "--json"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let per_file: Vec<f64> = v["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["inclination_rmse_deg"].as_f64().unwrap())
+        .collect();
+    // Regression values measured with the seed setting (k = 0.05 per step, exponential step,
+    // alignment over 0.5 s); the same code scores 20.22° on all 14 dev trials, as the dataset
+    // notes report for the seed filter. Tolerance: 0.5 % (CPU-independent f64 arithmetic).
+    for (got, want) in per_file.iter().zip([2.7579, 58.9526, 4.1332]) {
+        assert!((got - want).abs() < 0.005 * want, "{got} vs {want}");
+    }
+    let mean = v["mean_inclination_rmse_deg"].as_f64().unwrap();
+    assert!((mean - per_file.iter().sum::<f64>() / 3.0).abs() < 1e-9);
+}
+
+/// The vendored real drive (comma2k19, a car on a highway, the log starting at speed): every
+/// filter pinned, and the vehicle profile with and without the car's CAN speed.
+#[test]
+fn every_filter_is_pinned_on_the_vendored_real_drive() {
+    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
+    let v = json_of(
+        &inclino()
+            .arg("compare")
+            .arg(&drive)
+            .arg("--json")
+            .assert()
+            .success(),
+    );
+    // `compare` feeds the log's CAN speed to the filters that take one (default, vehicle).
+    let pins = [
+        ("vehicle", 0.6657),
+        ("default", 0.9083),
+        ("default:offline", 0.6173),
+        ("madgwick", 2.6875),
+        ("mahony", 2.6855),
+        ("kalman", 3.4123),
+        ("complementary", 3.4717),
+        ("accel-only", 5.3467),
+    ];
+    for (filter, want) in pins {
+        let got = v["files"][0]["inclination_rmse_deg"][filter]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (got - want).abs() <= 0.01 * want,
+            "{filter}: {got} vs {want}"
+        );
+    }
+    // Without a speed, switched on at 8 m/s: the speed comes from the turns and the road's
+    // crests; the vehicle profile still beats every free-platform filter.
+    let v = json_of(
+        &inclino()
+            .arg("evaluate")
+            .arg(&drive)
+            .args(["--motion-profile", "vehicle", "--no-speed", "--json"])
+            .assert()
+            .success(),
+    );
+    let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
+    assert!(
+        (got - 1.2352).abs() <= 0.01 * 1.2352,
+        "vehicle without speed: {got}"
+    );
+}
+
+/// The vehicle profile's 1σ is honest on the real drive: roll and pitch errors within the reported
+/// 2σ for at least 90 % of the scored samples (from 10 s), with and without the CAN speed; and
+/// without a speed, on a highway with hardly a turn, it says it is still initialising.
+#[test]
+fn the_vehicle_profiles_sigma_is_honest_on_the_real_drive() {
+    use inclino_core::angles::EulerZyx;
+    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
+    let truth: Vec<_> = inclino_io::LogReader::open(&drive)
+        .unwrap()
+        .map(|r| r.unwrap())
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    for speed in [true, false] {
+        let out = dir.path().join("out.csv");
+        let mut cmd = inclino();
+        cmd.arg("replay")
+            .arg(&drive)
+            .args(["--motion-profile", "vehicle", "--with-status", "-o"])
+            .arg(&out);
+        if !speed {
+            cmd.arg("--no-speed");
+        }
+        cmd.assert().success();
+        let text = std::fs::read_to_string(&out).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (roll, pitch, sr, sp, init) = (
+            col("roll_deg"),
+            col("pitch_deg"),
+            col("roll_sigma_deg"),
+            col("pitch_sigma_deg"),
+            col("initialising"),
+        );
+        let rows = csv_rows(&text);
+        assert_eq!(rows.len(), truth.len());
+        let (mut within, mut scored, mut initialising) = (0, 0, 0);
+        for (row, rec) in rows.iter().zip(&truth) {
+            if rec.t_s < 10.0 {
+                continue;
+            }
+            let t = EulerZyx::from_quaternion(&rec.truth.unwrap());
+            let dr = (row[roll] - t.roll_rad.to_degrees()).abs();
+            let dp = (row[pitch] - t.pitch_rad.to_degrees()).abs();
+            scored += 1;
+            within += usize::from(dr <= 2.0 * row[sr] && dp <= 2.0 * row[sp]);
+            initialising += usize::from(row[init] > 0.5);
+        }
+        let share = within as f64 / scored as f64;
+        assert!(share >= 0.9, "speed {speed}: {share} within 2σ");
+        if speed {
+            assert_eq!(initialising, 0, "initialising with the CAN speed");
+        } else {
+            assert_eq!(
+                initialising, scored,
+                "the speed is never known without a speed here"
+            );
+        }
+    }
+}
+
+/// Each filter's behaviour pinned on the vendored BROAD trials: inclination RMSE measured with
+/// the shipped defaults (one parameter set for every file), tolerance 1 % (f64 arithmetic is the
+/// same on every x86-64 / aarch64 machine; the slack covers libm differences).
+#[test]
+fn every_filter_is_pinned_on_the_vendored_trials() {
+    let files = [
+        "01_undisturbed_slow_rotation_A.csv.gz",
+        "15_undisturbed_fast_translation_A.csv.gz",
+        "24_disturbed_tapping_A.csv.gz",
+    ];
+    let out = inclino()
+        .arg("compare")
+        .args(files.iter().map(|f| data(f)))
+        .args([
+            "--filters",
+            "default,default:offline,madgwick,mahony,kalman,vehicle",
+            "--json",
+        ])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let pins: [(&str, [f64; 3]); 6] = [
+        ("default", [0.6093, 0.4625, 0.4601]),
+        ("default:offline", [0.4482, 0.3883, 0.3071]),
+        ("madgwick", [0.7223, 3.2661, 1.306]),
+        ("mahony", [0.5948, 6.9934, 0.8693]),
+        ("kalman", [0.784, 0.5748, 0.6409]),
+        // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
+        ("vehicle", [0.9454, 13.076, 0.8553]),
+    ];
+    for (filter, want) in pins {
+        for (i, w) in want.iter().enumerate() {
+            let got = v["files"][i]["inclination_rmse_deg"][filter]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (got - w).abs() <= 0.01 * w,
+                "{filter} on {}: {got} vs {w}",
+                files[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_motion_profile_chooses_what_default_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("drive.csv");
+    inclino()
+        .args(["simulate", "vehicle", "--duration", "60", "-o"])
+        .arg(&log)
+        .assert()
+        .success();
+    let replay = |args: &[&str]| {
+        let a = inclino()
+            .arg("replay")
+            .arg(&log)
+            .args(["--no-speed", "-o", "-"])
+            .args(args)
+            .assert()
+            .success();
+        String::from_utf8(a.get_output().stdout.clone()).unwrap()
+    };
+    let vehicle = replay(&["--filter", "vehicle"]);
+    assert_eq!(replay(&["--motion-profile", "vehicle"]), vehicle);
+    let cfg = dir.path().join("car.toml");
+    std::fs::write(&cfg, "filter = \"default\"\nmotion_profile = \"vehicle\"\n").unwrap();
+    assert_eq!(replay(&["--filter-config", cfg.to_str().unwrap()]), vehicle);
+    assert_eq!(
+        replay(&["--motion-profile", "general"]),
+        replay(&["--filter", "default"])
+    );
+    assert_ne!(replay(&[]), vehicle);
+    let err = |args: &[&str]| {
+        let a = inclino()
+            .arg("replay")
+            .arg(&log)
+            .args(["-o", "-"])
+            .args(args)
+            .assert()
+            .failure();
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    let e = err(&["--filter", "madgwick", "--motion-profile", "vehicle"]);
+    assert!(
+        e.contains("--motion-profile") && e.contains("madgwick"),
+        "{e}"
+    );
+    let e = err(&["--motion-profile", "boat"]);
+    assert!(e.contains("general") && e.contains("vehicle"), "{e}");
+}
+
+/// One corrupt, far-future time stamp froze the rest of a log ("time did not increase" for every
+/// later row) with exit 0; a NaN stamp on the first row disabled `evaluate`'s 10 s settling.
+#[test]
+fn one_corrupt_stamp_costs_a_realignment_and_a_nan_first_stamp_keeps_the_settling() {
+    let dir = tempfile::tempdir().unwrap();
+    let row = |t: &str| Some(format!("{t},0,0,0,0,0,9.81,1,0,0,0"));
+    let clean = write_tmp(&dir, "clean.csv", &static_log(2000, |_, _| None));
+    let jump = write_tmp(
+        &dir,
+        "jump.csv",
+        &static_log(2000, |i, t| {
+            if i == 500 {
+                row("1e9")
+            } else {
+                row(&t.to_string())
+            }
+        }),
+    );
+    let nan_first = write_tmp(
+        &dir,
+        "nan.csv",
+        &static_log(2000, |i, t| {
+            if i == 0 {
+                row("NaN")
+            } else {
+                row(&t.to_string())
+            }
+        }),
+    );
+    let scored = |log: &PathBuf| {
+        let a = inclino()
+            .args(["evaluate", "--json"])
+            .arg(log)
+            .assert()
+            .success();
+        let j = json_of(&a);
+        (
+            j["files"][0]["scored_samples"].as_u64().unwrap(),
+            stderr_of(&a),
+        )
+    };
+    let (n_clean, _) = scored(&clean);
+    let (n_jump, e) = scored(&jump);
+    assert!(e.contains("jump.csv:503: the time resumes"), "{e}");
+    assert!(
+        n_jump + 1 >= n_clean,
+        "the rows after the bad stamp are scored: {n_jump} of {n_clean}"
+    );
+    let (n_nan, e) = scored(&nan_first);
+    assert!(e.contains("not a number"), "{e}");
+    assert!(
+        n_nan <= n_clean,
+        "the first 10 s stay unscored: {n_nan} > {n_clean}"
+    );
+}

@@ -1,0 +1,94 @@
+//! `inclino experiment`: the static drift test and the moving-vehicle test.
+use super::*;
+
+#[test]
+fn experiments_print_json_with_units_in_the_keys() {
+    let v = json_of(
+        &inclino()
+            .args(["experiment", "static", "--duration", "120", "--json"])
+            .assert()
+            .success(),
+    );
+    let f = &v["filters"][0];
+    for k in [
+        "pitch_drift_deg",
+        "roll_drift_rate_deg_s",
+        "pitch_drift_ci95_deg",
+        "pitch_mean_error_deg",
+    ] {
+        assert!(f[k].as_f64().is_some(), "{k}");
+    }
+    let v = json_of(
+        &inclino()
+            .args(["experiment", "vehicle", "--duration", "90", "--json"])
+            .assert()
+            .success(),
+    );
+    let names: Vec<&str> = v["filters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["filter"].as_str().unwrap())
+        .collect();
+    assert!(
+        names.contains(&"accel-only") && names.iter().any(|n| n.starts_with("seed")),
+        "{names:?}"
+    );
+    assert!(v["filters"][0]["pitch_rmse_deg"].as_f64().unwrap() > 0.0);
+    // Any filter setting can be added as a row.
+    let v = json_of(
+        &inclino()
+            .args(["experiment", "vehicle", "--duration", "60", "--json"])
+            .args(["--filter", "kalman", "--param", "rejection=0.3"])
+            .assert()
+            .success(),
+    );
+    assert!(
+        v["filters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f["filter"] == "kalman rejection=0.3"),
+        "{v}"
+    );
+}
+
+#[test]
+fn on_the_simulated_drive_the_vehicle_profile_meets_the_target_and_the_speed_input_improves_it() {
+    let a = inclino()
+        .args(["experiment", "vehicle", "--json"])
+        .assert()
+        .success();
+    let v: serde_json::Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    let row = |name: &str| {
+        v["filters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["filter"] == name)
+            .cloned()
+            .unwrap_or_else(|| panic!("no row `{name}`"))
+    };
+    let get = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    let vehicle = row("default (vehicle profile)");
+    let general = row("default (general profile)");
+    // The target of the issue: pitch and roll RMSE ≤ 0.3°, max ≤ 1°, without any speed input;
+    // the general profile cannot tell a turn from a tilt (several degrees).
+    for k in ["pitch_rmse_deg", "roll_rmse_deg"] {
+        assert!(get(&vehicle, k) <= 0.3, "{k} {}", get(&vehicle, k));
+        assert!(get(&vehicle, k) < 0.2 * get(&general, k), "{k}");
+    }
+    for k in ["pitch_max_deg", "roll_max_deg"] {
+        assert!(get(&vehicle, k) <= 1.0, "{k} {}", get(&vehicle, k));
+    }
+    // With the drive's speed as input, both profiles do better than without.
+    for (profile, without) in [("vehicle", &vehicle), ("general", &general)] {
+        let with = row(&format!("default ({profile} profile) + speed input"));
+        for k in ["inclination_rmse_deg", "pitch_max_deg", "roll_max_deg"] {
+            assert!(get(&with, k) < get(without, k), "{profile} {k}");
+        }
+        for k in ["pitch_rmse_deg", "roll_rmse_deg"] {
+            assert!(get(&with, k) <= 0.3, "{profile} {k} with speed");
+        }
+    }
+}
