@@ -25,7 +25,9 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use crate::accel_dcm::{dcm_from_accel, MIN_SPECIFIC_FORCE_M_S2};
 use crate::alignment::Alignment;
-use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{
+    accel_saturated, reject_sample, Filter, FilterStatus, Restorable, UpdateOutcome,
+};
 use crate::metrics::up_in_body_from_quaternion;
 use crate::param_table::{Param, ParamError, ParamTable};
 use crate::poisson::{Integrator, IntegratorKind, PoissonIntegrator};
@@ -134,20 +136,33 @@ impl ParamTable for ComplementaryParams {
     }
 }
 
-/// The complementary DCM filter; its state is the DCM `C_level_from_body` (held as the unit
-/// quaternion of the same rotation with the exponential integrator, whose steps are rotations:
-/// the same filter, with cheaper products and no re-orthonormalisation).
+/// Everything of the complementary filter that evolves: the DCM `C_level_from_body` (held as the
+/// unit quaternion of the same rotation with the exponential integrator, whose steps are
+/// rotations: the same filter, with cheaper products and no re-orthonormalisation).
+#[derive(Debug, Clone, Copy)]
+pub struct ComplementaryState {
+    /// The attitude with the DCM integrators.
+    pub c_level_from_body: Matrix3<f64>,
+    /// The attitude with the exponential integrator.
+    pub q_level_from_body: UnitQuaternion<f64>,
+    /// Updates since the alignment (for the re-orthonormalisation interval).
+    pub steps: u32,
+    /// The Poisson integrator with what it keeps of the last step.
+    pub integrator: Integrator,
+    /// The initial alignment (mean accelerometer).
+    pub alignment: Alignment,
+    /// The flags of the last update.
+    pub status: FilterStatus,
+}
+
+/// The complementary DCM filter (eqs. 3–5).
 #[derive(Debug, Clone)]
 pub struct Complementary {
     params: ComplementaryParams,
-    c_level_from_body: Matrix3<f64>,
-    /// The state with the exponential integrator.
-    q_level_from_body: UnitQuaternion<f64>,
+    /// Whether the integrator is the exponential one (the state is then the quaternion).
     exponential: bool,
-    steps: u32,
-    integrator: Integrator,
-    alignment: Alignment,
-    status: FilterStatus,
+    state: ComplementaryState,
+    /// The last step's `(dt, gain per step)`, derived from the settings.
     gain_cache: (f64, f64),
 }
 
@@ -156,13 +171,15 @@ impl Complementary {
     pub fn new(params: ComplementaryParams) -> Self {
         Self {
             params,
-            c_level_from_body: Matrix3::identity(),
-            q_level_from_body: UnitQuaternion::identity(),
             exponential: params.integrator == IntegratorKind::Exponential,
-            steps: 0,
-            integrator: params.integrator.build(),
-            alignment: Alignment::new(params.alignment_s),
-            status: FilterStatus::default(),
+            state: ComplementaryState {
+                c_level_from_body: Matrix3::identity(),
+                q_level_from_body: UnitQuaternion::identity(),
+                steps: 0,
+                integrator: params.integrator.build(),
+                alignment: Alignment::new(params.alignment_s),
+                status: FilterStatus::default(),
+            },
             gain_cache: (f64::NAN, 0.0),
         }
     }
@@ -175,19 +192,19 @@ impl Complementary {
     /// The state, `C_level_from_body`.
     pub fn dcm(&self) -> Matrix3<f64> {
         if self.exponential {
-            dcm_from_quaternion(&self.q_level_from_body)
+            dcm_from_quaternion(&self.state.q_level_from_body)
         } else {
-            self.c_level_from_body
+            self.state.c_level_from_body
         }
     }
 
     /// Start from a known attitude instead of aligning (for the accuracy study and tests).
     pub fn set_dcm(&mut self, c_level_from_body: Matrix3<f64>) {
-        self.c_level_from_body = c_level_from_body;
-        self.q_level_from_body = quaternion_from_dcm(&c_level_from_body);
-        self.status.initialising = false;
-        self.alignment = Alignment::new(0.0);
-        let _ = self.alignment.add(&nalgebra::Vector3::z(), 0.0);
+        self.state.c_level_from_body = c_level_from_body;
+        self.state.q_level_from_body = quaternion_from_dcm(&c_level_from_body);
+        self.state.status.initialising = false;
+        self.state.alignment = Alignment::new(0.0);
+        let _ = self.state.alignment.add(&nalgebra::Vector3::z(), 0.0);
     }
 }
 
@@ -216,11 +233,11 @@ impl Complementary {
     #[inline]
     fn update_exponential(&mut self, sample: &ImuSample, dt_s: f64) {
         let k = self.gain_for(dt_s);
-        let q = self.q_level_from_body;
+        let q = self.state.q_level_from_body;
         let dq = quaternion_from_rotation_vector(&(sample.gyro_rad_s * dt_s));
         // Products of unit quaternions stay unit to roundoff: renormalised every 16 steps.
         let q_gyro = UnitQuaternion::new_unchecked(*q.quaternion() * *dq.quaternion());
-        self.q_level_from_body = q_gyro;
+        self.state.q_level_from_body = q_gyro;
         let a = &sample.accel_m_s2;
         let na2 = a.norm_squared();
         // (The sample is finite: `update` has checked.)
@@ -243,7 +260,7 @@ impl Complementary {
                 let (cx, cy) = (f_n.y * cs, -f_n.x * cs);
                 // [cw, cx, cy, 0] ⊗ q_gyro, written out.
                 let (w, x, y, z) = (q_gyro.w, q_gyro.i, q_gyro.j, q_gyro.k);
-                self.q_level_from_body = UnitQuaternion::new_unchecked(Quaternion::new(
+                self.state.q_level_from_body = UnitQuaternion::new_unchecked(Quaternion::new(
                     cw * w - cx * x - cy * y,
                     cw * x + cx * w + cy * z,
                     cw * y - cx * z + cy * w,
@@ -253,20 +270,20 @@ impl Complementary {
                 let s = g * atan_over_t(t2);
                 let corr =
                     quaternion_from_rotation_vector(&Vector3::new(f_n.y * s, -f_n.x * s, 0.0));
-                self.q_level_from_body = product_unit(&corr, &q_gyro);
+                self.state.q_level_from_body = product_unit(&corr, &q_gyro);
             } else {
                 self.large_correction(&q_gyro, a, na2, k);
             }
-            self.status.accel_rejected = false;
-            self.status.accel_weight = 1.0;
+            self.state.status.accel_rejected = false;
+            self.state.status.accel_weight = 1.0;
         } else {
-            self.status.accel_rejected = true;
-            self.status.accel_weight = 0.0;
+            self.state.status.accel_rejected = true;
+            self.state.status.accel_weight = 0.0;
         }
-        self.steps = self.steps.wrapping_add(1);
-        if self.steps.is_multiple_of(16) {
-            self.q_level_from_body =
-                product_unit(&self.q_level_from_body, &UnitQuaternion::identity());
+        self.state.steps = self.state.steps.wrapping_add(1);
+        if self.state.steps.is_multiple_of(16) {
+            self.state.q_level_from_body =
+                product_unit(&self.state.q_level_from_body, &UnitQuaternion::identity());
         }
     }
 
@@ -287,11 +304,11 @@ impl Complementary {
         if sn > 1e-15 {
             let beta = libm::atan2(k * sn, 1.0 - k + k * cs);
             let r = quaternion_from_rotation_vector(&(axis * (beta / sn)));
-            self.q_level_from_body = product_unit(q_gyro, &r);
+            self.state.q_level_from_body = product_unit(q_gyro, &r);
         } else if cs < 0.0 && k > 0.5 {
             // Upside down with a dominant accelerometer: the blend's polar factor is the half turn.
             let r = quaternion_from_rotation_vector(&(orthogonal_unit(&u) * core::f64::consts::PI));
-            self.q_level_from_body = product_unit(q_gyro, &r);
+            self.state.q_level_from_body = product_unit(q_gyro, &r);
         }
     }
 }
@@ -327,6 +344,16 @@ impl Default for Complementary {
     }
 }
 
+impl Restorable for Complementary {
+    type State = ComplementaryState;
+    fn state(&self) -> &ComplementaryState {
+        &self.state
+    }
+    fn restore(&mut self, state: ComplementaryState) {
+        self.state = state;
+    }
+}
+
 impl Filter for Complementary {
     fn name(&self) -> &'static str {
         "complementary"
@@ -336,26 +363,28 @@ impl Filter for Complementary {
         if let Some(skip) = reject_sample(sample, dt_s) {
             return skip;
         }
-        if self.status.initialising {
-            let done = self.alignment.add(&sample.accel_m_s2, dt_s);
-            if let Some(c) = self.alignment.current() {
-                self.c_level_from_body = c;
+        if self.state.status.initialising {
+            let done = self.state.alignment.add(&sample.accel_m_s2, dt_s);
+            if let Some(c) = self.state.alignment.current() {
+                self.state.c_level_from_body = c;
                 if self.exponential {
-                    self.q_level_from_body = quaternion_from_dcm(&c);
+                    self.state.q_level_from_body = quaternion_from_dcm(&c);
                 }
             }
-            self.status.initialising = !done;
-            self.integrator
-                .step(&self.c_level_from_body, &sample.gyro_rad_s, 0.0);
+            self.state.status.initialising = !done;
+            self.state
+                .integrator
+                .step(&self.state.c_level_from_body, &sample.gyro_rad_s, 0.0);
             return UpdateOutcome::Applied;
         }
         if self.exponential {
             self.update_exponential(sample, dt_s);
             return UpdateOutcome::Applied;
         }
-        let c_gyro = self
-            .integrator
-            .step(&self.c_level_from_body, &sample.gyro_rad_s, dt_s);
+        let c_gyro =
+            self.state
+                .integrator
+                .step(&self.state.c_level_from_body, &sample.gyro_rad_s, dt_s);
         let accel = if accel_saturated(&sample.accel_m_s2, self.params.accel_saturation_m_s2) {
             None
         } else {
@@ -364,13 +393,13 @@ impl Filter for Complementary {
         let mut c = match accel {
             Some(c_accel) => {
                 let k = self.params.gain.per_step(dt_s);
-                self.status.accel_rejected = false;
-                self.status.accel_weight = 1.0;
+                self.state.status.accel_rejected = false;
+                self.state.status.accel_weight = 1.0;
                 c_gyro * (1.0 - k) + c_accel * k
             }
             None => {
-                self.status.accel_rejected = true;
-                self.status.accel_weight = 0.0;
+                self.state.status.accel_rejected = true;
+                self.state.status.accel_weight = 0.0;
                 c_gyro
             }
         };
@@ -378,20 +407,20 @@ impl Filter for Complementary {
             // Degenerate blend (cannot happen for k in [0, 1) and rotation inputs): keep the gyro.
             c = c_gyro;
         }
-        self.c_level_from_body = c;
+        self.state.c_level_from_body = c;
         UpdateOutcome::Applied
     }
 
     fn attitude(&self) -> UnitQuaternion<f64> {
         if self.exponential {
-            self.q_level_from_body
+            self.state.q_level_from_body
         } else {
-            quaternion_from_dcm(&self.c_level_from_body)
+            quaternion_from_dcm(&self.state.c_level_from_body)
         }
     }
 
     fn status(&self) -> FilterStatus {
-        self.status
+        self.state.status
     }
 
     fn reset(&mut self) {

@@ -87,6 +87,18 @@ pub trait Filter {
     }
 }
 
+/// A filter whose whole evolving state is one value (Params → State, after VQF): saved from one
+/// filter and restored into a fresh one of the same settings, the run goes on bit for bit as if
+/// it had never stopped (an instrument that restarts where it was, a log processed in parts).
+pub trait Restorable {
+    /// Everything that evolves.
+    type State: Clone;
+    /// The state now.
+    fn state(&self) -> &Self::State;
+    /// Continue from a saved state.
+    fn restore(&mut self, state: Self::State);
+}
+
 /// A filter that takes the vehicle's speed as an input.
 pub trait SpeedAided {
     /// The vehicle's speed along body X for the next sample, m/s: the filter removes the

@@ -30,7 +30,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
 use crate::filter::{
-    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, SpeedAided,
+    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
 };
 use crate::lowpass::Butterworth2;
@@ -113,27 +113,38 @@ pub struct InertialTiltState {
     /// Time since the start, s.
     pub time_s: f64,
     /// Mean-square correction rate (rad/s)², smoothed over `tau_acc_s`.
-    pub correction_ms: f64,
+    pub correction_mean_square: f64,
     /// Variance of the initial alignment error still present, rad² (decays with `tau_acc_s`).
     pub alignment_var: f64,
+    /// The initial alignment (mean accelerometer).
+    pub alignment: Alignment,
+    /// Whether the alignment is done.
+    pub aligned: bool,
+    /// The accelerometer's low-pass, in the frame I.
+    pub acc_lp: Butterworth2<3>,
+    /// The rest detector.
+    pub rest: RestDetector,
+    /// The last unsaturated specific force in I, m/s².
+    pub last_f_i: Vector3<f64>,
+    /// The speed input of this sample and the previous one, m/s (signed by the time direction).
+    pub speed_m_s: Option<(f64, f64)>,
+    /// The flags of the last update.
+    pub status: FilterStatus,
+    /// The previous sample's rate, for the gyro delay's extrapolation, rad/s.
+    pub prev_gyro_rad_s: Option<Vector3<f64>>,
+    /// +1 forward in time, −1 in the offline smoother's backward pass.
+    pub time_sign: f64,
+    /// Bias corrections summed since the last bias update, rad/s, and their count.
+    pub pending_corr: (Vector3<f64>, u32),
 }
 
 /// The default filter.
 #[derive(Debug, Clone)]
 pub struct InertialTilt {
     params: InertialTiltParams,
-    state: InertialTiltState,
-    alignment: Alignment,
-    aligned: bool,
-    acc_lp: Butterworth2<3>,
-    rest: RestDetector,
-    last_f_i: Vector3<f64>,
-    speed_m_s: Option<(f64, f64)>,
-    status: FilterStatus,
-    prev_gyro_rad_s: Option<Vector3<f64>>,
-    time_sign: f64,
+    /// Derived from the settings and the sample time.
     coefficients: StepCoefficients,
-    pending_corr: (Vector3<f64>, u32),
+    state: InertialTiltState,
 }
 
 const INIT_BIAS_SIGMA_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
@@ -150,35 +161,30 @@ impl InertialTilt {
                 bias_var: Vector3::repeat(INIT_BIAS_SIGMA_RAD_S * INIT_BIAS_SIGMA_RAD_S),
                 rest_time_s: 0.0,
                 time_s: 0.0,
-                correction_ms: 0.0,
+                correction_mean_square: 0.0,
                 alignment_var: 0.0,
+                alignment: Alignment::new(params.alignment_s),
+                aligned: false,
+                acc_lp: Butterworth2::new(params.tau_acc_s),
+                rest: RestDetector::new(
+                    params.rest_gyro_deg_s,
+                    params.rest_accel_m_s2,
+                    params.rest_min_s,
+                ),
+                last_f_i: Vector3::zeros(),
+                speed_m_s: None,
+                status: FilterStatus::default(),
+                prev_gyro_rad_s: None,
+                time_sign: 1.0,
+                pending_corr: (Vector3::zeros(), 0),
             },
-            alignment: Alignment::new(params.alignment_s),
-            aligned: false,
-            acc_lp: Butterworth2::new(params.tau_acc_s),
-            rest: RestDetector::new(
-                params.rest_gyro_deg_s,
-                params.rest_accel_m_s2,
-                params.rest_min_s,
-            ),
-            last_f_i: Vector3::zeros(),
-            speed_m_s: None,
-            status: FilterStatus::default(),
-            prev_gyro_rad_s: None,
-            time_sign: 1.0,
             coefficients: StepCoefficients::empty(),
-            pending_corr: (Vector3::zeros(), 0),
         }
     }
 
     /// The settings.
     pub fn params(&self) -> &InertialTiltParams {
         &self.params
-    }
-
-    /// The state.
-    pub fn state(&self) -> &InertialTiltState {
-        &self.state
     }
 
     /// Start with a known gyro bias (rad/s), e.g. from a previous run or the other pass of the
@@ -194,16 +200,16 @@ impl InertialTilt {
     /// pass, the body moves along −X: the input is negated, as in the vehicle filter.)
     pub fn set_speed(&mut self, speed_m_s: f64) {
         if crate::sample::plausible_speed(speed_m_s) && self.params.use_speed {
-            let speed_m_s = self.time_sign * speed_m_s;
-            let prev = self.speed_m_s.map_or(speed_m_s, |(v, _)| v);
-            self.speed_m_s = Some((speed_m_s, prev));
+            let speed_m_s = self.state.time_sign * speed_m_s;
+            let prev = self.state.speed_m_s.map_or(speed_m_s, |(v, _)| v);
+            self.state.speed_m_s = Some((speed_m_s, prev));
         }
     }
 
     #[inline(always)]
     fn update_rest(&mut self, s: &ImuSample, dt: f64) -> bool {
-        let at_rest = self.rest.update(&s.gyro_rad_s, &s.accel_m_s2, dt);
-        self.state.rest_time_s = self.rest.steady_s();
+        let at_rest = self.state.rest.update(&s.gyro_rad_s, &s.accel_m_s2, dt);
+        self.state.rest_time_s = self.state.rest.steady_s();
         at_rest
     }
 }
@@ -316,7 +322,8 @@ impl InertialTilt {
         co: &StepCoefficients,
     ) {
         let st = &mut self.state;
-        st.correction_ms += (corr_rate.norm_squared() - st.correction_ms) * co.k_confidence;
+        st.correction_mean_square +=
+            (corr_rate.norm_squared() - st.correction_mean_square) * co.k_confidence;
         // Decays to nothing within a minute; flushed to zero once negligible, before it reaches
         // the subnormal range, where `x · keep` rounds back to `x` and every later sample would
         // pay the processor's slow path for subnormal numbers (it made long logs 1.6× slower).
@@ -325,10 +332,10 @@ impl InertialTilt {
         } else {
             0.0
         };
-        self.status.initialising = st.time_s < self.params.tau_acc_s;
-        self.status.at_rest = at_rest;
-        self.status.accel_rejected = rejected;
-        self.status.accel_weight = if rejected { 0.0 } else { 1.0 };
+        self.state.status.initialising = st.time_s < self.params.tau_acc_s;
+        self.state.status.at_rest = at_rest;
+        self.state.status.accel_rejected = rejected;
+        self.state.status.accel_weight = if rejected { 0.0 } else { 1.0 };
     }
 }
 
@@ -344,34 +351,35 @@ impl Filter for InertialTilt {
         let p = self.params;
         let rejected = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         let st = &mut self.state;
-        if !self.aligned {
-            let done = self.alignment.add(&sample.accel_m_s2, dt_s);
-            if let Some(c) = self.alignment.current() {
+        if !st.aligned {
+            let done = st.alignment.add(&sample.accel_m_s2, dt_s);
+            if let Some(c) = st.alignment.current() {
                 st.q_gyr = quaternion_from_dcm(&c);
             }
-            self.aligned = done;
-            self.status.initialising = true;
+            st.aligned = done;
+            st.status.initialising = true;
             if done {
                 // Aligning in motion mistakes acceleration for gravity: the error is about the
                 // deviation of |f| from g, in radians, plus a 0.5° floor.
-                let mean = self.alignment.mean_m_s2().unwrap_or(sample.accel_m_s2);
+                let mean = st.alignment.mean_m_s2().unwrap_or(sample.accel_m_s2);
                 let dev = (mean.norm() - STANDARD_GRAVITY_M_S2) / STANDARD_GRAVITY_M_S2;
                 st.alignment_var = dev * dev
                     + sq(0.5f64.to_radians())
                     + if st.rest_time_s > 0.0 { 0.0 } else { 0.05 };
                 let f_i = st.q_gyr * sample.accel_m_s2;
-                self.acc_lp.reset_to(f_i.into(), 1e-3);
-                self.last_f_i = f_i;
+                st.acc_lp.reset_to(f_i.into(), 1e-3);
+                st.last_f_i = f_i;
             }
             let _ = self.update_rest(sample, dt_s);
             return UpdateOutcome::Applied;
         }
         // 1. Strapdown with the bias removed and the gyro's delay compensated.
         let prev = self
+            .state
             .prev_gyro_rad_s
             .replace(sample.gyro_rad_s)
             .unwrap_or(sample.gyro_rad_s);
-        let co = *self.coefficients.for_dt(dt_s, &p, self.time_sign);
+        let co = *self.coefficients.for_dt(dt_s, &p, self.state.time_sign);
         let raw = sample.gyro_rad_s + (sample.gyro_rad_s - prev) * co.lead;
         let st = &mut self.state;
         st.time_s += dt_s;
@@ -381,19 +389,19 @@ impl Filter for InertialTilt {
         // 2. Specific force in the almost-inertial frame, low-passed; a rejected sample repeats
         //    the last accepted one so the filter's memory of the acceleration stays balanced.
         let mut f_b = sample.accel_m_s2;
-        if let Some((v, v_prev)) = self.speed_m_s.take() {
+        if let Some((v, v_prev)) = st.speed_m_s.take() {
             // Remove the vehicle's own acceleration: f = [v̇, v ω_z, −v ω_y] + g up.
             let v_dot = (v - v_prev) * co.inv_dt;
             f_b -= Vector3::new(v_dot, v * w.z, -v * w.y);
-            self.speed_m_s = Some((v, v));
+            st.speed_m_s = Some((v, v));
         }
         let f_i = if rejected {
-            self.last_f_i
+            st.last_f_i
         } else {
             rotate(&st.q_gyr, &f_b)
         };
-        self.last_f_i = f_i;
-        let f_lp = Vector3::from(self.acc_lp.step(f_i.into(), dt_s));
+        st.last_f_i = f_i;
+        let f_lp = Vector3::from(st.acc_lp.step(f_i.into(), dt_s));
         // 3. Turn the filtered specific force onto the vertical.
         let f_e = rotate(&st.q_inc, &f_lp);
         let correction = if f_e.z > 0.0 && f_e.x * f_e.x + f_e.y * f_e.y < f_e.z * f_e.z {
@@ -414,23 +422,23 @@ impl Filter for InertialTilt {
         let clip = p.bias_clip_deg_s.to_radians();
         if at_rest {
             let k = co.k_rest;
-            let g = self.rest.mean_gyro_rad_s();
+            let g = st.rest.mean_gyro_rad_s();
             st.bias_rad_s += (g - st.bias_rad_s) * k;
             // Variance of a mean over rest_bias_tau_s of white noise, floor (0.01 °/s)².
             let noise = p.gyro_noise_deg_s_rt_hz.to_radians();
             let target = noise * noise / (2.0 * p.rest_bias_tau_s) + 3e-8;
             st.bias_var += (Vector3::repeat(target) - st.bias_var) * k;
-            self.pending_corr = (Vector3::zeros(), 0);
+            st.pending_corr = (Vector3::zeros(), 0);
         } else if p.motion_bias_tau_s > 0.0 && corrected {
             // The bias changes over minutes: the correction is summed and applied every
             // BIAS_DECIMATION samples (one rotation to body axes instead of one per sample).
-            self.pending_corr.0 += corr_rate;
-            self.pending_corr.1 += 1;
-            if self.pending_corr.1 < BIAS_DECIMATION {
+            st.pending_corr.0 += corr_rate;
+            st.pending_corr.1 += 1;
+            if st.pending_corr.1 < BIAS_DECIMATION {
                 self.finish_status(at_rest, rejected, &corr_rate, &co);
                 return UpdateOutcome::Applied;
             }
-            let (sum, count) = core::mem::replace(&mut self.pending_corr, (Vector3::zeros(), 0));
+            let (sum, count) = core::mem::replace(&mut st.pending_corr, (Vector3::zeros(), 0));
             let k = co.k_motion;
             let dt_s = dt_s * f64::from(count);
             let q = product_unit(&st.q_inc, &st.q_gyr);
@@ -460,24 +468,26 @@ impl Filter for InertialTilt {
         let arw = p.gyro_noise_deg_s_rt_hz.to_radians();
         let floor = p.accel_bias_floor_m_s2 / STANDARD_GRAVITY_M_S2;
         let t = p.tau_acc_s;
-        let common =
-            arw * arw * t / 2.0 + floor * floor + st.correction_ms * t * t + st.alignment_var;
+        let common = arw * arw * t / 2.0
+            + floor * floor
+            + st.correction_mean_square * t * t
+            + st.alignment_var;
         FilterStatus {
             roll_sigma_rad: libm::sqrt(common + st.bias_var.x * t * t),
             pitch_sigma_rad: libm::sqrt(common + st.bias_var.y * t * t),
-            ..self.status
+            ..self.state.status
         }
     }
 
     fn reset(&mut self) {
-        let sign = self.time_sign;
+        let sign = self.state.time_sign;
         let bias = self.state.bias_rad_s;
         let var = self.state.bias_var;
         *self = Self::new(self.params);
         // The gyro bias survives a re-alignment: it is a property of the sensor, not the motion.
         self.state.bias_rad_s = bias;
         self.state.bias_var = var;
-        self.time_sign = sign;
+        self.state.time_sign = sign;
     }
 
     fn speed_aided(&self) -> Option<&dyn SpeedAided> {
@@ -498,6 +508,16 @@ impl Filter for InertialTilt {
 
     fn time_reversible_mut(&mut self) -> Option<&mut dyn TimeReversible> {
         Some(self)
+    }
+}
+
+impl Restorable for InertialTilt {
+    type State = InertialTiltState;
+    fn state(&self) -> &InertialTiltState {
+        &self.state
+    }
+    fn restore(&mut self, state: InertialTiltState) {
+        self.state = state;
     }
 }
 
@@ -523,7 +543,7 @@ impl BiasEstimating for InertialTilt {
 
 impl TimeReversible for InertialTilt {
     fn set_time_reversed(&mut self, reversed: bool) {
-        self.time_sign = if reversed { -1.0 } else { 1.0 };
+        self.state.time_sign = if reversed { -1.0 } else { 1.0 };
     }
 }
 
@@ -563,7 +583,7 @@ mod tests {
         let st = f.state();
         let values = [
             st.alignment_var,
-            st.correction_ms,
+            st.correction_mean_square,
             st.rest_time_s,
             st.time_s,
         ]

@@ -23,7 +23,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
 use crate::filter::{
-    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, UpdateOutcome,
+    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, UpdateOutcome,
 };
 use crate::lowpass::Butterworth2;
 use crate::metrics::up_in_body_from_quaternion;
@@ -77,20 +77,54 @@ impl Default for KalmanParams {
     }
 }
 
-/// The Kalman filter's state.
+/// What the Kalman filter derives once from its settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KalmanCoefficients {
+    /// Gyro white-noise density, rad/s/√Hz.
+    pub gyro_noise_rad_s_rt_hz: f64,
+    /// Gyro bias random walk, rad/s/√s.
+    pub bias_walk_rad_s_rt_s: f64,
+}
+
+impl KalmanCoefficients {
+    /// From the settings.
+    pub fn new(params: &KalmanParams) -> Self {
+        Self {
+            gyro_noise_rad_s_rt_hz: params.gyro_noise_deg_s_rt_hz.to_radians(),
+            bias_walk_rad_s_rt_s: params.bias_walk_deg_s_rt_s.to_radians(),
+        }
+    }
+}
+
+/// Everything of the Kalman filter that evolves.
+#[derive(Debug, Clone)]
+pub struct KalmanState {
+    /// Attitude, body → level.
+    pub q: UnitQuaternion<f64>,
+    /// Gyro bias, rad/s.
+    pub bias_rad_s: Vector3<f64>,
+    /// Error covariance of `[δθ (body), δb]`.
+    pub p: M6,
+    /// The initial alignment (mean accelerometer).
+    pub alignment: Alignment,
+    /// Whether the alignment is done.
+    pub aligned: bool,
+    /// The flags of the last update.
+    pub status: FilterStatus,
+    /// The gyro-only attitude the accelerometer prefilter runs in.
+    pub q_gyr: UnitQuaternion<f64>,
+    /// The accelerometer prefilter (in the gyro frame).
+    pub prefilter: Butterworth2<3>,
+    /// The last unsaturated specific force in the prefilter's frame.
+    pub last_f_i: Option<Vector3<f64>>,
+}
+
+/// The Kalman filter.
 #[derive(Debug, Clone)]
 pub struct Kalman {
     params: KalmanParams,
-    q: UnitQuaternion<f64>,
-    bias_rad_s: Vector3<f64>,
-    p: M6,
-    alignment: Alignment,
-    aligned: bool,
-    status: FilterStatus,
-    q_gyr: UnitQuaternion<f64>,
-    prefilter: Butterworth2<3>,
-    /// The last unsaturated specific force in the prefilter's frame.
-    last_f_i: Option<Vector3<f64>>,
+    coefficients: KalmanCoefficients,
+    state: KalmanState,
 }
 
 impl Kalman {
@@ -105,21 +139,24 @@ impl Kalman {
         }
         Self {
             params,
-            q: UnitQuaternion::identity(),
-            bias_rad_s: Vector3::zeros(),
-            p,
-            alignment: Alignment::new(params.alignment_s),
-            aligned: false,
-            status: FilterStatus::default(),
-            q_gyr: UnitQuaternion::identity(),
-            prefilter: Butterworth2::new(params.accel_prefilter_tau_s),
-            last_f_i: None,
+            coefficients: KalmanCoefficients::new(&params),
+            state: KalmanState {
+                q: UnitQuaternion::identity(),
+                bias_rad_s: Vector3::zeros(),
+                p,
+                alignment: Alignment::new(params.alignment_s),
+                aligned: false,
+                status: FilterStatus::default(),
+                q_gyr: UnitQuaternion::identity(),
+                prefilter: Butterworth2::new(params.accel_prefilter_tau_s),
+                last_f_i: None,
+            },
         }
     }
 
     /// The error covariance (δθ, δb).
     pub fn covariance(&self) -> &M6 {
-        &self.p
+        &self.state.p
     }
 }
 
@@ -132,29 +169,29 @@ impl Filter for Kalman {
         if let Some(skip) = reject_sample(sample, dt_s) {
             return skip;
         }
-        if !self.aligned {
-            self.aligned = self.alignment.add(&sample.accel_m_s2, dt_s);
-            if let Some(c) = self.alignment.current() {
-                self.q = crate::rotation::quaternion_from_dcm(&c);
+        if !self.state.aligned {
+            self.state.aligned = self.state.alignment.add(&sample.accel_m_s2, dt_s);
+            if let Some(c) = self.state.alignment.current() {
+                self.state.q = crate::rotation::quaternion_from_dcm(&c);
             }
-            self.status.initialising = !self.aligned;
+            self.state.status.initialising = !self.state.aligned;
             return UpdateOutcome::Applied;
         }
         let pr = &self.params;
         // Predict.
-        let w = sample.gyro_rad_s - self.bias_rad_s;
+        let w = sample.gyro_rad_s - self.state.bias_rad_s;
         let dq = *quaternion_from_rotation_vector(&(w * dt_s)).quaternion();
-        self.q = UnitQuaternion::new_normalize(*self.q.quaternion() * dq);
-        self.q_gyr = UnitQuaternion::new_normalize(*self.q_gyr.quaternion() * dq);
+        self.state.q = UnitQuaternion::new_normalize(*self.state.q.quaternion() * dq);
+        self.state.q_gyr = UnitQuaternion::new_normalize(*self.state.q_gyr.quaternion() * dq);
         let saturated = accel_saturated(&sample.accel_m_s2, pr.accel_saturation_m_s2);
         let f_body = if pr.accel_prefilter_tau_s > 0.0 {
-            let f_i = match (saturated, self.last_f_i) {
+            let f_i = match (saturated, self.state.last_f_i) {
                 (true, Some(last)) => last,
-                _ => self.q_gyr * sample.accel_m_s2,
+                _ => self.state.q_gyr * sample.accel_m_s2,
             };
-            self.last_f_i = Some(f_i);
-            let lp = Vector3::from(self.prefilter.step(f_i.into(), dt_s));
-            self.q_gyr.inverse() * lp
+            self.state.last_f_i = Some(f_i);
+            let lp = Vector3::from(self.state.prefilter.step(f_i.into(), dt_s));
+            self.state.q_gyr.inverse() * lp
         } else {
             sample.accel_m_s2
         };
@@ -164,14 +201,16 @@ impl Filter for Kalman {
         phi.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
         phi.fixed_view_mut::<3, 3>(0, 3)
             .copy_from(&(-Matrix3::identity() * dt_s));
-        let sg = pr.gyro_noise_deg_s_rt_hz.to_radians();
-        let sb = pr.bias_walk_deg_s_rt_s.to_radians();
+        let (sg, sb) = (
+            self.coefficients.gyro_noise_rad_s_rt_hz,
+            self.coefficients.bias_walk_rad_s_rt_s,
+        );
         let mut q = M6::zeros();
         for i in 0..3 {
             q[(i, i)] = sg * sg * dt_s;
             q[(i + 3, i + 3)] = sb * sb * dt_s;
         }
-        self.p = phi * self.p * phi.transpose() + q;
+        self.state.p = phi * self.state.p * phi.transpose() + q;
         // Update with the accelerometer direction.
         let n = f_body.norm();
         let g = crate::STANDARD_GRAVITY_M_S2;
@@ -181,59 +220,60 @@ impl Filter for Kalman {
             f64::INFINITY
         };
         let use_acc = dev <= pr.rejection && !saturated;
-        self.status.accel_rejected = !use_acc;
+        self.state.status.accel_rejected = !use_acc;
         if use_acc {
             let z = f_body / n;
-            let v = up_in_body_from_quaternion(&self.q);
+            let v = up_in_body_from_quaternion(&self.state.q);
             let mut h = M36::zeros();
             h.fixed_view_mut::<3, 3>(0, 0).copy_from(&skew(&v));
             let sigma = pr.accel_noise_rad + pr.disturbance_gain * dev;
             let r = Matrix3::identity() * (sigma * sigma);
-            let s = h * self.p * h.transpose() + r;
+            let s = h * self.state.p * h.transpose() + r;
             if let Some(s_inv) = s.try_inverse() {
-                let k: M63 = self.p * h.transpose() * s_inv;
+                let k: M63 = self.state.p * h.transpose() * s_inv;
                 let dx: SVector<f64, 6> = k * (z - v);
                 let dth = Vector3::new(dx[0], dx[1], dx[2]);
-                self.q = UnitQuaternion::new_normalize(
-                    *self.q.quaternion() * *quaternion_from_rotation_vector(&dth).quaternion(),
+                self.state.q = UnitQuaternion::new_normalize(
+                    *self.state.q.quaternion()
+                        * *quaternion_from_rotation_vector(&dth).quaternion(),
                 );
-                self.bias_rad_s += Vector3::new(dx[3], dx[4], dx[5]);
+                self.state.bias_rad_s += Vector3::new(dx[3], dx[4], dx[5]);
                 let ikh = M6::identity() - k * h;
-                self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
+                self.state.p = ikh * self.state.p * ikh.transpose() + k * r * k.transpose();
             }
-            self.status.accel_weight = {
+            self.state.status.accel_weight = {
                 let r = pr.accel_noise_rad / sigma;
                 r * r
             };
         } else {
-            self.status.accel_weight = 0.0;
+            self.state.status.accel_weight = 0.0;
         }
-        self.p = (self.p + self.p.transpose()) * 0.5;
-        if !self.p.iter().all(|v| v.is_finite()) {
+        self.state.p = (self.state.p + self.state.p.transpose()) * 0.5;
+        if !self.state.p.iter().all(|v| v.is_finite()) {
             // Numerical breakdown (absurd input): start the covariance over, keep the estimate.
-            self.p = Self::new(self.params).p;
+            self.state.p = Self::new(self.params).state.p;
         }
         // Roll/pitch 1σ: the body-frame error's components about the level x and y axes.
-        let c = self.q.to_rotation_matrix().into_inner();
-        let pt = c * self.p.fixed_view::<3, 3>(0, 0) * c.transpose();
-        self.status.roll_sigma_rad = libm::sqrt(pt[(0, 0)].max(0.0));
-        self.status.pitch_sigma_rad = libm::sqrt(pt[(1, 1)].max(0.0));
-        self.status.initialising = false;
+        let c = self.state.q.to_rotation_matrix().into_inner();
+        let pt = c * self.state.p.fixed_view::<3, 3>(0, 0) * c.transpose();
+        self.state.status.roll_sigma_rad = libm::sqrt(pt[(0, 0)].max(0.0));
+        self.state.status.pitch_sigma_rad = libm::sqrt(pt[(1, 1)].max(0.0));
+        self.state.status.initialising = false;
         UpdateOutcome::Applied
     }
 
     fn attitude(&self) -> UnitQuaternion<f64> {
-        self.q
+        self.state.q
     }
 
     fn status(&self) -> FilterStatus {
-        self.status
+        self.state.status
     }
 
     fn reset(&mut self) {
-        let b = self.bias_rad_s;
+        let b = self.state.bias_rad_s;
         *self = Self::new(self.params);
-        self.bias_rad_s = b;
+        self.state.bias_rad_s = b;
     }
 
     fn bias_estimating(&self) -> Option<&dyn BiasEstimating> {
@@ -245,15 +285,25 @@ impl Filter for Kalman {
     }
 }
 
+impl Restorable for Kalman {
+    type State = KalmanState;
+    fn state(&self) -> &KalmanState {
+        &self.state
+    }
+    fn restore(&mut self, state: KalmanState) {
+        self.state = state;
+    }
+}
+
 impl BiasEstimating for Kalman {
     fn gyro_bias(&self) -> Vector3<f64> {
-        self.bias_rad_s
+        self.state.bias_rad_s
     }
 
     fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
-        self.bias_rad_s = bias_rad_s;
+        self.state.bias_rad_s = bias_rad_s;
         for i in 3..6 {
-            self.p[(i, i)] = sigma_rad_s * sigma_rad_s;
+            self.state.p[(i, i)] = sigma_rad_s * sigma_rad_s;
         }
     }
 }

@@ -10,7 +10,9 @@
 use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
 
 use crate::alignment::attitude_from_one_sample;
-use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{
+    accel_saturated, reject_sample, Filter, FilterStatus, Restorable, UpdateOutcome,
+};
 use crate::param_table::Param;
 use crate::sample::ImuSample;
 
@@ -33,13 +35,22 @@ impl Default for MadgwickParams {
     }
 }
 
+/// Everything of the Madgwick filter that evolves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MadgwickState {
+    /// Attitude, body → level (kept unit by the update).
+    pub q: Quaternion<f64>,
+    /// Whether the first accelerometer sample has set the attitude.
+    pub initialised: bool,
+    /// The flags of the last update.
+    pub status: FilterStatus,
+}
+
 /// The Madgwick filter.
 #[derive(Debug, Clone)]
 pub struct Madgwick {
     params: MadgwickParams,
-    q: Quaternion<f64>,
-    initialised: bool,
-    status: FilterStatus,
+    state: MadgwickState,
 }
 
 impl Madgwick {
@@ -47,10 +58,22 @@ impl Madgwick {
     pub fn new(params: MadgwickParams) -> Self {
         Self {
             params,
-            q: Quaternion::identity(),
-            initialised: false,
-            status: FilterStatus::default(),
+            state: MadgwickState {
+                q: Quaternion::identity(),
+                initialised: false,
+                status: FilterStatus::default(),
+            },
         }
+    }
+}
+
+impl Restorable for Madgwick {
+    type State = MadgwickState;
+    fn state(&self) -> &MadgwickState {
+        &self.state
+    }
+    fn restore(&mut self, state: MadgwickState) {
+        self.state = state;
     }
 }
 
@@ -63,11 +86,11 @@ impl Filter for Madgwick {
         if let Some(skip) = reject_sample(sample, dt_s) {
             return skip;
         }
-        if !self.initialised {
+        if !self.state.initialised {
             if let Some(q) = attitude_from_one_sample(&sample.accel_m_s2) {
-                self.q = *q.quaternion();
-                self.initialised = true;
-                self.status.initialising = false;
+                self.state.q = *q.quaternion();
+                self.state.initialised = true;
+                self.state.status.initialising = false;
             }
             return UpdateOutcome::Applied;
         }
@@ -75,7 +98,7 @@ impl Filter for Madgwick {
         if w.norm_squared() == 0.0 {
             return UpdateOutcome::Applied;
         }
-        let q = self.q;
+        let q = self.state.q;
         let mut q_dot = q * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
         let saturated = accel_saturated(&sample.accel_m_s2, self.params.accel_saturation_m_s2);
         let a_norm = if saturated {
@@ -83,8 +106,8 @@ impl Filter for Madgwick {
         } else {
             sample.accel_m_s2.norm()
         };
-        self.status.accel_rejected = a_norm <= 0.0;
-        self.status.accel_weight = if a_norm > 0.0 { 1.0 } else { 0.0 };
+        self.state.status.accel_rejected = a_norm <= 0.0;
+        self.state.status.accel_weight = if a_norm > 0.0 { 1.0 } else { 0.0 };
         if a_norm > 0.0 {
             let a = sample.accel_m_s2 / a_norm;
             let n = q.norm();
@@ -112,17 +135,17 @@ impl Filter for Madgwick {
         let next = q + q_dot * dt_s;
         let n = next.norm();
         if n > 0.0 && n.is_finite() {
-            self.q = next / n;
+            self.state.q = next / n;
         }
         UpdateOutcome::Applied
     }
 
     fn attitude(&self) -> UnitQuaternion<f64> {
-        UnitQuaternion::new_unchecked(self.q)
+        UnitQuaternion::new_unchecked(self.state.q)
     }
 
     fn status(&self) -> FilterStatus {
-        self.status
+        self.state.status
     }
 
     fn reset(&mut self) {

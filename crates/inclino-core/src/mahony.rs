@@ -7,7 +7,9 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::attitude_from_one_sample;
-use crate::filter::{accel_saturated, reject_sample, Filter, FilterStatus, UpdateOutcome};
+use crate::filter::{
+    accel_saturated, reject_sample, Filter, FilterStatus, Restorable, UpdateOutcome,
+};
 use crate::metrics::up_in_body_from_quaternion;
 use crate::param_table::Param;
 use crate::rotation::quaternion_from_rotation_vector;
@@ -43,14 +45,24 @@ impl Default for MahonyParams {
     }
 }
 
-/// The Mahony filter; state: `q` and the integral term.
+/// Everything of the Mahony filter that evolves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MahonyState {
+    /// Attitude, body → level.
+    pub q: UnitQuaternion<f64>,
+    /// The integral feedback, rad/s (minus the gyro bias it has learnt).
+    pub integral_rad_s: Vector3<f64>,
+    /// Whether the first accelerometer sample has set the attitude.
+    pub initialised: bool,
+    /// The flags of the last update.
+    pub status: FilterStatus,
+}
+
+/// The Mahony filter.
 #[derive(Debug, Clone)]
 pub struct Mahony {
     params: MahonyParams,
-    q: UnitQuaternion<f64>,
-    integral_rad_s: Vector3<f64>,
-    initialised: bool,
-    status: FilterStatus,
+    state: MahonyState,
 }
 
 impl Mahony {
@@ -58,11 +70,23 @@ impl Mahony {
     pub fn new(params: MahonyParams) -> Self {
         Self {
             params,
-            q: UnitQuaternion::identity(),
-            integral_rad_s: Vector3::zeros(),
-            initialised: false,
-            status: FilterStatus::default(),
+            state: MahonyState {
+                q: UnitQuaternion::identity(),
+                integral_rad_s: Vector3::zeros(),
+                initialised: false,
+                status: FilterStatus::default(),
+            },
         }
+    }
+}
+
+impl Restorable for Mahony {
+    type State = MahonyState;
+    fn state(&self) -> &MahonyState {
+        &self.state
+    }
+    fn restore(&mut self, state: MahonyState) {
+        self.state = state;
     }
 }
 
@@ -75,11 +99,11 @@ impl Filter for Mahony {
         if let Some(skip) = reject_sample(sample, dt_s) {
             return skip;
         }
-        if !self.initialised {
+        if !self.state.initialised {
             if let Some(q) = attitude_from_one_sample(&sample.accel_m_s2) {
-                self.q = q;
-                self.initialised = true;
-                self.status.initialising = false;
+                self.state.q = q;
+                self.state.initialised = true;
+                self.state.status.initialising = false;
             }
             return UpdateOutcome::Applied;
         }
@@ -91,27 +115,27 @@ impl Filter for Mahony {
         let mut e = Vector3::zeros();
         if use_acc {
             let a = sample.accel_m_s2 / n;
-            let v = up_in_body_from_quaternion(&self.q);
+            let v = up_in_body_from_quaternion(&self.state.q);
             e = a.cross(&v);
             let lim = self.params.integral_limit_deg_s.to_radians();
-            self.integral_rad_s =
-                (self.integral_rad_s + e * (self.params.ki * dt_s)).map(|x| x.clamp(-lim, lim));
+            self.state.integral_rad_s = (self.state.integral_rad_s + e * (self.params.ki * dt_s))
+                .map(|x| x.clamp(-lim, lim));
         }
-        self.status.accel_rejected = !use_acc;
-        self.status.accel_weight = if use_acc { 1.0 } else { 0.0 };
-        let w = sample.gyro_rad_s + e * self.params.kp + self.integral_rad_s;
-        self.q = UnitQuaternion::new_normalize(
-            *self.q.quaternion() * *quaternion_from_rotation_vector(&(w * dt_s)).quaternion(),
+        self.state.status.accel_rejected = !use_acc;
+        self.state.status.accel_weight = if use_acc { 1.0 } else { 0.0 };
+        let w = sample.gyro_rad_s + e * self.params.kp + self.state.integral_rad_s;
+        self.state.q = UnitQuaternion::new_normalize(
+            *self.state.q.quaternion() * *quaternion_from_rotation_vector(&(w * dt_s)).quaternion(),
         );
         UpdateOutcome::Applied
     }
 
     fn attitude(&self) -> UnitQuaternion<f64> {
-        self.q
+        self.state.q
     }
 
     fn status(&self) -> FilterStatus {
-        self.status
+        self.state.status
     }
 
     fn reset(&mut self) {
@@ -122,7 +146,7 @@ impl Filter for Mahony {
 impl Mahony {
     /// The gyro bias that the integral feedback has learnt, rad/s (its negation).
     pub fn gyro_bias(&self) -> Vector3<f64> {
-        -self.integral_rad_s
+        -self.state.integral_rad_s
     }
 }
 

@@ -52,7 +52,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
 use crate::filter::{
-    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, SpeedAided,
+    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
 };
 use crate::param_table::Param;
@@ -235,7 +235,7 @@ type Cov = SMatrix<f64, N, N>;
 type Row = SVector<f64, N>;
 
 /// Everything that evolves, inspectable.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct VehicleTiltState {
     /// Attitude, body → level.
     pub q: UnitQuaternion<f64>,
@@ -249,7 +249,7 @@ pub struct VehicleTiltState {
     /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad)]`.
     pub covariance: Cov,
     /// Mean square of the lateral residual over `lateral_adapt_s`, (m/s²)².
-    pub lateral_residual_ms: f64,
+    pub lateral_residual_mean_square: f64,
     /// Sum of the squared speed-input residuals (input − the estimate it was compared with),
     /// (m/s)², and their count: their mean is smallest at the input's true age, which is how
     /// `inclino calibrate speed-delay` finds `speed_delay_s`.
@@ -271,6 +271,32 @@ pub struct VehicleTiltState {
     /// acceleration `ω̇_z`, low-passed, 90° late at high frequencies (so the sensor's vibration,
     /// which the gyro sees a sample late, does not correlate with it).
     pub yaw_rate_lp: [f64; 2],
+    /// The initial alignment (mean accelerometer).
+    pub alignment: Alignment,
+    /// Whether the alignment is done.
+    pub aligned: bool,
+    /// The rest detector.
+    pub rest: RestDetector,
+    /// The current rest's mean specific force and exit threshold (see `rest_exit_m_s2`).
+    rest_reference: Option<RestReference>,
+    /// Sums of squared accelerometer ((m/s²)²) and gyro ((rad/s)²) deviations from their means
+    /// while steady, and their count.
+    steady_scatter: (f64, f64, u32),
+    /// The accelerometer and gyro low-passed over [`REST_EXIT_TAU_S`], for the rest's exit
+    /// test (an idling engine's 30 Hz shaking averages out; a pull-away does not).
+    exit_lp: (Vector3<f64>, Vector3<f64>),
+    /// The speed input for the next sample, m/s.
+    pub speed_input_m_s: Option<f64>,
+    /// The rest's windows, used one late.
+    rest_windows: RestWindows,
+    /// Whether the speed has been known (1σ below [`SPEED_KNOWN_SIGMA_M_S`]) since the start.
+    pub speed_known: bool,
+    /// Recent speed estimates, for a late speed input (`speed_delay_s`).
+    speed_history: SpeedHistory,
+    /// +1 forward in time, −1 in the offline smoother's backward pass.
+    pub time_sign: f64,
+    /// The flags of the last update.
+    pub status: FilterStatus,
 }
 
 /// Time constant of the low-pass of the lateral residual that measures the model's error, s.
@@ -444,31 +470,34 @@ impl SpeedHistory {
     }
 }
 
+/// What the filter derives once from its settings (radians for the degrees of the settings).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleTiltCoefficients {
+    /// Gyro white-noise density, rad/s/√Hz.
+    pub gyro_noise_rad_s_rt_hz: f64,
+    /// Gyro bias random walk, rad/s/√s.
+    pub bias_walk_rad_s_rt_s: f64,
+    /// The rest's gyro exit threshold, squared, (rad/s)².
+    pub rest_exit_gyro_sq: f64,
+}
+
+impl VehicleTiltCoefficients {
+    /// From the settings.
+    pub fn new(p: &VehicleTiltParams) -> Self {
+        Self {
+            gyro_noise_rad_s_rt_hz: p.gyro_noise_deg_s_rt_hz.to_radians(),
+            bias_walk_rad_s_rt_s: p.bias_walk_deg_s_rt_s.to_radians(),
+            rest_exit_gyro_sq: sq(p.rest_exit_gyro_deg_s.to_radians()),
+        }
+    }
+}
+
 /// The filter.
 #[derive(Debug, Clone)]
 pub struct VehicleTilt {
     params: VehicleTiltParams,
+    coefficients: VehicleTiltCoefficients,
     state: VehicleTiltState,
-    alignment: Alignment,
-    aligned: bool,
-    rest: RestDetector,
-    /// The current rest's mean specific force and exit threshold (see `rest_exit_m_s2`).
-    rest_reference: Option<RestReference>,
-    /// Sums of squared accelerometer ((m/s²)²) and gyro ((rad/s)²) deviations from their means
-    /// while steady, and their count.
-    steady_scatter: (f64, f64, u32),
-    /// The accelerometer and gyro low-passed over [`REST_EXIT_TAU_S`], for the rest's exit
-    /// test (an idling engine's 30 Hz shaking averages out; a pull-away does not).
-    exit_lp: (Vector3<f64>, Vector3<f64>),
-    speed_input_m_s: Option<f64>,
-    /// The rest's windows, used one late.
-    rest_windows: RestWindows,
-    /// Whether the speed has been known (1σ below [`SPEED_KNOWN_SIGMA_M_S`]) since the start.
-    speed_known: bool,
-    /// Recent speed estimates, for a late speed input (`speed_delay_s`).
-    speed_history: SpeedHistory,
-    time_sign: f64,
-    status: FilterStatus,
 }
 
 impl VehicleTilt {
@@ -476,36 +505,37 @@ impl VehicleTilt {
     pub fn new(params: VehicleTiltParams) -> Self {
         Self {
             params,
+            coefficients: VehicleTiltCoefficients::new(&params),
             state: VehicleTiltState {
                 q: UnitQuaternion::identity(),
                 speed_m_s: 0.0,
                 bias_rad_s: Vector3::zeros(),
                 mount_yaw_rad: 0.0,
                 covariance: Self::initial_covariance(&params, None),
-                lateral_residual_ms: 0.0,
+                lateral_residual_mean_square: 0.0,
                 speed_residuals: (0.0, 0),
                 vertical_band: [0.0; 4],
                 vertical_clock_s: 0.0,
                 model_error: (0.0, 0.0),
                 lever_arm_m: params.lever_arm_m,
                 yaw_rate_lp: [0.0; 2],
+                alignment: Alignment::new(params.alignment_s),
+                aligned: false,
+                rest: RestDetector::new(
+                    params.rest_gyro_deg_s,
+                    params.rest_accel_m_s2,
+                    params.rest_min_s,
+                ),
+                rest_reference: None,
+                steady_scatter: (0.0, 0.0, 0),
+                exit_lp: (Vector3::zeros(), Vector3::zeros()),
+                rest_windows: RestWindows::default(),
+                speed_known: false,
+                speed_input_m_s: None,
+                speed_history: SpeedHistory::new(),
+                time_sign: 1.0,
+                status: FilterStatus::default(),
             },
-            alignment: Alignment::new(params.alignment_s),
-            aligned: false,
-            rest: RestDetector::new(
-                params.rest_gyro_deg_s,
-                params.rest_accel_m_s2,
-                params.rest_min_s,
-            ),
-            rest_reference: None,
-            steady_scatter: (0.0, 0.0, 0),
-            exit_lp: (Vector3::zeros(), Vector3::zeros()),
-            rest_windows: RestWindows::default(),
-            speed_known: false,
-            speed_input_m_s: None,
-            speed_history: SpeedHistory::new(),
-            time_sign: 1.0,
-            status: FilterStatus::default(),
         }
     }
 
@@ -528,11 +558,6 @@ impl VehicleTilt {
     /// The settings.
     pub fn params(&self) -> &VehicleTiltParams {
         &self.params
-    }
-
-    /// The state.
-    pub fn state(&self) -> &VehicleTiltState {
-        &self.state
     }
 
     /// One scalar measurement: residual `r`, sensitivity `h` to the error state, variance `var`.
@@ -558,6 +583,7 @@ impl VehicleTilt {
         use_f: bool,
     ) {
         let p = &self.params;
+        let co = &self.coefficients;
         let st = &mut self.state;
         // Φ = I + F h with F[δθ, δb] = −Ĉ, F[δv, δθ] = −g ∂u_x/∂δθ = −g [C₁₀, −C₀₀, 0].
         let mut phi = Cov::identity();
@@ -578,8 +604,7 @@ impl VehicleTilt {
         phi[(DV, DL)] = yaw_sq * dt;
         let cov = phi * st.covariance * phi.transpose();
         st.covariance = cov;
-        let arw = p.gyro_noise_deg_s_rt_hz.to_radians();
-        let walk = p.bias_walk_deg_s_rt_s.to_radians();
+        let (arw, walk) = (co.gyro_noise_rad_s_rt_hz, co.bias_walk_rad_s_rt_s);
         for i in 0..3 {
             st.covariance[(i, i)] += arw * arw * dt;
             st.covariance[(DB + i, DB + i)] += walk * walk * dt;
@@ -606,6 +631,7 @@ impl VehicleTilt {
     /// over the rest (`rest_exit_m_s2`).
     fn update_rest(&mut self, sample: &ImuSample, dt_s: f64) -> bool {
         let at_rest = self
+            .state
             .rest
             .update(&sample.gyro_rad_s, &sample.accel_m_s2, dt_s);
         // (The first sample starts the low-pass.)
@@ -614,49 +640,53 @@ impl VehicleTilt {
         } else {
             (dt_s / REST_EXIT_TAU_S).min(1.0)
         };
-        self.exit_lp.0 += (sample.accel_m_s2 - self.exit_lp.0) * k;
-        self.exit_lp.1 += (sample.gyro_rad_s - self.exit_lp.1) * k;
-        let (f, gyro) = self.exit_lp;
+        self.state.exit_lp.0 += (sample.accel_m_s2 - self.state.exit_lp.0) * k;
+        self.state.exit_lp.1 += (sample.gyro_rad_s - self.state.exit_lp.1) * k;
+        let (f, gyro) = self.state.exit_lp;
         // The scatter of the accelerometer about its mean while steady (an idling engine's
         // shaking), so that the exit test looks for a departure well beyond it.
-        let scatter = &mut self.steady_scatter;
-        if self.rest.steady_s() == 0.0 {
+        let scatter = &mut self.state.steady_scatter;
+        if self.state.rest.steady_s() == 0.0 {
             *scatter = (0.0, 0.0, 0);
         } else {
-            scatter.0 += (f - self.rest.mean_accel_m_s2()).norm_squared();
-            scatter.1 += (gyro - self.rest.mean_gyro_rad_s()).norm_squared();
+            scatter.0 += (f - self.state.rest.mean_accel_m_s2()).norm_squared();
+            scatter.1 += (gyro - self.state.rest.mean_gyro_rad_s()).norm_squared();
             scatter.2 += 1;
         }
         if !at_rest {
-            self.rest_reference = None;
+            self.state.rest_reference = None;
             return false;
         }
         let (sum, sum_gyro, n) = *scatter;
-        if self.rest_reference.is_none() && self.aligned && !self.rest_is_plausible() {
+        if self.state.rest_reference.is_none() && self.state.aligned && !self.rest_is_plausible() {
             // Steady, but not standing still: braking smoothly, or cruising on a smooth road.
             return false;
         }
         let exit_sq = sq(self.params.rest_exit_m_s2);
-        let gyro_exit_sq = sq(self.params.rest_exit_gyro_deg_s.to_radians());
+        let gyro_exit_sq = self.coefficients.rest_exit_gyro_sq;
         let n = f64::from(n.max(1));
-        let reference = self.rest_reference.get_or_insert_with(|| RestReference {
-            accel_m_s2: self.rest.mean_accel_m_s2(),
-            exit_sq: exit_sq.max((16.0 * sum / n).min(REST_EXIT_MOST * exit_sq)),
-            gyro_rad_s: self.rest.mean_gyro_rad_s(),
-            gyro_exit_sq: gyro_exit_sq
-                .max((16.0 * sum_gyro / n).min(REST_EXIT_MOST * gyro_exit_sq)),
-        });
+        let reference = self
+            .state
+            .rest_reference
+            .get_or_insert_with(|| RestReference {
+                accel_m_s2: self.state.rest.mean_accel_m_s2(),
+                exit_sq: exit_sq.max((16.0 * sum / n).min(REST_EXIT_MOST * exit_sq)),
+                gyro_rad_s: self.state.rest.mean_gyro_rad_s(),
+                gyro_exit_sq: gyro_exit_sq
+                    .max((16.0 * sum_gyro / n).min(REST_EXIT_MOST * gyro_exit_sq)),
+            });
         // A speed input that says the vehicle moves ends the rest too.
         let moving = self
+            .state
             .speed_input_m_s
             .is_some_and(|v| v.abs() > REST_SPEED_MARGIN_M_S);
         if moving
             || (f - reference.accel_m_s2).norm_squared() >= reference.exit_sq
             || (gyro - reference.gyro_rad_s).norm_squared() >= reference.gyro_exit_sq
         {
-            self.rest.restart();
-            self.rest_reference = None;
-            self.steady_scatter = (0.0, 0.0, 0);
+            self.state.rest.restart();
+            self.state.rest_reference = None;
+            self.state.steady_scatter = (0.0, 0.0, 0);
             return false;
         }
         // Slow means (10 s): they follow the sensor's drift at rest, not a motion.
@@ -718,20 +748,19 @@ impl VehicleTilt {
         if v.abs() > 3.0 * libm::sqrt(p[(DV, DV)].max(0.0)) + REST_SPEED_MARGIN_M_S {
             return false;
         }
-        let turn = self.rest.mean_gyro_rad_s() - self.state.bias_rad_s;
+        let turn = self.state.rest.mean_gyro_rad_s() - self.state.bias_rad_s;
         let bias_var = p[(DB, DB)]
             .max(p[(DB + 1, DB + 1)])
             .max(p[(DB + 2, DB + 2)]);
-        if turn.norm_squared() > 9.0 * bias_var + sq(self.params.rest_exit_gyro_deg_s.to_radians())
-        {
+        if turn.norm_squared() > 9.0 * bias_var + self.coefficients.rest_exit_gyro_sq {
             return false;
         }
-        if self.rest.steady_s() >= self.params.rest_min_s + 3.0 {
+        if self.state.rest.steady_s() >= self.params.rest_min_s + 3.0 {
             return true;
         }
         let c = dcm_from_quaternion(&self.state.q);
         let gravity = Vector3::new(c[(2, 0)], c[(2, 1)], c[(2, 2)]) * G;
-        let miss_sq = (self.rest.mean_accel_m_s2() - gravity).norm_squared();
+        let miss_sq = (self.state.rest.mean_accel_m_s2() - gravity).norm_squared();
         miss_sq <= 9.0 * G * G * (p[(0, 0)] + p[(1, 1)]) + sq(self.params.rest_gate_m_s2)
     }
 
@@ -792,26 +821,26 @@ impl Filter for VehicleTilt {
         let saturated = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         let at_rest = self.update_rest(sample, dt_s);
         if !at_rest {
-            self.rest_windows.clear();
+            self.state.rest_windows.clear();
         }
-        self.status.at_rest = at_rest;
-        self.status.accel_rejected = saturated;
-        self.status.accel_weight = if saturated { 0.0 } else { 1.0 };
-        if !self.aligned {
-            let done = self.alignment.add(&sample.accel_m_s2, dt_s);
-            if let Some(c) = self.alignment.current() {
+        self.state.status.at_rest = at_rest;
+        self.state.status.accel_rejected = saturated;
+        self.state.status.accel_weight = if saturated { 0.0 } else { 1.0 };
+        if !self.state.aligned {
+            let done = self.state.alignment.add(&sample.accel_m_s2, dt_s);
+            if let Some(c) = self.state.alignment.current() {
                 self.state.q = quaternion_from_dcm(&c);
             }
-            self.aligned = done;
+            self.state.aligned = done;
             if done {
                 self.apply_level_prior();
             }
-            self.status.initialising = true;
+            self.state.status.initialising = true;
             return UpdateOutcome::Applied;
         }
         // Initialising until the speed has once been known (its 1σ tells the rest).
-        self.speed_known |= self.state.covariance[(DV, DV)] <= sq(SPEED_KNOWN_SIGMA_M_S);
-        self.status.initialising = !self.speed_known;
+        self.state.speed_known |= self.state.covariance[(DV, DV)] <= sq(SPEED_KNOWN_SIGMA_M_S);
+        self.state.status.initialising = !self.state.speed_known;
         let f = sample.accel_m_s2;
         let c = dcm_from_quaternion(&self.state.q);
         let w = sample.gyro_rad_s - self.state.bias_rad_s;
@@ -822,14 +851,14 @@ impl Filter for VehicleTilt {
         let mut dx = Row::zeros();
         let v = self.state.speed_m_s;
         if at_rest {
-            if self.speed_input_m_s.is_none() {
+            if self.state.speed_input_m_s.is_none() {
                 // Zero-velocity update (a speed input, where there is one, knows better).
                 let mut h = Row::zeros();
                 h[DV] = 1.0;
                 self.measure(&mut dx, &h, -v, 1e-4);
             }
             // Gravity and the bias from the rest's windows, one window late (see `RestWindows`).
-            if let Some(w) = self.rest_windows.add(sample, saturated, dt_s) {
+            if let Some(w) = self.state.rest_windows.add(sample, saturated, dt_s) {
                 let var = sq(p.rest_accel_noise_m_s2) * w.sample_s / w.length_s;
                 if let Some(mean_f) = w.accel_m_s2 {
                     for j in 0..3 {
@@ -867,8 +896,9 @@ impl Filter for VehicleTilt {
             let mut var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
             if p.lateral_adapt_s > 0.0 {
                 let k = (dt_s / p.lateral_adapt_s).min(1.0);
-                self.state.lateral_residual_ms += (r * r - self.state.lateral_residual_ms) * k;
-                var = var.max(self.state.lateral_residual_ms);
+                self.state.lateral_residual_mean_square +=
+                    (r * r - self.state.lateral_residual_mean_square) * k;
+                var = var.max(self.state.lateral_residual_mean_square);
             }
             self.measure(&mut dx, &h, r, var);
             let me = &mut self.state.model_error;
@@ -876,14 +906,14 @@ impl Filter for VehicleTilt {
             me.1 += (me.0 * me.0 - me.1) * (dt_s / 10.0).min(1.0);
             self.measure_vertical(&mut dx, &f, &w, &c, dt_s);
         }
-        if let Some(speed) = self.speed_input_m_s.take() {
+        if let Some(speed) = self.state.speed_input_m_s.take() {
             let mut h = Row::zeros();
             h[DV] = 1.0;
             let var = p.speed_noise_m_s * p.speed_noise_m_s;
             // A late input against the estimate of its own time; the error it shows is taken
             // as the error of now (it changes little within a second).
-            let then = if p.speed_delay_s > 0.0 && self.time_sign > 0.0 {
-                self.speed_history.at_age(p.speed_delay_s, v)
+            let then = if p.speed_delay_s > 0.0 && self.state.time_sign > 0.0 {
+                self.state.speed_history.at_age(p.speed_delay_s, v)
             } else {
                 v
             };
@@ -896,7 +926,7 @@ impl Filter for VehicleTilt {
             let (signed, var) = if unsigned && speed < UNSIGNED_SPEED_FLOOR_M_S {
                 (0.0, var.max(sq(UNSIGNED_SPEED_FLOOR_M_S) / 3.0))
             } else if !unsigned || (sigma_v > SPEED_KNOWN_SIGMA_M_S && then.abs() < sigma_v) {
-                (self.time_sign * speed, var)
+                (self.state.time_sign * speed, var)
             } else {
                 (libm::copysign(speed, then), var)
             };
@@ -907,7 +937,7 @@ impl Filter for VehicleTilt {
         }
         self.inject(&dx);
         if p.speed_delay_s > 0.0 {
-            self.speed_history.push(dt_s, self.state.speed_m_s);
+            self.state.speed_history.push(dt_s, self.state.speed_m_s);
         }
         UpdateOutcome::Applied
     }
@@ -931,13 +961,13 @@ impl Filter for VehicleTilt {
         FilterStatus {
             roll_sigma_rad: libm::sqrt(roll.max(0.0)),
             pitch_sigma_rad: libm::sqrt(pitch.max(0.0)),
-            ..self.status
+            ..self.state.status
         }
     }
 
     fn reset(&mut self) {
         let (sign, bias, yaw) = (
-            self.time_sign,
+            self.state.time_sign,
             self.state.bias_rad_s,
             self.state.mount_yaw_rad,
         );
@@ -958,7 +988,7 @@ impl Filter for VehicleTilt {
         self.state.covariance[(DM, DM)] = yaw_var;
         self.state.lever_arm_m = lever;
         self.state.covariance[(DL, DL)] = lever_var;
-        self.time_sign = sign;
+        self.state.time_sign = sign;
     }
 
     fn speed_aided(&self) -> Option<&dyn SpeedAided> {
@@ -982,15 +1012,25 @@ impl Filter for VehicleTilt {
     }
 }
 
+impl Restorable for VehicleTilt {
+    type State = VehicleTiltState;
+    fn state(&self) -> &VehicleTiltState {
+        &self.state
+    }
+    fn restore(&mut self, state: VehicleTiltState) {
+        self.state = state;
+    }
+}
+
 impl SpeedAided for VehicleTilt {
     fn set_speed(&mut self, speed_m_s: f64) {
         if crate::sample::plausible_speed(speed_m_s) {
-            self.speed_input_m_s = Some(speed_m_s);
+            self.state.speed_input_m_s = Some(speed_m_s);
         }
     }
 
     fn speed_estimate_m_s(&self) -> Option<f64> {
-        Some(self.time_sign * self.state.speed_m_s)
+        Some(self.state.time_sign * self.state.speed_m_s)
     }
 }
 
@@ -1014,7 +1054,7 @@ impl BiasEstimating for VehicleTilt {
 impl TimeReversible for VehicleTilt {
     fn set_time_reversed(&mut self, reversed: bool) {
         // Played backwards the body moves along −X: the same equations hold with −v.
-        self.time_sign = if reversed { -1.0 } else { 1.0 };
+        self.state.time_sign = if reversed { -1.0 } else { 1.0 };
     }
 }
 
@@ -1388,7 +1428,10 @@ mod tests {
                     ));
                 }
             }
-            (err.rms().to_degrees(), f.state().lateral_residual_ms)
+            (
+                err.rms().to_degrees(),
+                f.state().lateral_residual_mean_square,
+            )
         };
         let ((adaptive, ms), (fixed, _)) = (run(5.0), run(0.0));
         assert!(ms > 0.3 * 0.3, "mean square residual {ms}");

@@ -1,6 +1,7 @@
 //! Properties every filter keeps under random rates and tilts: a unit quaternion, no NaN, and
 //! a finite status, whatever the input (including NaN samples and long steps).
 use inclino_core::angles::EulerZyx;
+use inclino_core::filter::Restorable;
 use inclino_core::inertial_tilt::InertialTilt;
 use inclino_core::kalman::Kalman;
 use inclino_core::madgwick::Madgwick;
@@ -8,7 +9,7 @@ use inclino_core::mahony::Mahony;
 use inclino_core::metrics::inclination_error_rad;
 use inclino_core::nalgebra::Vector3;
 use inclino_core::rotation::up_in_body;
-use inclino_core::vehicle_tilt::VehicleTilt;
+use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
 use inclino_core::{Complementary, Filter, ImuSample};
 use proptest::prelude::*;
 
@@ -204,4 +205,108 @@ fn capabilities_are_what_the_filters_do() {
     );
     let d = InertialTilt::default();
     assert_eq!(d.speed_aided().and_then(|s| s.speed_estimate_m_s()), None);
+}
+
+/// Samples of a motion with everything a filter keeps state for: a rest (bias, rest detection),
+/// tilting and turning (the low-passes, the covariance), a speed input and a saturated sample.
+fn eventful_log() -> Vec<(ImuSample, f64, f64)> {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let dt = 0.01;
+    (0..3000)
+        .map(|i| {
+            let t = i as f64 * dt;
+            let moving = t > 6.0;
+            let (w, a) = if moving {
+                let w = Vector3::new(0.3 * (0.7 * t).sin(), 0.2 * (0.5 * t).cos(), 0.1);
+                let a = Vector3::new(0.8 * (0.3 * t).sin(), 0.5 * (0.9 * t).cos(), 9.8);
+                (w, a)
+            } else {
+                (Vector3::zeros(), Vector3::new(0.1, -0.2, 9.8))
+            };
+            let w = w + Vector3::new(
+                0.002 + 0.003 * noise(),
+                -0.001 + 0.003 * noise(),
+                0.003 * noise(),
+            );
+            let mut a = a + Vector3::new(0.05 * noise(), 0.05 * noise(), 0.05 * noise());
+            if i == 2000 {
+                a.x = 1e3;
+            }
+            let speed = if moving { 5.0 + (0.2 * t).sin() } else { 0.0 };
+            (ImuSample::new(w, a), if i == 0 { 0.0 } else { dt }, speed)
+        })
+        .collect()
+}
+
+/// What a run shows: the attitude and the status, as bits (NaN equal to NaN).
+fn trace(f: &dyn Filter) -> [u64; 10] {
+    let q = f.attitude();
+    let s = f.status();
+    [
+        q.w.to_bits(),
+        q.i.to_bits(),
+        q.j.to_bits(),
+        q.k.to_bits(),
+        u64::from(s.initialising),
+        u64::from(s.at_rest),
+        u64::from(s.accel_rejected),
+        s.accel_weight.to_bits(),
+        s.roll_sigma_rad.to_bits(),
+        s.pitch_sigma_rad.to_bits(),
+    ]
+}
+
+/// Run `log` in one go, and again with the state saved at `cut` and restored into a fresh filter:
+/// the outputs must be the same to the bit.
+fn resumes_bit_for_bit<F: Filter + Restorable>(make: impl Fn() -> F, cut: usize) {
+    let log = eventful_log();
+    let feed = |f: &mut F, (s, dt, v): &(ImuSample, f64, f64)| {
+        if let Some(a) = f.speed_aided_mut() {
+            a.set_speed(*v);
+        }
+        f.update(s, *dt);
+        trace(f)
+    };
+    let mut whole = make();
+    let expected: Vec<_> = log.iter().map(|x| feed(&mut whole, x)).collect();
+    let mut first = make();
+    let mut got: Vec<_> = log[..cut].iter().map(|x| feed(&mut first, x)).collect();
+    let saved = first.state().clone();
+    drop(first);
+    let mut second = make();
+    second.restore(saved);
+    got.extend(log[cut..].iter().map(|x| feed(&mut second, x)));
+    let name = second.name();
+    for (i, (e, g)) in expected.iter().zip(&got).enumerate() {
+        assert_eq!(e, g, "{name}: sample {i} differs after a restore at {cut}");
+    }
+}
+
+#[test]
+fn every_filter_resumes_from_a_saved_state_bit_for_bit() {
+    // During the alignment, at rest, and in motion.
+    for cut in [20, 400, 1700] {
+        resumes_bit_for_bit(InertialTilt::default, cut);
+        resumes_bit_for_bit(Complementary::default, cut);
+        resumes_bit_for_bit(|| Madgwick::new(Default::default()), cut);
+        resumes_bit_for_bit(|| Mahony::new(Default::default()), cut);
+        resumes_bit_for_bit(|| Kalman::new(Default::default()), cut);
+        resumes_bit_for_bit(VehicleTilt::default, cut);
+        // A late speed input: the filter's speed history is state too.
+        resumes_bit_for_bit(
+            || {
+                VehicleTilt::new(VehicleTiltParams {
+                    speed_delay_s: 0.2,
+                    ..Default::default()
+                })
+            },
+            cut,
+        );
+    }
 }
