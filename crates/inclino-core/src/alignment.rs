@@ -54,6 +54,27 @@ impl Alignment {
         dcm_from_accel(&self.mean_m_s2()?, &Matrix3::identity())
     }
 
+    /// One sample of a filter's alignment phase: add it (see [`Alignment::add`]); whether the
+    /// window is now complete, and the level attitude of the mean so far.
+    pub fn step_dcm(
+        &mut self,
+        accel_m_s2: &Vector3<f64>,
+        dt_s: f64,
+    ) -> (bool, Option<Matrix3<f64>>) {
+        let done = self.add(accel_m_s2, dt_s);
+        (done, self.current())
+    }
+
+    /// [`Alignment::step_dcm`] with the attitude as a unit quaternion (body → level).
+    pub fn step(
+        &mut self,
+        accel_m_s2: &Vector3<f64>,
+        dt_s: f64,
+    ) -> (bool, Option<nalgebra::UnitQuaternion<f64>>) {
+        let (done, c) = self.step_dcm(accel_m_s2, dt_s);
+        (done, c.map(|c| crate::rotation::quaternion_from_dcm(&c)))
+    }
+
     /// Start over.
     pub fn reset(&mut self) {
         *self = Self::new(self.window_s);

@@ -364,8 +364,8 @@ impl Filter for Complementary {
             return skip;
         }
         if self.state.status.initialising {
-            let done = self.state.alignment.add(&sample.accel_m_s2, dt_s);
-            if let Some(c) = self.state.alignment.current() {
+            let (done, c) = self.state.alignment.step_dcm(&sample.accel_m_s2, dt_s);
+            if let Some(c) = c {
                 self.state.c_level_from_body = c;
                 if self.exponential {
                     self.state.q_level_from_body = quaternion_from_dcm(&c);

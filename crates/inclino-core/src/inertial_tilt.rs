@@ -37,7 +37,7 @@ use crate::lowpass::Butterworth2;
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
 use crate::rotation::{
-    product_unit, quaternion_from_dcm, quaternion_from_rotation_vector, rotate, rotate_back,
+    product_unit, quaternion_from_rotation_vector, rotate, rotate_back,
 };
 use crate::sample::ImuSample;
 use crate::sq;
@@ -352,9 +352,9 @@ impl Filter for InertialTilt {
         let rejected = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         let st = &mut self.state;
         if !st.aligned {
-            let done = st.alignment.add(&sample.accel_m_s2, dt_s);
-            if let Some(c) = st.alignment.current() {
-                st.q_gyr = quaternion_from_dcm(&c);
+            let (done, q) = st.alignment.step(&sample.accel_m_s2, dt_s);
+            if let Some(q) = q {
+                st.q_gyr = q;
             }
             st.aligned = done;
             st.status.initialising = true;
@@ -565,7 +565,7 @@ mod tests {
     use super::*;
     use crate::angles::EulerZyx;
     use crate::metrics::inclination_error_rad;
-    use crate::rotation::up_in_body;
+    use crate::rotation::{quaternion_from_dcm, up_in_body};
 
     #[test]
     fn a_long_run_leaves_no_subnormal_number_in_the_state() {

@@ -170,9 +170,10 @@ impl Filter for Kalman {
             return skip;
         }
         if !self.state.aligned {
-            self.state.aligned = self.state.alignment.add(&sample.accel_m_s2, dt_s);
-            if let Some(c) = self.state.alignment.current() {
-                self.state.q = crate::rotation::quaternion_from_dcm(&c);
+            let (done, q) = self.state.alignment.step(&sample.accel_m_s2, dt_s);
+            self.state.aligned = done;
+            if let Some(q) = q {
+                self.state.q = q;
             }
             self.state.status.initialising = !self.state.aligned;
             return UpdateOutcome::Applied;

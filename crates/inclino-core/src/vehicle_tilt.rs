@@ -57,7 +57,7 @@ use crate::filter::{
 };
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
-use crate::rotation::{dcm_from_quaternion, quaternion_from_dcm, quaternion_from_rotation_vector};
+use crate::rotation::{dcm_from_quaternion, quaternion_from_rotation_vector};
 use crate::sample::ImuSample;
 use crate::sq;
 use crate::STANDARD_GRAVITY_M_S2 as G;
@@ -827,9 +827,9 @@ impl Filter for VehicleTilt {
         self.state.status.accel_rejected = saturated;
         self.state.status.accel_weight = if saturated { 0.0 } else { 1.0 };
         if !self.state.aligned {
-            let done = self.state.alignment.add(&sample.accel_m_s2, dt_s);
-            if let Some(c) = self.state.alignment.current() {
-                self.state.q = quaternion_from_dcm(&c);
+            let (done, q) = self.state.alignment.step(&sample.accel_m_s2, dt_s);
+            if let Some(q) = q {
+                self.state.q = q;
             }
             self.state.aligned = done;
             if done {
@@ -1092,7 +1092,7 @@ mod tests {
     use super::*;
     use crate::angles::EulerZyx;
     use crate::metrics::inclination_error_rad;
-    use crate::rotation::{dcm_from_rotation_vector, up_in_body};
+    use crate::rotation::{dcm_from_rotation_vector, quaternion_from_dcm, up_in_body};
 
     const DT: f64 = 0.01;
 
