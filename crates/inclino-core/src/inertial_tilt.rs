@@ -36,9 +36,7 @@ use crate::filter::{
 use crate::lowpass::Butterworth2;
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
-use crate::rotation::{
-    product_unit, quaternion_from_rotation_vector, rotate, rotate_back,
-};
+use crate::rotation::{product_unit, quaternion_from_rotation_vector, rotate, rotate_back};
 use crate::sample::ImuSample;
 use crate::sq;
 use crate::STANDARD_GRAVITY_M_S2;

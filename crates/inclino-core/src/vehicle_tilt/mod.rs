@@ -1,0 +1,672 @@
+//! `VehicleTilt`: tilt of a sensor fixed in a wheeled vehicle, without a speed input — the
+//! forward speed is estimated from the vehicle's own kinematics.
+//!
+//! ## The physics
+//! A wheeled vehicle moves along its body X (no side slip, no lift), so its velocity in body axes
+//! is `[v, 0, 0]` and the specific force is
+//! `f = [v̇, v ω_z, −v ω_y] + g u`, `u` the up direction in body axes (`v̇` longitudinal, `v ω_z`
+//! centripetal in a turn). A free-platform filter reads a sustained turn (`v ω_z` of 0.3 g for
+//! seconds) or a braking (`v̇`) as tilt; no low-pass can tell them apart, because they last as long
+//! as the tilts do. Knowing `v` removes both — the speed input of [`InertialTilt`]. Without it,
+//! the constraint itself makes `v` observable:
+//! * longitudinally, `v̇ = f_x − g u_x`: the accelerometer's X integrates to the speed, given the
+//!   pitch (an error `δθ` in pitch makes the speed drift by `g δθ` per second);
+//! * laterally, `f_y − g u_y = v ω_z`: in every turn the lateral accelerometer measures the
+//!   speed, which exposes the pitch error that made the speed drift, and out of turns it measures
+//!   the roll directly;
+//! * vertically, `f_z − g u_z = −v ω_y` over crests and dips, band-passed (0.5–5 s): the
+//!   suspension's fast pitching turns the body and not the path, and a constant offset drops out;
+//! * at rest `v = 0`, `f = g u` and `ω = b` (zero-velocity update, gravity, gyro bias).
+//!
+//! A car turns about a point on its rear axle; a sensor `L` ahead of it moves sideways in a turn
+//! and sees `L ω̇_z` sideways and `−L ω_z²` along X (with the car's yaw rate, low-passed: the
+//! sensor's own vibration is no turn of the car).
+//!
+//! ## The estimator
+//! An error-state Kalman filter (nominal attitude `q` body → level, signed forward speed `v`, gyro
+//! bias `b`, the mount's yaw misalignment `ψ` — the velocity in sensor axes is `v [1, ψ, 0]` to
+//! first order — and the lever arm `L`; error state
+//! `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL]`, with `C_true = exp([δθ×]) Ĉ`):
+//! * propagation: `q ← q ⊗ exp((ω − b) h)`, `v ← v + (f_x + v ω_z ψ + L ω_z² − g u_x) h`;
+//!   `δθ̇ = −Ĉ δb`, `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ + ω_z² δL`, `δḃ` a random
+//!   walk, where `∂u/∂δθ = Ĉᵀ[e_z×]`;
+//! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂ − L̂ ω̇_z`
+//!   (`a_x` the longitudinal acceleration: a misaligned mount sees part of it sideways), with
+//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z]` and noise `lateral_noise_m_s2` (side slip,
+//!   vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough ground;
+//!   and every [`VERTICAL_STEP_S`] the band-passed vertical residual, `H[δv] = −ω_y` (band);
+//! * at rest: `v = 0` at every sample; gravity `f − g û` (3 measurements) and the bias `ω − b̂ = 0`
+//!   from the means of 0.5 s windows, each used one window late ([`REST_WINDOW_S`]);
+//! * with a speed input (see [`SpeedAided::set_speed`]): `v` measured directly, against the estimate
+//!   of the input's own time where it is late, signed by the estimate where it is unsigned.
+//!
+//! The filter does not assume it starts at rest: the speed starts unknown and `initialising`
+//! stays set until it has been known ([`SPEED_KNOWN_SIGMA_M_S`]). A rest is taken only where the
+//! state agrees with standing still (see `rest_gate_m_s2`). Measurements are processed one scalar
+//! at a time (no matrix inverse). Health flags: `initialising`, `at_rest`, `accel_rejected` for a
+//! saturated sample (the speed then coasts and its variance grows). The 1σ roll and pitch are the
+//! covariance's plus the model's own error (see [`MODEL_ERROR_TAU_S`]).
+//!
+//! [`InertialTilt`]: crate::inertial_tilt::InertialTilt
+use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
+
+use crate::alignment::Alignment;
+use crate::filter::{
+    accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
+    TimeReversible, UpdateOutcome,
+};
+use crate::param_table::Param;
+use crate::rest_detector::RestDetector;
+use crate::rotation::{dcm_from_quaternion, quaternion_from_rotation_vector};
+use crate::sample::ImuSample;
+use crate::sq;
+use crate::STANDARD_GRAVITY_M_S2 as G;
+
+mod params;
+mod rest;
+mod speed_history;
+#[cfg(test)]
+mod tests;
+
+pub use params::*;
+pub use rest::REST_WINDOW_S;
+use rest::*;
+pub use speed_history::SPEED_HISTORY_S;
+use speed_history::*;
+
+/// Index of the error-state blocks.
+const DV: usize = 3;
+const DB: usize = 4;
+const DM: usize = 7;
+const DL: usize = 8;
+const N: usize = 9;
+type Cov = SMatrix<f64, N, N>;
+type Row = SVector<f64, N>;
+
+/// Everything that evolves, inspectable.
+#[derive(Debug, Clone)]
+pub struct VehicleTiltState {
+    /// Attitude, body → level.
+    pub q: UnitQuaternion<f64>,
+    /// Forward speed along body X, m/s (negative when reversing, or in a backward pass).
+    pub speed_m_s: f64,
+    /// Gyro bias, rad/s.
+    pub bias_rad_s: Vector3<f64>,
+    /// Direction of travel in sensor axes, rad: the velocity is `v [cos ψ, sin ψ, 0]` (a sensor
+    /// turned by +α about its Z against the vehicle has ψ = −α).
+    pub mount_yaw_rad: f64,
+    /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad)]`.
+    pub covariance: Cov,
+    /// Mean square of the lateral residual over `lateral_adapt_s`, (m/s²)².
+    pub lateral_residual_mean_square: f64,
+    /// Sum of the squared speed-input residuals (input − the estimate it was compared with),
+    /// (m/s)², and their count: their mean is smallest at the input's true age, which is how
+    /// `inclino calibrate speed-delay` finds `speed_delay_s`.
+    pub speed_residuals: (f64, u64),
+    /// The vertical channel's low-passes (see [`VERTICAL_BAND_S`]): the vertical residual
+    /// `f_z − g û_z` fast and slow, m/s², and the pitch rate `ω_y − b_y` fast and slow, rad/s.
+    pub vertical_band: [f64; 4],
+    /// Time since the last vertical measurement, s.
+    pub vertical_clock_s: f64,
+    /// The lateral residual low-passed over [`MODEL_ERROR_TAU_S`] (vibration averaged out),
+    /// m/s², and the mean square of that over 10 s, (m/s²)²: the model's own error, which the
+    /// reported 1σ of roll and pitch include (the covariance alone knows only the noise the
+    /// model admits).
+    pub model_error: (f64, f64),
+    /// The sensor's distance ahead of the rear axle, m.
+    pub lever_arm_m: f64,
+    /// The yaw rate low-passed over [`YAW_RATE_TAU_S`], rad/s (the car's turn, not the sensor's
+    /// vibration), and the last raw one: their difference over the time constant is the yaw
+    /// acceleration `ω̇_z`, low-passed, 90° late at high frequencies (so the sensor's vibration,
+    /// which the gyro sees a sample late, does not correlate with it).
+    pub yaw_rate_lp: [f64; 2],
+    /// The initial alignment (mean accelerometer).
+    pub alignment: Alignment,
+    /// Whether the alignment is done.
+    pub aligned: bool,
+    /// The rest detector.
+    pub rest: RestDetector,
+    /// The current rest's mean specific force and exit threshold (see `rest_exit_m_s2`).
+    rest_reference: Option<RestReference>,
+    /// Sums of squared accelerometer ((m/s²)²) and gyro ((rad/s)²) deviations from their means
+    /// while steady, and their count.
+    steady_scatter: (f64, f64, u32),
+    /// The accelerometer and gyro low-passed over [`REST_EXIT_TAU_S`], for the rest's exit
+    /// test (an idling engine's 30 Hz shaking averages out; a pull-away does not).
+    exit_lp: (Vector3<f64>, Vector3<f64>),
+    /// The speed input for the next sample, m/s.
+    pub speed_input_m_s: Option<f64>,
+    /// The rest's windows, used one late.
+    rest_windows: RestWindows,
+    /// Whether the speed has been known (1σ below [`SPEED_KNOWN_SIGMA_M_S`]) since the start.
+    pub speed_known: bool,
+    /// Recent speed estimates, for a late speed input (`speed_delay_s`).
+    speed_history: SpeedHistory,
+    /// +1 forward in time, −1 in the offline smoother's backward pass.
+    pub time_sign: f64,
+    /// The flags of the last update.
+    pub status: FilterStatus,
+}
+
+/// Time constant of the low-pass of the lateral residual that measures the model's error, s.
+pub const MODEL_ERROR_TAU_S: f64 = 1.0;
+/// The reported 1σ of roll and pitch adds this many times the model's error (the low-passed
+/// lateral residual over g), squared: 2σ of it, so that the error stays within the reported 2σ
+/// for about 95 % of the time on the simulated drives.
+const MODEL_ERROR_SCALE_SQ: f64 = 4.0;
+
+/// Time constant of the yaw acceleration's differentiator, s.
+pub const YAW_RATE_TAU_S: f64 = 0.2;
+
+impl VehicleTiltState {
+    /// The yaw acceleration, rad/s².
+    fn yaw_accel_rad_s2(&self) -> f64 {
+        (self.yaw_rate_lp[1] - self.yaw_rate_lp[0]) / YAW_RATE_TAU_S
+    }
+}
+
+impl VehicleTiltState {
+    /// The sensor's yaw in the vehicle this estimate implies, rad (the `yaw` of a
+    /// [`Mount`](crate::mount::Mount)): `−ψ`.
+    pub fn mount_yaw_in_vehicle_rad(&self) -> f64 {
+        -self.mount_yaw_rad
+    }
+
+    /// 1σ of the mount yaw estimate, rad.
+    pub fn mount_yaw_sigma_rad(&self) -> f64 {
+        libm::sqrt(self.covariance[(DM, DM)].max(0.0))
+    }
+}
+
+/// What the filter derives once from its settings (radians for the degrees of the settings).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleTiltCoefficients {
+    /// Gyro white-noise density, rad/s/√Hz.
+    pub gyro_noise_rad_s_rt_hz: f64,
+    /// Gyro bias random walk, rad/s/√s.
+    pub bias_walk_rad_s_rt_s: f64,
+    /// The rest's gyro exit threshold, squared, (rad/s)².
+    pub rest_exit_gyro_sq: f64,
+}
+
+impl VehicleTiltCoefficients {
+    /// From the settings.
+    pub fn new(p: &VehicleTiltParams) -> Self {
+        Self {
+            gyro_noise_rad_s_rt_hz: p.gyro_noise_deg_s_rt_hz.to_radians(),
+            bias_walk_rad_s_rt_s: p.bias_walk_deg_s_rt_s.to_radians(),
+            rest_exit_gyro_sq: sq(p.rest_exit_gyro_deg_s.to_radians()),
+        }
+    }
+}
+
+/// The filter.
+#[derive(Debug, Clone)]
+pub struct VehicleTilt {
+    params: VehicleTiltParams,
+    coefficients: VehicleTiltCoefficients,
+    state: VehicleTiltState,
+}
+
+impl VehicleTilt {
+    /// A filter with the given settings.
+    pub fn new(params: VehicleTiltParams) -> Self {
+        Self {
+            params,
+            coefficients: VehicleTiltCoefficients::new(&params),
+            state: VehicleTiltState {
+                q: UnitQuaternion::identity(),
+                speed_m_s: 0.0,
+                bias_rad_s: Vector3::zeros(),
+                mount_yaw_rad: 0.0,
+                covariance: Self::initial_covariance(&params, None),
+                lateral_residual_mean_square: 0.0,
+                speed_residuals: (0.0, 0),
+                vertical_band: [0.0; 4],
+                vertical_clock_s: 0.0,
+                model_error: (0.0, 0.0),
+                lever_arm_m: params.lever_arm_m,
+                yaw_rate_lp: [0.0; 2],
+                alignment: Alignment::new(params.alignment_s),
+                aligned: false,
+                rest: RestDetector::new(
+                    params.rest_gyro_deg_s,
+                    params.rest_accel_m_s2,
+                    params.rest_min_s,
+                ),
+                rest_reference: None,
+                steady_scatter: (0.0, 0.0, 0),
+                exit_lp: (Vector3::zeros(), Vector3::zeros()),
+                rest_windows: RestWindows::default(),
+                speed_known: false,
+                speed_input_m_s: None,
+                speed_history: SpeedHistory::new(),
+                time_sign: 1.0,
+                status: FilterStatus::default(),
+            },
+        }
+    }
+
+    fn initial_covariance(p: &VehicleTiltParams, bias_var: Option<f64>) -> Cov {
+        let mut c = Cov::zeros();
+        let tilt = sq(p.initial_tilt_sigma_deg.to_radians());
+        c[(0, 0)] = tilt;
+        c[(1, 1)] = tilt;
+        c[(2, 2)] = sq(1f64.to_radians());
+        c[(DV, DV)] = sq(p.initial_speed_sigma_m_s).max(1e-4);
+        let b = bias_var.unwrap_or(sq(p.initial_bias_sigma_deg_s.to_radians()));
+        for i in 0..3 {
+            c[(DB + i, DB + i)] = b;
+        }
+        c[(DM, DM)] = sq(p.mount_yaw_sigma_deg.to_radians());
+        c[(DL, DL)] = sq(p.lever_arm_sigma_m);
+        c
+    }
+
+    /// The settings.
+    pub fn params(&self) -> &VehicleTiltParams {
+        &self.params
+    }
+
+    /// One scalar measurement: residual `r`, sensitivity `h` to the error state, variance `var`.
+    /// `dx` accumulates the correction of this step (the residual is taken against it).
+    fn measure(&mut self, dx: &mut Row, h: &Row, r: f64, var: f64) {
+        let p = &mut self.state.covariance;
+        let ph = *p * h;
+        let s = h.dot(&ph) + var;
+        if s.is_nan() || s <= 0.0 {
+            return;
+        }
+        let k = ph / s;
+        *dx += k * (r - h.dot(dx));
+        *p -= k * ph.transpose();
+    }
+
+    fn propagate(
+        &mut self,
+        w: &Vector3<f64>,
+        f: &Vector3<f64>,
+        c: &Matrix3<f64>,
+        dt: f64,
+        use_f: bool,
+    ) {
+        let p = &self.params;
+        let co = &self.coefficients;
+        let st = &mut self.state;
+        // Φ = I + F h with F[δθ, δb] = −Ĉ, F[δv, δθ] = −g ∂u_x/∂δθ = −g [C₁₀, −C₀₀, 0].
+        let mut phi = Cov::identity();
+        for i in 0..3 {
+            for j in 0..3 {
+                phi[(i, DB + j)] = -c[(i, j)] * dt;
+            }
+        }
+        phi[(DV, 0)] = -G * c[(1, 0)] * dt;
+        phi[(DV, 1)] = G * c[(0, 0)] * dt;
+        // v̇ = f_x + v ω_z ψ + L ω_z² − g u_x (the velocity v [1, ψ, 0] turning with the body;
+        // the sensor L ahead of the axle).
+        let psi = st.mount_yaw_rad;
+        phi[(DV, DV)] += w.z * psi * dt;
+        phi[(DV, DM)] = st.speed_m_s * w.z * dt;
+        // (The car's yaw, not the sensor's vibration: the low-passed rate.)
+        let yaw_sq = sq(st.yaw_rate_lp[0]);
+        phi[(DV, DL)] = yaw_sq * dt;
+        let cov = phi * st.covariance * phi.transpose();
+        st.covariance = cov;
+        let (arw, walk) = (co.gyro_noise_rad_s_rt_hz, co.bias_walk_rad_s_rt_s);
+        for i in 0..3 {
+            st.covariance[(i, i)] += arw * arw * dt;
+            st.covariance[(DB + i, DB + i)] += walk * walk * dt;
+        }
+        if use_f {
+            // u is the third row of C.
+            st.speed_m_s +=
+                (f.x + st.speed_m_s * w.z * psi + st.lever_arm_m * yaw_sq - G * c[(2, 0)]) * dt;
+            let n = p.longitudinal_noise_m_s2_rt_hz;
+            st.covariance[(DV, DV)] += n * n * dt;
+        } else {
+            // A saturated sample: the speed coasts, with the full range as its uncertainty.
+            let n = p.accel_saturation_m_s2.min(16.0 * G) * dt;
+            st.covariance[(DV, DV)] += n * n;
+        }
+        st.q *= quaternion_from_rotation_vector(&(w * dt));
+        let k = (dt / YAW_RATE_TAU_S).min(1.0);
+        let lp = &mut st.yaw_rate_lp;
+        lp[0] += (w.z - lp[0]) * k;
+        lp[1] = w.z;
+    }
+
+    /// The vertical channel: `f_z − g u_z = −v ω_y` over the road's crests and dips, band-passed
+    /// (the suspension's fast pitching turns the body, not the path; a constant offset of the
+    /// accelerometer or the gyro is removed), one scalar measurement every [`VERTICAL_STEP_S`].
+    fn measure_vertical(
+        &mut self,
+        dx: &mut Row,
+        f: &Vector3<f64>,
+        w: &Vector3<f64>,
+        c: &Matrix3<f64>,
+        dt_s: f64,
+    ) {
+        let sigma = self.params.vertical_noise_m_s2;
+        if !sigma.is_finite() {
+            return;
+        }
+        let st = &mut self.state;
+        let e = f.z - G * c[(2, 2)];
+        let (kf, ks) = (
+            (dt_s / VERTICAL_BAND_S.0).min(1.0),
+            (dt_s / VERTICAL_BAND_S.1).min(1.0),
+        );
+        let b = &mut st.vertical_band;
+        b[0] += (e - b[0]) * kf;
+        b[1] += (e - b[1]) * ks;
+        b[2] += (w.y - b[2]) * kf;
+        b[3] += (w.y - b[3]) * ks;
+        st.vertical_clock_s += dt_s;
+        if st.vertical_clock_s < VERTICAL_STEP_S {
+            return;
+        }
+        st.vertical_clock_s = 0.0;
+        let (band_e, band_w) = (b[0] - b[1], b[2] - b[3]);
+        let mut h = Row::zeros();
+        h[DV] = -band_w;
+        let r = band_e + st.speed_m_s * band_w;
+        // The body's own pitching in the band (suspension, load transfer) makes the measured
+        // `ω_y` larger than the path's turn rate: a scale error, so part of the model error is
+        // proportional to the signal.
+        let scale = VERTICAL_SCALE_ERROR * st.speed_m_s * band_w;
+        self.measure(dx, &h, r, sigma * sigma + scale * scale);
+    }
+
+    /// The prior that a vehicle stands or drives near level (`level_prior_sigma_deg`), once,
+    /// at the end of the alignment: u_x = 0 and u_y = 0 in the body frame.
+    fn apply_level_prior(&mut self) {
+        let sigma = self.params.level_prior_sigma_deg.to_radians();
+        if !(sigma.is_finite() && sigma > 0.0) {
+            return;
+        }
+        let c = dcm_from_quaternion(&self.state.q);
+        let mut dx = Row::zeros();
+        for j in 0..2 {
+            let mut h = Row::zeros();
+            h[0] = c[(1, j)];
+            h[1] = -c[(0, j)];
+            self.measure(&mut dx, &h, -c[(2, j)], sigma * sigma);
+        }
+        self.inject(&dx);
+    }
+
+    fn inject(&mut self, dx: &Row) {
+        let st = &mut self.state;
+        let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
+        let up_z = dcm_from_quaternion(&st.q)[(2, 2)];
+        st.q = quaternion_from_rotation_vector(&dtheta) * st.q;
+        st.q.renormalize_fast();
+        // A correction of the attitude is no vertical acceleration: both low-passes of the
+        // vertical residual move with it, so the band does not see it.
+        let shift = -G * (dcm_from_quaternion(&st.q)[(2, 2)] - up_z);
+        st.vertical_band[0] += shift;
+        st.vertical_band[1] += shift;
+        st.speed_m_s += dx[DV];
+        st.bias_rad_s += Vector3::new(dx[DB], dx[DB + 1], dx[DB + 2]);
+        st.mount_yaw_rad += dx[DM];
+        st.lever_arm_m += dx[DL];
+        let sym = (st.covariance + st.covariance.transpose()) * 0.5;
+        st.covariance = sym;
+    }
+}
+
+impl Default for VehicleTilt {
+    fn default() -> Self {
+        Self::new(VehicleTiltParams::default())
+    }
+}
+
+impl Filter for VehicleTilt {
+    fn name(&self) -> &'static str {
+        "vehicle"
+    }
+
+    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
+        if let Some(skip) = reject_sample(sample, dt_s) {
+            return skip;
+        }
+        let p = self.params;
+        let saturated = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
+        let at_rest = self.update_rest(sample, dt_s);
+        if !at_rest {
+            self.state.rest_windows.clear();
+        }
+        self.state.status.at_rest = at_rest;
+        self.state.status.accel_rejected = saturated;
+        self.state.status.accel_weight = if saturated { 0.0 } else { 1.0 };
+        if !self.state.aligned {
+            let (done, q) = self.state.alignment.step(&sample.accel_m_s2, dt_s);
+            if let Some(q) = q {
+                self.state.q = q;
+            }
+            self.state.aligned = done;
+            if done {
+                self.apply_level_prior();
+            }
+            self.state.status.initialising = true;
+            return UpdateOutcome::Applied;
+        }
+        // Initialising until the speed has once been known (its 1σ tells the rest).
+        self.state.speed_known |= self.state.covariance[(DV, DV)] <= sq(SPEED_KNOWN_SIGMA_M_S);
+        self.state.status.initialising = !self.state.speed_known;
+        let f = sample.accel_m_s2;
+        let c = dcm_from_quaternion(&self.state.q);
+        let w = sample.gyro_rad_s - self.state.bias_rad_s;
+        self.propagate(&w, &f, &c, dt_s, !saturated);
+        let c = dcm_from_quaternion(&self.state.q);
+        // ∂u/∂δθ = Ĉᵀ[e_z×]: row j is [C₁ⱼ, −C₀ⱼ, 0]; û_j = C₂ⱼ.
+        let du = |j: usize| (c[(1, j)], -c[(0, j)]);
+        let mut dx = Row::zeros();
+        let v = self.state.speed_m_s;
+        if at_rest {
+            if self.state.speed_input_m_s.is_none() {
+                // Zero-velocity update (a speed input, where there is one, knows better).
+                let mut h = Row::zeros();
+                h[DV] = 1.0;
+                self.measure(&mut dx, &h, -v, 1e-4);
+            }
+            // Gravity and the bias from the rest's windows, one window late (see `RestWindows`).
+            if let Some(w) = self.state.rest_windows.add(sample, saturated, dt_s) {
+                let var = sq(p.rest_accel_noise_m_s2) * w.sample_s / w.length_s;
+                if let Some(mean_f) = w.accel_m_s2 {
+                    for j in 0..3 {
+                        let (a, b) = du(j);
+                        let mut h = Row::zeros();
+                        h[0] = G * a;
+                        h[1] = G * b;
+                        self.measure(&mut dx, &h, mean_f[j] - G * c[(2, j)], var);
+                    }
+                }
+                let var = sq(p.gyro_noise_deg_s_rt_hz.to_radians()) / w.length_s;
+                for j in 0..3 {
+                    let mut h = Row::zeros();
+                    h[DB + j] = 1.0;
+                    self.measure(&mut dx, &h, w.gyro_rad_s[j] - self.state.bias_rad_s[j], var);
+                }
+            }
+        } else if !saturated {
+            let (a, b) = du(1);
+            let mut h = Row::zeros();
+            h[0] = G * a;
+            h[1] = G * b;
+            // f_y = v̇ ψ + v ω_z + L ω̇_z + g u_y, with v̇ = f_x + v ω_z ψ + L ω_z² − g u_x.
+            let psi = self.state.mount_yaw_rad;
+            let lever = self.state.lever_arm_m;
+            let a_x = f.x + v * w.z * psi + lever * sq(self.state.yaw_rate_lp[0]) - G * c[(2, 0)];
+            let yaw_accel = self.state.yaw_accel_rad_s2();
+            h[DV] = w.z;
+            h[DB + 2] = -v;
+            h[DM] = a_x;
+            h[DL] = yaw_accel;
+            let r = f.y - G * c[(2, 1)] - v * w.z - a_x * psi - lever * yaw_accel;
+            // The model error is what the residuals show, where they show more than the setting
+            // (rough ground: bounce and body roll).
+            let mut var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
+            if p.lateral_adapt_s > 0.0 {
+                let k = (dt_s / p.lateral_adapt_s).min(1.0);
+                self.state.lateral_residual_mean_square +=
+                    (r * r - self.state.lateral_residual_mean_square) * k;
+                var = var.max(self.state.lateral_residual_mean_square);
+            }
+            self.measure(&mut dx, &h, r, var);
+            let me = &mut self.state.model_error;
+            me.0 += (r - me.0) * (dt_s / MODEL_ERROR_TAU_S).min(1.0);
+            me.1 += (me.0 * me.0 - me.1) * (dt_s / 10.0).min(1.0);
+            self.measure_vertical(&mut dx, &f, &w, &c, dt_s);
+        }
+        if let Some(speed) = self.state.speed_input_m_s.take() {
+            let mut h = Row::zeros();
+            h[DV] = 1.0;
+            let var = p.speed_noise_m_s * p.speed_noise_m_s;
+            // A late input against the estimate of its own time; the error it shows is taken
+            // as the error of now (it changes little within a second).
+            let then = if p.speed_delay_s > 0.0 && self.state.time_sign > 0.0 {
+                self.state.speed_history.at_age(p.speed_delay_s, v)
+            } else {
+                v
+            };
+            // An unsigned input takes the sign of the estimate it is compared with; while the
+            // speed is unknown (a start in motion) and its sign with it, forward.
+            // Below a walking pace an unsigned input says only that: the sign is left to the
+            // accelerometer, which tells a departure forward from one in reverse.
+            let sigma_v = libm::sqrt(self.state.covariance[(DV, DV)].max(0.0));
+            let unsigned = !(p.speed_signed || speed < 0.0);
+            let (signed, var) = if unsigned && speed < UNSIGNED_SPEED_FLOOR_M_S {
+                (0.0, var.max(sq(UNSIGNED_SPEED_FLOOR_M_S) / 3.0))
+            } else if !unsigned || (sigma_v > SPEED_KNOWN_SIGMA_M_S && then.abs() < sigma_v) {
+                (self.state.time_sign * speed, var)
+            } else {
+                (libm::copysign(speed, then), var)
+            };
+            let r = signed - then;
+            self.state.speed_residuals.0 += r * r;
+            self.state.speed_residuals.1 += 1;
+            self.measure(&mut dx, &h, r, var);
+        }
+        self.inject(&dx);
+        if p.speed_delay_s > 0.0 {
+            self.state.speed_history.push(dt_s, self.state.speed_m_s);
+        }
+        UpdateOutcome::Applied
+    }
+
+    fn attitude(&self) -> UnitQuaternion<f64> {
+        self.state.q
+    }
+
+    fn status(&self) -> FilterStatus {
+        // Roll and pitch errors are the level-frame tilt errors seen in the heading frame.
+        let c = dcm_from_quaternion(&self.state.q);
+        let psi = libm::atan2(c[(1, 0)], c[(0, 0)]);
+        let (s, co) = (libm::sin(psi), libm::cos(psi));
+        let p = &self.state.covariance;
+        let (xx, xy, yy) = (p[(0, 0)], p[(0, 1)], p[(1, 1)]);
+        let model = (MODEL_ERROR_SCALE_SQ * self.state.model_error.1
+            + sq(self.params.accel_offset_sigma_m_s2))
+            / (G * G);
+        let roll = co * co * xx + 2.0 * co * s * xy + s * s * yy + model;
+        let pitch = s * s * xx - 2.0 * co * s * xy + co * co * yy + model;
+        FilterStatus {
+            roll_sigma_rad: libm::sqrt(roll.max(0.0)),
+            pitch_sigma_rad: libm::sqrt(pitch.max(0.0)),
+            ..self.state.status
+        }
+    }
+
+    fn reset(&mut self) {
+        let (sign, bias, yaw) = (
+            self.state.time_sign,
+            self.state.bias_rad_s,
+            self.state.mount_yaw_rad,
+        );
+        let yaw_var = self.state.covariance[(DM, DM)];
+        let (lever, lever_var) = (self.state.lever_arm_m, self.state.covariance[(DL, DL)]);
+        let bias_var = self.state.covariance[(DB, DB)]
+            .max(self.state.covariance[(DB + 1, DB + 1)])
+            .max(self.state.covariance[(DB + 2, DB + 2)]);
+        let residuals = self.state.speed_residuals;
+        *self = Self::new(self.params);
+        // Statistics of the whole run, not of the motion.
+        self.state.speed_residuals = residuals;
+        // The gyro bias survives a re-alignment: it belongs to the sensor, not the motion.
+        self.state.bias_rad_s = bias;
+        self.state.covariance = Self::initial_covariance(&self.params, Some(bias_var));
+        // So does the mount's misalignment: it belongs to the installation.
+        self.state.mount_yaw_rad = yaw;
+        self.state.covariance[(DM, DM)] = yaw_var;
+        self.state.lever_arm_m = lever;
+        self.state.covariance[(DL, DL)] = lever_var;
+        self.state.time_sign = sign;
+    }
+
+    fn speed_aided(&self) -> Option<&dyn SpeedAided> {
+        Some(self)
+    }
+
+    fn speed_aided_mut(&mut self) -> Option<&mut dyn SpeedAided> {
+        Some(self)
+    }
+
+    fn bias_estimating(&self) -> Option<&dyn BiasEstimating> {
+        Some(self)
+    }
+
+    fn bias_estimating_mut(&mut self) -> Option<&mut dyn BiasEstimating> {
+        Some(self)
+    }
+
+    fn time_reversible_mut(&mut self) -> Option<&mut dyn TimeReversible> {
+        Some(self)
+    }
+}
+
+impl Restorable for VehicleTilt {
+    type State = VehicleTiltState;
+    fn state(&self) -> &VehicleTiltState {
+        &self.state
+    }
+    fn restore(&mut self, state: VehicleTiltState) {
+        self.state = state;
+    }
+}
+
+impl SpeedAided for VehicleTilt {
+    fn set_speed(&mut self, speed_m_s: f64) {
+        if crate::sample::plausible_speed(speed_m_s) {
+            self.state.speed_input_m_s = Some(speed_m_s);
+        }
+    }
+
+    fn speed_estimate_m_s(&self) -> Option<f64> {
+        Some(self.state.time_sign * self.state.speed_m_s)
+    }
+}
+
+impl BiasEstimating for VehicleTilt {
+    fn gyro_bias(&self) -> Vector3<f64> {
+        self.state.bias_rad_s
+    }
+
+    fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
+        self.state.bias_rad_s = bias_rad_s;
+        for i in 0..3 {
+            for j in 0..N {
+                self.state.covariance[(DB + i, j)] = 0.0;
+                self.state.covariance[(j, DB + i)] = 0.0;
+            }
+            self.state.covariance[(DB + i, DB + i)] = sigma_rad_s * sigma_rad_s;
+        }
+    }
+}
+
+impl TimeReversible for VehicleTilt {
+    fn set_time_reversed(&mut self, reversed: bool) {
+        // Played backwards the body moves along −X: the same equations hold with −v.
+        self.state.time_sign = if reversed { -1.0 } else { 1.0 };
+    }
+}

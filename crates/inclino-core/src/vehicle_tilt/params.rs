@@ -1,0 +1,195 @@
+//! The vehicle filter's settings, with their documented defaults and parameter table, and the
+//! constants they refer to.
+use super::*;
+
+/// Settings, in human units. The noise defaults describe an MPU6050 in a car or off-road
+/// vehicle; they were chosen once on the simulated drives (`inclino experiment vehicle`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleTiltParams {
+    /// Gyro white-noise density, °/s/√Hz (default 0.005, MPU6050).
+    pub gyro_noise_deg_s_rt_hz: f64,
+    /// Gyro bias random walk, °/s/√s (default 0.006).
+    pub bias_walk_deg_s_rt_s: f64,
+    /// Longitudinal acceleration noise (accelerometer noise and model error on `v̇`),
+    /// m/s²/√Hz (default 0.05).
+    pub longitudinal_noise_m_s2_rt_hz: f64,
+    /// Lateral model error (side slip, lever arm, body roll vibration), 1σ, m/s² (default 0.3):
+    /// the least the filter assumes.
+    pub lateral_noise_m_s2: f64,
+    /// Time over which the lateral residuals' mean square is taken as the model error where it
+    /// exceeds `lateral_noise_m_s2²`, s (default 5; 0: a fixed `lateral_noise_m_s2`).
+    pub lateral_adapt_s: f64,
+    /// Accelerometer noise at rest, 1σ per axis, m/s² (default 0.05).
+    pub rest_accel_noise_m_s2: f64,
+    /// 1σ of a speed input, m/s (default 0.05).
+    pub speed_noise_m_s: f64,
+    /// Age of a speed input when it arrives, s (default 0: current). A GNSS receiver's speed is
+    /// 0.1–0.5 s old when it is read; compared with the filter's speed of now it reads every
+    /// acceleration as a speed error. Up to [`SPEED_HISTORY_S`]; ignored in a time-reversed pass.
+    pub speed_delay_s: f64,
+    /// Rest detection: largest deviation of the gyro from its 0.5 s mean, °/s (default 2).
+    pub rest_gyro_deg_s: f64,
+    /// Rest detection: largest deviation of the accelerometer from its 0.5 s mean, m/s² (0.5).
+    pub rest_accel_m_s2: f64,
+    /// Rest detection: how long both must hold, s (default 1.5).
+    pub rest_min_s: f64,
+    /// Rest ends as soon as the accelerometer, low-passed over [`REST_EXIT_TAU_S`], departs by
+    /// this much from its mean over the rest, m/s², or by 4σ of its scatter at rest where a
+    /// running engine shakes it more, at most twice this (default 0.2; infinite: only the
+    /// detector decides). A vehicle pulling away accelerates smoothly, and the
+    /// detector, which compares each sample with a 0.5 s mean, notices it late or not at all:
+    /// meanwhile the zero-velocity update holds the speed at 0 and the rest measurement takes the
+    /// acceleration for tilt.
+    pub rest_exit_m_s2: f64,
+    /// Initial alignment window (mean accelerometer), s (default 0.5).
+    pub alignment_s: f64,
+    /// Initial 1σ of the gyro bias, °/s (default 0.1: a calibrated MPU6050's residual offset,
+    /// ±0.05 °/s; an uncalibrated one needs about 3, and a rest to find it). In a start in
+    /// motion the bias in pitch is seen only through the speed it drifts, so a loose prior here
+    /// costs degrees of pitch for the first minute.
+    pub initial_bias_sigma_deg_s: f64,
+    /// Accelerometer saturation per axis, m/s² (samples at or above are not used; default
+    /// infinite = unknown).
+    pub accel_saturation_m_s2: f64,
+    /// Initial 1σ of the mount's yaw misalignment (sensor X against the direction of travel),
+    /// degrees (default 5; 0 assumes a perfectly aligned mount).
+    pub mount_yaw_sigma_deg: f64,
+    /// Initial 1σ of the forward speed, m/s (default 20: the filter may be switched on, or
+    /// restarted, while the vehicle drives; 0 assumes it starts at rest). The speed becomes known
+    /// at the first rest (zero-velocity update), from a speed input, from the turns (the lateral
+    /// accelerometer measures `v ω_z`) and from the road's crests and dips (the vertical one
+    /// measures `−v ω_y`); `initialising` stays set until its 1σ is below
+    /// [`SPEED_KNOWN_SIGMA_M_S`].
+    pub initial_speed_sigma_m_s: f64,
+    /// Initial 1σ of roll and pitch after the alignment, degrees (default 10: the alignment takes
+    /// the mean accelerometer for gravity, which a vehicle that is already moving makes wrong by
+    /// its acceleration over g).
+    pub initial_tilt_sigma_deg: f64,
+    /// 1σ of a vehicle's roll and pitch against the level before the sensor is read, degrees
+    /// (default 4: road grades and cross-falls of a few percent, and a mount that `level` has
+    /// not squared). Applied once, at the end of the alignment: where the vehicle was already
+    /// moving, it keeps an alignment spoilt by the acceleration from being believed; at rest the
+    /// first rest's gravity overrides it within a second. 0 or infinite: not used.
+    pub level_prior_sigma_deg: f64,
+    /// A rest is accepted only where the accelerometer's mean agrees with the gravity that the
+    /// attitude predicts, within 3σ of the tilt plus this margin, m/s² (default 0.2), and the
+    /// speed estimate is within 3σ (+[`REST_SPEED_MARGIN_M_S`]) of 0. A vehicle braking smoothly to a stop looks
+    /// steady to the detector for seconds; taken for rest, its deceleration reads as a pitch
+    /// (2 m/s² is 11.5°). A rest that holds 3 s beyond `rest_min_s` with the speed near 0 is
+    /// accepted whatever the gravity check says (no braking lasts that long at a standstill).
+    pub rest_gate_m_s2: f64,
+    /// Whether a speed input carries its sign (default false): an unsigned one (GNSS speed over
+    /// ground, OBD-II, most CAN speeds) takes the sign of the filter's own estimate, so that
+    /// reversing is not fed as driving forward. A negative input is always taken as signed.
+    pub speed_signed: bool,
+    /// Model error of the vertical channel, 1σ of its band-passed residual, m/s² (default 0.1;
+    /// infinite: not used). Over a crest or a dip the path turns in pitch and the vertical
+    /// accelerometer reads `−v ω_y`; band-passed (0.5–5 s) it measures the speed without the
+    /// suspension's fast pitching and without any constant offset (see [`VERTICAL_STEP_S`]).
+    pub vertical_noise_m_s2: f64,
+    /// The sensor's distance ahead of the rear axle, m (default 0; the estimate starts here). A
+    /// car turns about a point on its rear axle; a sensor ahead of it moves sideways in a turn
+    /// and sees `L ω̇_z` sideways and `−L ω_z²` along X (at full lock and 1.2 m, 0.5 m/s² each
+    /// way: 3° of tilt).
+    pub lever_arm_m: f64,
+    /// Initial 1σ of that distance, m (default 1.5; 0: `lever_arm_m` is known). Turns make it
+    /// observable.
+    pub lever_arm_sigma_m: f64,
+    /// Rest also ends as soon as the gyro departs by this much from its mean over the rest, °/s,
+    /// or by 4σ of its scatter at rest (default 0.3; infinite: only the detector decides). A
+    /// car pulling away squats before it has moved far; the rest's bias measurement would take
+    /// that pitch rate for gyro bias.
+    pub rest_exit_gyro_deg_s: f64,
+    /// The accelerometer's offset that its calibration left, 1σ per axis, m/s² (default 0.05:
+    /// an MPU6050's zero-g drift of 0.5 mg/°C over 10 °C). At one heading no filter can tell it
+    /// from a tilt, so it is part of the reported 1σ (it does not change the estimate).
+    pub accel_offset_sigma_m_s2: f64,
+}
+
+/// An unsigned speed input below this is taken as "slower than this", not as a speed, m/s: its
+/// sign would follow the estimate's, and the estimate's the input's, through every stop.
+pub const UNSIGNED_SPEED_FLOOR_M_S: f64 = 0.3;
+
+/// A rest is accepted only where the speed estimate is within 3σ plus this of 0, m/s.
+pub const REST_SPEED_MARGIN_M_S: f64 = 0.2;
+
+/// The scatter at rest raises the exit thresholds by at most this factor, squared (2×): the
+/// steady time before a rest can hold the last of the braking, which is no shaking to ignore.
+pub(super) const REST_EXIT_MOST: f64 = 4.0;
+
+/// Time constant of the low-pass that the rest's exit test looks at, s.
+pub const REST_EXIT_TAU_S: f64 = 0.05;
+
+/// The speed's 1σ below which it counts as known (`initialising` clears, for good), m/s.
+pub const SPEED_KNOWN_SIGMA_M_S: f64 = 1.0;
+
+/// The vertical channel's band: the fast and slow first-order low-passes whose difference it
+/// uses, s.
+pub const VERTICAL_BAND_S: (f64, f64) = (0.5, 5.0);
+/// Interval of the vertical measurement, s: the band-passed residual is correlated over about
+/// the fast time constant, so it is taken twice per time constant, not at every sample.
+pub const VERTICAL_STEP_S: f64 = 0.25;
+/// Relative error of the vertical channel's `−v ω_y`, 1σ (see `measure_vertical`).
+pub const VERTICAL_SCALE_ERROR: f64 = 0.2;
+
+impl Default for VehicleTiltParams {
+    fn default() -> Self {
+        Self {
+            gyro_noise_deg_s_rt_hz: 0.005,
+            bias_walk_deg_s_rt_s: 0.006,
+            longitudinal_noise_m_s2_rt_hz: 0.05,
+            lateral_noise_m_s2: 0.3,
+            lateral_adapt_s: 5.0,
+            rest_accel_noise_m_s2: 0.05,
+            speed_noise_m_s: 0.05,
+            speed_delay_s: 0.0,
+            rest_gyro_deg_s: 2.0,
+            rest_accel_m_s2: 0.5,
+            rest_min_s: 1.5,
+            rest_exit_m_s2: 0.2,
+            alignment_s: 0.5,
+            initial_bias_sigma_deg_s: 0.1,
+            accel_saturation_m_s2: f64::INFINITY,
+            mount_yaw_sigma_deg: 5.0,
+            initial_speed_sigma_m_s: 20.0,
+            initial_tilt_sigma_deg: 10.0,
+            level_prior_sigma_deg: 4.0,
+            rest_gate_m_s2: 0.2,
+            speed_signed: false,
+            vertical_noise_m_s2: 0.1,
+            lever_arm_m: 0.0,
+            lever_arm_sigma_m: 1.5,
+            rest_exit_gyro_deg_s: 0.3,
+            accel_offset_sigma_m_s2: 0.05,
+        }
+    }
+}
+
+crate::param_table!(VehicleTiltParams {
+    lateral_noise_m_s2 => Param::new("lateral_noise_m_s2", "lateral model error (side slip, lever arm, vibration), 1σ, m/s²: the least assumed");
+    lateral_adapt_s => Param::new("lateral_adapt_s", "the residuals' mean square over this time is the lateral model error where larger, s (0: fixed)");
+    longitudinal_noise_m_s2_rt_hz => Param::new("longitudinal_noise_m_s2_rt_hz", "longitudinal acceleration noise, m/s²/√Hz");
+    gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density, °/s/√Hz");
+    bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk, °/s/√s");
+    rest_accel_noise_m_s2 => Param::new("rest_accel_noise_m_s2", "accelerometer noise at rest, 1σ per axis, m/s²");
+    speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s");
+    speed_delay_s => Param::new("speed_delay_s", "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27)").at_most(SPEED_HISTORY_S, false);
+    mount_yaw_sigma_deg => Param::new("mount_yaw_sigma_deg", "initial 1σ of the mount's yaw misalignment, ° (0: aligned)");
+    initial_bias_sigma_deg_s => Param::new("initial_bias_sigma_deg_s", "initial 1σ of the gyro bias, °/s (calibrated MPU6050; uncalibrated: 3)");
+    initial_speed_sigma_m_s => Param::new("initial_speed_sigma_m_s", "initial 1σ of the speed, m/s (switched on while driving; 0: starts at rest)");
+    initial_tilt_sigma_deg => Param::new("initial_tilt_sigma_deg", "initial 1σ of roll and pitch after the alignment, °");
+    level_prior_sigma_deg => Param::new("level_prior_sigma_deg", "1σ of a vehicle's roll and pitch against the level before the sensor is read (grade, cross-fall, mount), ° (0: not used)");
+    rest_gate_m_s2 => Param::new("rest_gate_m_s2", "a rest is accepted where the mean accelerometer is within 3σ of the tilt plus this of the predicted gravity, m/s²");
+    vertical_noise_m_s2 => Param::new("vertical_noise_m_s2", "vertical channel's model error (band-passed −v ω_y over crests and dips), 1σ, m/s² (inf: not used)");
+    lever_arm_m => Param::new("lever_arm_m", "the sensor's distance ahead of the rear axle, m (the estimate's start)");
+    lever_arm_sigma_m => Param::new("lever_arm_sigma_m", "initial 1σ of that distance, m (0: known)");
+    rest_exit_gyro_deg_s => Param::new("rest_exit_gyro_deg_s", "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)");
+    accel_offset_sigma_m_s2 => Param::new("accel_offset_sigma_m_s2", "the accelerometer offset its calibration left, 1σ, m/s²: part of the reported tilt 1σ");
+    speed_signed as flag => Param::new("speed_signed", "1: a speed input carries its sign; 0: unsigned (GNSS, OBD), signed by the estimate").at_most(1.0, false);
+    rest_gyro_deg_s => Param::new("rest_gyro_deg_s", "rest detection: gyro deviation threshold, °/s");
+    rest_accel_m_s2 => Param::new("rest_accel_m_s2", "rest detection: accelerometer deviation threshold, m/s²");
+    rest_min_s => Param::new("rest_min_s", "rest detection: minimum duration, s");
+    rest_exit_m_s2 => Param::new("rest_exit_m_s2", "rest ends when the accelerometer leaves its mean over the rest by this much, m/s² (inf: off)");
+    alignment_s => Param::new("alignment_s", "initial alignment window, s");
+    accel_saturation_m_s2 => Param::new("accel_saturation_m_s2", "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)");
+});

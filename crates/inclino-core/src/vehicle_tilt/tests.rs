@@ -1,0 +1,508 @@
+//! The vehicle filter against drives with known answers.
+use super::*;
+use crate::angles::EulerZyx;
+use crate::metrics::inclination_error_rad;
+use crate::rotation::{dcm_from_rotation_vector, quaternion_from_dcm, up_in_body};
+
+const DT: f64 = 0.01;
+
+/// A drive: accelerate, a long constant-rate turn, brake; the specific force is exactly
+/// `[v̇, v ω_z, −v ω_y] + g u`, plus the road's vertical vibration (growing with speed; a
+/// vibration-free drive at constant speed is indistinguishable from rest for any IMU).
+fn drive(
+    bias: Vector3<f64>,
+    tilt: (f64, f64),
+) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
+    let c0 = EulerZyx::new(tilt.0, tilt.1, 0.0).to_dcm();
+    let mut c = c0;
+    let mut v = 0.0;
+    (0..12_000).map(move |i| {
+        let t = i as f64 * DT;
+        let v_dot = if (10.0..15.0).contains(&t) {
+            2.0
+        } else if (100.0..105.0).contains(&t) {
+            -2.0
+        } else {
+            0.0
+        };
+        // Turning about the level vertical: the body rate is Cᵀ e_z ω.
+        let yaw_rate = if (30.0..60.0).contains(&t) { 0.3 } else { 0.0 };
+        let w = c.transpose() * Vector3::z() * yaw_rate;
+        let road = 1.5 * v / (v + 2.0) * (2.0 * core::f64::consts::PI * 9.0 * t).sin();
+        let f = Vector3::new(v_dot, v * w.z, -v * w.y) + up_in_body(&c) * (G + road);
+        let s = ImuSample::new(w + bias, f);
+        let out = (t, s, c, v);
+        c *= dcm_from_rotation_vector(&(w * DT));
+        v += v_dot * DT;
+        out
+    })
+}
+
+/// A drive on a road tilted by `tilt` (roll, pitch) with the speed `v(t)` and yaw rate
+/// `r(t)` given as functions (value, derivative), the sensor `lever_m` ahead of the rear
+/// axle: `f = [v̇ − L r², v r + L ṙ, 0] + g u` plus the road's vertical vibration.
+fn road_drive(
+    n: usize,
+    tilt: (f64, f64),
+    lever_m: f64,
+    v: impl Fn(f64) -> (f64, f64),
+    r: impl Fn(f64) -> (f64, f64),
+) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
+    let mut c = EulerZyx::new(tilt.0, tilt.1, 0.0).to_dcm();
+    (0..n).map(move |i| {
+        let t = i as f64 * DT;
+        let ((speed, accel), (yaw, yaw_dot)) = (v(t), r(t));
+        let w = c.transpose() * Vector3::z() * yaw;
+        let road =
+            1.5 * speed.abs() / (speed.abs() + 2.0) * (2.0 * core::f64::consts::PI * 9.0 * t).sin();
+        let f = Vector3::new(
+            accel - lever_m * w.z * w.z,
+            speed * w.z + lever_m * yaw_dot * (c.transpose() * Vector3::z()).z,
+            -speed * w.y,
+        ) + up_in_body(&c) * (G + road);
+        let out = (t, ImuSample::new(w, f), c, speed);
+        c *= dcm_from_rotation_vector(&(w * DT));
+        out
+    })
+}
+
+/// A smooth pulse of `peak` over `[t0, t0 + len]` (value, derivative).
+fn pulse(t: f64, t0: f64, len: f64, peak: f64) -> (f64, f64) {
+    let x = (t - t0) / len;
+    if !(0.0..1.0).contains(&x) {
+        return (0.0, 0.0);
+    }
+    let s = libm::sin(core::f64::consts::PI * x);
+    let c = libm::cos(core::f64::consts::PI * x);
+    (
+        peak * s * s,
+        peak * 2.0 * s * c * core::f64::consts::PI / len,
+    )
+}
+
+#[test]
+fn switched_on_at_speed_it_finds_the_speed_in_the_turns_and_says_so_until_then() {
+    // The log starts at 10 m/s on a road pitched 3° (no rest to align on), turns left and
+    // right from 20 s; the speed is unknown at first and `initialising` says so.
+    let turns = |t: f64| {
+        let (a, da) = pulse(t, 20.0, 8.0, 0.25);
+        let (b, db) = pulse(t, 35.0, 8.0, -0.25);
+        (a + b, da + db)
+    };
+    let mut f = VehicleTilt::default();
+    let (mut init_before, mut init_after, mut worst_late) = (0, 0, 0.0f64);
+    for (t, s, c, v) in road_drive(6000, (0.0, 3f64.to_radians()), 0.0, |_| (10.0, 0.0), turns) {
+        f.update(&s, if t == 0.0 { 0.0 } else { DT });
+        if t > 1.0 && t < 15.0 {
+            init_before += usize::from(f.status().initialising);
+        }
+        if t > 50.0 {
+            init_after += usize::from(f.status().initialising);
+            worst_late = worst_late.max(inclination_error_rad(
+                &quaternion_from_dcm(&c),
+                &f.attitude(),
+            ));
+            assert!(
+                (f.state().speed_m_s - v).abs() < 0.5,
+                "speed {} at {t}",
+                f.state().speed_m_s
+            );
+        }
+    }
+    assert!(
+        init_before > 1300,
+        "initialising for {init_before} samples before the turns"
+    );
+    assert_eq!(init_after, 0, "still initialising after the turns");
+    assert!(
+        worst_late.to_degrees() < 0.5,
+        "tilt error after the turns {}°",
+        worst_late.to_degrees()
+    );
+}
+
+#[test]
+fn braking_steadily_to_a_stop_is_not_taken_for_a_rest_on_a_slope() {
+    // 10 m/s, then 2 m/s² of steady braking from 20 s to a standstill at 25 s (smooth, no
+    // vibration at low speed to speak of): the detector sees a steady sensor for seconds;
+    // taken for rest, the deceleration would read as 11.5° of pitch.
+    let speed = |t: f64| match t {
+        t if t < 20.0 => (10.0, 0.0),
+        t if t < 25.0 => (10.0 - 2.0 * (t - 20.0), -2.0),
+        _ => (0.0, 0.0),
+    };
+    let mut f = VehicleTilt::default();
+    let mut worst = 0.0f64;
+    let turns = |t: f64| pulse(t, 5.0, 8.0, 0.2);
+    for (t, s, c, _) in road_drive(3500, (0.0, 0.0), 0.0, speed, turns) {
+        f.update(&s, if t == 0.0 { 0.0 } else { DT });
+        if t > 15.0 {
+            worst = worst.max(inclination_error_rad(
+                &quaternion_from_dcm(&c),
+                &f.attitude(),
+            ));
+        }
+    }
+    assert!(
+        worst.to_degrees() < 0.5,
+        "tilt error while stopping {}°",
+        worst.to_degrees()
+    );
+    assert!(f.status().at_rest, "the standstill is a rest");
+}
+
+#[test]
+fn an_unsigned_speed_while_reversing_takes_the_sign_of_the_estimate() {
+    // At rest, then reversing at 2 m/s for 20 s with a turn, then forward: the speed input
+    // is the magnitude only, as GNSS and OBD-II give it.
+    let speed = |t: f64| {
+        let (a, da) = pulse(t, 10.0, 30.0, -2.0);
+        let (b, db) = pulse(t, 45.0, 30.0, 4.0);
+        (a + b, da + db)
+    };
+    let turns = |t: f64| pulse(t, 18.0, 10.0, 0.15);
+    let mut f = VehicleTilt::default();
+    let (mut worst, mut sign_ok) = (0.0f64, true);
+    for (t, s, c, v) in road_drive(8000, (0.02, -0.03), 0.0, speed, turns) {
+        if t > 0.0 && (t * 5.0).fract() < 1e-6 {
+            f.set_speed(v.abs());
+        }
+        f.update(&s, if t == 0.0 { 0.0 } else { DT });
+        if v.abs() > 0.5 {
+            sign_ok &= f.state().speed_m_s.signum() == v.signum();
+        }
+        if t > 5.0 {
+            worst = worst.max(inclination_error_rad(
+                &quaternion_from_dcm(&c),
+                &f.attitude(),
+            ));
+        }
+    }
+    assert!(sign_ok, "the speed estimate took the wrong sign");
+    assert!(
+        worst.to_degrees() < 0.5,
+        "tilt error {}°",
+        worst.to_degrees()
+    );
+}
+
+#[test]
+fn a_sensor_ahead_of_the_rear_axle_is_found_in_the_turns() {
+    // 1.5 m ahead of the rear axle, 6 m/s through three sharp turns (0.5 rad/s).
+    let turns = |t: f64| {
+        let (a, da) = pulse(t, 15.0, 6.0, 0.5);
+        let (b, db) = pulse(t, 30.0, 6.0, -0.5);
+        let (c, dc) = pulse(t, 45.0, 6.0, 0.5);
+        (a + b + c, da + db + dc)
+    };
+    let speed = |t: f64| pulse(t, 8.0, 60.0, 6.0);
+    let run = |sigma_m: f64| {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            lever_arm_sigma_m: sigma_m,
+            ..VehicleTiltParams::default()
+        });
+        let mut err = crate::metrics::ErrorStats::default();
+        for (t, s, c, _) in road_drive(7500, (0.0, 0.0), 1.5, speed, turns) {
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if t > 10.0 {
+                err.add(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+        }
+        (err.rms().to_degrees(), f.state().lever_arm_m)
+    };
+    let ((estimated, lever), (ignored, _)) = (run(1.5), run(0.0));
+    assert!((lever - 1.5).abs() < 0.3, "lever arm {lever} m");
+    assert!(
+        estimated < 0.5 * ignored,
+        "{estimated}° estimated, {ignored}° ignored"
+    );
+}
+
+#[test]
+fn a_long_turn_on_a_flat_road_does_not_read_as_tilt() {
+    // 10 m/s in a 0.3 rad/s turn: 3 m/s² sideways for 30 s, which a free-platform filter
+    // reads as 17° of roll.
+    let bias = Vector3::new(0.002, -0.003, 0.004);
+    let mut f = VehicleTilt::default();
+    let mut worst = 0.0f64;
+    let mut speed_err = 0.0f64;
+    for (t, s, c, v) in drive(bias, (0.0, 0.0)) {
+        f.update(&s, if t == 0.0 { 0.0 } else { DT });
+        if t > 9.0 {
+            worst = worst.max(inclination_error_rad(
+                &quaternion_from_dcm(&c),
+                &f.attitude(),
+            ));
+        }
+        if (40.0..60.0).contains(&t) {
+            speed_err = speed_err.max((f.state().speed_m_s - v).abs());
+        }
+    }
+    assert!(
+        worst.to_degrees() < 0.3,
+        "worst tilt error {}°",
+        worst.to_degrees()
+    );
+    assert!(speed_err < 0.2, "speed error in the turn {speed_err} m/s");
+    assert!((f.state().bias_rad_s - bias).amax() < 2e-4);
+    assert!(f.status().at_rest);
+}
+
+#[test]
+fn pulling_away_smoothly_ends_the_rest_at_once_and_is_not_read_as_tilt() {
+    // Level road, 5 s at rest, then the acceleration ramps up over 1.5 s to 1.2 m/s²; no
+    // rotation (and no vibration yet: a running vehicle's would end the rest later on). The
+    // rest detector alone does not notice this start at all; meanwhile the rest measurement
+    // takes the acceleration for a pitch.
+    let run = |exit: f64| {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            rest_exit_m_s2: exit,
+            ..VehicleTiltParams::default()
+        });
+        let (mut worst, mut left_rest_s) = (0.0f64, None);
+        for i in 0..640 {
+            let t = i as f64 * DT;
+            let a = 1.2 * ((t - 5.0) / 1.5).clamp(0.0, 1.0);
+            let s = ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G));
+            f.update(&s, if i == 0 { 0.0 } else { DT });
+            if t > 5.0 && left_rest_s.is_none() && !f.status().at_rest {
+                left_rest_s = Some(t - 5.0);
+            }
+            let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
+            worst = worst.max(libm::acos(up.z.min(1.0)));
+        }
+        (worst.to_degrees(), left_rest_s.unwrap_or(f64::NAN))
+    };
+    let (with_exit, after) = run(0.2);
+    let (detector_only, late) = run(f64::INFINITY);
+    assert!(after < 0.3, "rest left {after} s after pulling away");
+    // (The detector alone never notices this start: NaN.)
+    assert!(
+        late.is_nan() || late > 0.5,
+        "the detector alone left rest after {late} s"
+    );
+    assert!(with_exit < 0.1, "tilt error {with_exit}°");
+    // Without the exit test the rest goes on while the vehicle accelerates (the detector
+    // alone never ends it here), and the error is several times larger.
+    assert!(
+        detector_only > 3.0 * with_exit,
+        "tilt error {with_exit}° with the exit, {detector_only}° without"
+    );
+}
+
+#[test]
+fn an_idling_engine_shaking_the_sensor_does_not_end_the_rest() {
+    // Standing still, the accelerometer shaken by up to 0.35 m/s² (three tones, 23–37 Hz):
+    // more than the exit threshold, less than the detector's; the rest must hold.
+    let mut f = VehicleTilt::default();
+    let (mut at_rest, mut counted) = (0, 0);
+    for i in 0..2000 {
+        let t = i as f64 * DT;
+        let tone =
+            |hz: f64, phase: f64| 0.2 * libm::sin(2.0 * core::f64::consts::PI * hz * t + phase);
+        let shake = Vector3::new(tone(23.0, 0.0), tone(31.0, 1.0), tone(37.0, 2.0));
+        let s = ImuSample::new(Vector3::zeros(), Vector3::new(0.0, 0.0, G) + shake);
+        f.update(&s, if i == 0 { 0.0 } else { DT });
+        if t > 3.0 {
+            counted += 1;
+            at_rest += usize::from(f.status().at_rest);
+        }
+    }
+    assert_eq!(at_rest, counted, "at rest {at_rest} of {counted} samples");
+    assert!(f.state().speed_m_s.abs() < 1e-3);
+}
+
+#[test]
+fn on_rough_ground_the_lateral_noise_follows_the_residuals() {
+    // The drive with a sideways shake of 1.5 m/s² at 1.3 Hz (body roll on the suspension,
+    // not modelled): the fixed 0.3 m/s² reads it as roll; the residuals' own mean square
+    // weighs it down.
+    let run = |adapt_s: f64| {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            lateral_adapt_s: adapt_s,
+            ..VehicleTiltParams::default()
+        });
+        let mut err = crate::metrics::ErrorStats::default();
+        for (t, mut s, c, v) in drive(Vector3::zeros(), (0.0, 0.0)) {
+            let shake = 1.5 * v / (v + 2.0) * libm::sin(2.0 * core::f64::consts::PI * 1.3 * t);
+            s.accel_m_s2.y += shake;
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if t > 10.0 {
+                err.add(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+        }
+        (
+            err.rms().to_degrees(),
+            f.state().lateral_residual_mean_square,
+        )
+    };
+    let ((adaptive, ms), (fixed, _)) = (run(5.0), run(0.0));
+    assert!(ms > 0.3 * 0.3, "mean square residual {ms}");
+    assert!(
+        adaptive < 0.5 * fixed,
+        "adaptive {adaptive}°, fixed {fixed}°"
+    );
+}
+
+#[test]
+fn a_mount_turned_in_yaw_is_estimated_from_the_braking_and_the_turns() {
+    // The sensor sits turned by 8° about its Z against the direction of travel.
+    let yaw = 8f64.to_radians();
+    let r = EulerZyx::new(0.0, 0.0, yaw).to_dcm();
+    let mut f = VehicleTilt::default();
+    let mut worst = 0.0f64;
+    for (t, s, c, _) in drive(Vector3::zeros(), (0.0, 0.0)) {
+        let sensor = ImuSample::new(r.transpose() * s.gyro_rad_s, r.transpose() * s.accel_m_s2);
+        f.update(&sensor, if t == 0.0 { 0.0 } else { DT });
+        if t > 9.0 {
+            let truth = quaternion_from_dcm(&(c * r));
+            worst = worst.max(inclination_error_rad(&truth, &f.attitude()));
+        }
+    }
+    // The travel direction, in sensor axes, is at −8°.
+    let est = f.state().mount_yaw_rad.to_degrees();
+    assert!((est + 8.0).abs() < 0.5, "mount yaw {est}°");
+    assert!(
+        worst.to_degrees() < 0.3,
+        "worst tilt error {}°",
+        worst.to_degrees()
+    );
+}
+
+#[test]
+fn a_tilted_mount_is_measured_at_rest_and_kept_through_the_drive() {
+    let mut f = VehicleTilt::default();
+    let mut worst = 0.0f64;
+    for (t, s, c, _) in drive(Vector3::zeros(), (0.05, -0.08)) {
+        f.update(&s, if t == 0.0 { 0.0 } else { DT });
+        if t > 9.0 {
+            worst = worst.max(inclination_error_rad(
+                &quaternion_from_dcm(&c),
+                &f.attitude(),
+            ));
+        }
+    }
+    assert!(
+        worst.to_degrees() < 0.3,
+        "worst tilt error {}°",
+        worst.to_degrees()
+    );
+    let st = f.status();
+    assert!(st.roll_sigma_rad > 0.0 && st.roll_sigma_rad.to_degrees() < 0.5);
+}
+
+#[test]
+fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
+    // A level straight road: 5 s at rest, then ±2 m/s² for 4 s at a time. Speed fixes at
+    // 5 Hz, each 0.3 s old when it arrives: compared with the speed of now they differ by
+    // 0.6 m/s whenever the vehicle accelerates, which the filter can only explain as a pitch.
+    let run = |delay_s: f64| {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            speed_delay_s: delay_s,
+            ..VehicleTiltParams::default()
+        });
+        let accel = |t: f64| match t {
+            t if t < 5.0 => 0.0,
+            t => [2.0, 0.0, -2.0, 0.0][((t - 5.0) / 4.0) as usize % 4],
+        };
+        let (mut speed, mut worst) = (0.0f64, 0.0f64);
+        let mut past = [0.0f64; 30];
+        for i in 0..6000 {
+            let t = i as f64 * DT;
+            let a = accel(t);
+            speed += a * DT;
+            past[i % 30] = speed;
+            if i % 20 == 0 && t > 5.0 {
+                // The speed of 0.3 s (30 samples) ago.
+                f.set_speed(past[(i + 1) % 30]);
+            }
+            // The road's vertical vibration while moving (without it a steady acceleration
+            // looks like rest to any IMU).
+            let bump = if t > 5.0 {
+                0.8 * libm::sin(2.0 * core::f64::consts::PI * 11.0 * t)
+            } else {
+                0.0
+            };
+            f.update(
+                &ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G + bump)),
+                if i == 0 { 0.0 } else { DT },
+            );
+            let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
+            worst = worst.max(libm::acos(up.z.min(1.0)).to_degrees());
+        }
+        worst
+    };
+    // Measured: 0.77° taken as current, 0.063° with the delay.
+    let (as_current, compensated) = (run(0.0), run(0.3));
+    assert!(
+        compensated < 0.1,
+        "tilt error with the delay {compensated}°"
+    );
+    assert!(
+        as_current > 3.0 * compensated,
+        "tilt error without {as_current}°"
+    );
+}
+
+#[test]
+fn the_speed_history_interpolates_and_holds_at_its_ends() {
+    let mut h = SpeedHistory::new();
+    for i in 1..=500 {
+        // 1 m/s per second for 5 s.
+        h.push(DT, i as f64 * DT);
+    }
+    assert!(
+        (h.at_age(0.5, 5.0) - 4.5).abs() < 1e-9,
+        "{}",
+        h.at_age(0.5, 5.0)
+    );
+    assert!(
+        (h.at_age(0.255, 5.0) - 4.745).abs() < 1e-9,
+        "{}",
+        h.at_age(0.255, 5.0)
+    );
+    assert_eq!(h.at_age(0.0, 5.0), 5.0);
+    // Beyond the history: its oldest entry.
+    let oldest = 5.0 - SPEED_HISTORY_S;
+    assert!((h.at_age(3.0, 5.0) - oldest).abs() < 1e-6);
+}
+
+#[test]
+fn a_speed_input_is_used_and_nan_or_saturation_never_breaks_the_state() {
+    let mut f = VehicleTilt::new(VehicleTiltParams {
+        accel_saturation_m_s2: 15.0,
+        ..Default::default()
+    });
+    let up = Vector3::new(0.0, 0.0, G);
+    for i in 0..200 {
+        f.update(
+            &ImuSample::new(Vector3::zeros(), up),
+            if i == 0 { 0.0 } else { DT },
+        );
+    }
+    // A speed input of 3 m/s while the accelerometer says nothing happened.
+    for _ in 0..300 {
+        f.set_speed(3.0);
+        f.update(&ImuSample::new(Vector3::new(0.0, 0.0, 0.2), up), DT);
+    }
+    assert!(
+        (f.state().speed_m_s - 3.0).abs() < 0.1,
+        "{}",
+        f.state().speed_m_s
+    );
+    f.update(&ImuSample::new(Vector3::new(f64::NAN, 0.0, 0.0), up), DT);
+    f.update(
+        &ImuSample::new(Vector3::zeros(), Vector3::new(20.0, 0.0, G)),
+        DT,
+    );
+    assert!(f.status().accel_rejected);
+    f.update(&ImuSample::new(Vector3::zeros(), up), 10.0);
+    assert!(f.attitude().coords.iter().all(|x| x.is_finite()));
+    assert!(f.status().pitch_sigma_rad.is_finite());
+}
