@@ -2,7 +2,7 @@
 //! Linux i2c-dev), or a simulated or logged motion, runs the filter, drives the two servo dials
 //! and logs everything.
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -10,21 +10,26 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use inclino_core::angles::EulerZyx;
-use inclino_core::metrics::{inclination_error_rad, roll_pitch_errors_rad, ErrorStats};
-use inclino_core::nalgebra::{UnitQuaternion, Vector3};
 use inclino_core::servo_dial::Dial;
-use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
-use inclino_io::gnss_serial::{GnssEvent, GnssSpeedReader};
-use inclino_io::pwm_sysfs::PwmChannel;
+use inclino_io::gnss_serial::GnssSpeedReader;
 use inclino_io::{LogReader, LogUnits, LogWriter};
-use inclino_mpu6050::{self as mpu6050, Mpu6050, RawSample};
-use inclino_sim::scenario::{build, simulate, ScenarioOptions, SimSample};
+use inclino_mpu6050 as mpu6050;
+use inclino_sim::scenario::{build, simulate, ScenarioOptions};
 use inclino_sim::sensor::{Sensor, SensorProfile};
+
+use inclino_instrument::firmata_source::FirmataSource;
+use inclino_instrument::gnss::gnss_fix;
+#[cfg(target_os = "linux")]
+use inclino_instrument::i2c_source::LinuxI2cSource;
+use inclino_instrument::pacer::Pacer;
+use inclino_instrument::played::{ReplaySource, SimSource};
+use inclino_instrument::pwm_servos::PwmServos;
+use inclino_instrument::source::{ServoOut, Source};
+use inclino_instrument::truth_score::TruthScore;
 
 use super::CalibrationOption;
 use crate::filter_choice::FilterOptions;
 use inclino_runner::log_run::SampleFeed;
-use inclino_runner::scoring::SETTLE_S;
 
 /// Arguments of `inclino run`.
 #[derive(Debug, Args)]
@@ -92,453 +97,6 @@ pub struct RunArgs {
     pub filter: FilterOptions,
     #[command(flatten)]
     pub calibration: CalibrationOption,
-}
-
-/// One sample from a source, as read.
-struct Reading {
-    t_s: f64,
-    gyro: Vector3<f64>,
-    accel: Vector3<f64>,
-    truth: Option<UnitQuaternion<f64>>,
-    speed_m_s: Option<f64>,
-    /// When the last byte of it arrived (for latency).
-    arrived: Instant,
-    /// Samples missed just before this one.
-    gap: u64,
-    /// Its line in a replayed log (for the reports); live sources have none.
-    line: Option<u64>,
-}
-
-trait Source {
-    /// The next reading; `Ok(None)` at the end.
-    fn next(&mut self, stop: &AtomicBool) -> Result<Option<Reading>>;
-    fn name(&self) -> String;
-    fn servos(&mut self) -> Option<&mut dyn ServoOut> {
-        None
-    }
-    /// The accelerometer's full scale per axis, m/s², where the source knows it (an MPU6050 at
-    /// its configured range, or the simulated one); a sample there is clipped.
-    fn accel_full_scale_m_s2(&self) -> Option<f64> {
-        None
-    }
-}
-
-/// Full scale of an MPU6050 accelerometer range in m/s², less 0.5 % so that a clipped sample
-/// still counts after a calibration's small scale and offset corrections.
-fn mpu6050_full_scale_m_s2(range: mpu6050::AccelRange) -> f64 {
-    0.995 * range.full_scale_g() * inclino_core::STANDARD_GRAVITY_M_S2
-}
-
-trait ServoOut {
-    fn attach(&mut self, pin: u8, min_us: u16, max_us: u16) -> Result<()>;
-    fn write_us(&mut self, pin: u8, us: u16) -> Result<()>;
-}
-
-/// The newest speed fix the receiver handed over since the last sample, m/s; its line's losses
-/// and returns are reported on the way.
-fn gnss_fix(g: &mut GnssSpeedReader, path: &Path) -> Option<f64> {
-    let mut newest = None;
-    for event in g.poll() {
-        match event {
-            GnssEvent::Fix { speed_m_s, .. } => newest = Some(speed_m_s),
-            GnssEvent::Lost(why) => eprintln!(
-                "{}: GNSS line lost ({why}); reconnecting with back-off, no speed meanwhile",
-                path.display()
-            ),
-            GnssEvent::Reconnected => eprintln!("{}: GNSS line back", path.display()),
-        }
-    }
-    newest
-}
-
-/// The dials' accuracy against the source's truth (a simulation, or a log with truth columns),
-/// from [`SETTLE_S`] after the first sample, as the experiments score it.
-#[derive(Default)]
-struct TruthScore {
-    pitch: ErrorStats,
-    roll: ErrorStats,
-    inclination: ErrorStats,
-}
-
-impl TruthScore {
-    fn add(&mut self, since_start_s: f64, truth: &UnitQuaternion<f64>, q: &UnitQuaternion<f64>) {
-        if since_start_s >= SETTLE_S {
-            let (roll, pitch) = roll_pitch_errors_rad(truth, q);
-            self.roll.add(roll.to_degrees());
-            self.pitch.add(pitch.to_degrees());
-            self.inclination
-                .add(inclination_error_rad(truth, q).to_degrees());
-        }
-    }
-
-    /// The closing line, where there was truth to score against.
-    fn summary(&self) -> Option<String> {
-        (self.inclination.count() > 0).then(|| {
-            format!(
-                "against the source's truth (t ≥ {} s, {} samples): pitch RMSE {:.3}° (max {:.3}°), \
-                 roll RMSE {:.3}° (max {:.3}°), inclination RMSE {:.3}°",
-                SETTLE_S,
-                self.inclination.count(),
-                self.pitch.rms(),
-                self.pitch.max_abs(),
-                self.roll.rms(),
-                self.roll.max_abs(),
-                self.inclination.rms()
-            )
-        })
-    }
-}
-
-/// Plays samples at `speed` times their time stamps' pace (0: as fast as possible). Every wait
-/// is bounded by one step: a stamp that goes back, jumps ahead by more than
-/// [`Pacer::MAX_STEP_S`] or is not a number is not waited for — the clock starts again from it
-/// (the filter's own clock reports the gap).
-struct Pacer {
-    speed: f64,
-    /// The longest wait, one step's at this speed.
-    most: Duration,
-    /// When the anchor stamp was played, and the anchor and last stamps, s.
-    anchor: Option<(Instant, f64, f64)>,
-}
-
-impl Pacer {
-    /// The longest step between stamps that is waited for, s.
-    const MAX_STEP_S: f64 = 1.0;
-
-    fn new(speed: f64) -> Self {
-        Self {
-            speed,
-            most: Duration::try_from_secs_f64(Self::MAX_STEP_S / speed)
-                .unwrap_or(Duration::from_secs(1)),
-            anchor: None,
-        }
-    }
-
-    fn wait(&mut self, t_s: f64) {
-        if !(self.speed > 0.0 && t_s.is_finite()) {
-            return;
-        }
-        let now = Instant::now();
-        let Some((at, t0, last)) = self.anchor else {
-            self.anchor = Some((now, t_s, t_s));
-            return;
-        };
-        let step = t_s - last;
-        if !(0.0..=Self::MAX_STEP_S).contains(&step) {
-            self.anchor = Some((now, t_s, t_s));
-            return;
-        }
-        self.anchor = Some((at, t0, t_s));
-        let due_s = (t_s - t0) / self.speed;
-        let Ok(due) = Duration::try_from_secs_f64(due_s) else {
-            return;
-        };
-        if let Some(wait) = (at + due).checked_duration_since(now) {
-            // (Never more than a step's wait at a time.)
-            std::thread::sleep(wait.min(self.most));
-        }
-    }
-}
-
-struct SimSource {
-    samples: std::vec::IntoIter<SimSample>,
-    pacer: Pacer,
-    name: String,
-}
-
-impl Source for SimSource {
-    fn accel_full_scale_m_s2(&self) -> Option<f64> {
-        // The simulated sensor is an MPU6050 at its default range.
-        Some(mpu6050_full_scale_m_s2(mpu6050::AccelRange::default()))
-    }
-    fn next(&mut self, _stop: &AtomicBool) -> Result<Option<Reading>> {
-        let Some(s) = self.samples.next() else {
-            return Ok(None);
-        };
-        self.pacer.wait(s.t_s);
-        Ok(Some(Reading {
-            t_s: s.t_s,
-            gyro: s.output.gyro,
-            accel: s.output.accel,
-            truth: Some(s.truth),
-            speed_m_s: s.speed_m_s,
-            arrived: Instant::now(),
-            gap: 0,
-            line: None,
-        }))
-    }
-    fn name(&self) -> String {
-        self.name.clone()
-    }
-}
-
-struct ReplaySource {
-    reader: LogReader,
-    pacer: Pacer,
-    name: String,
-}
-
-impl Source for ReplaySource {
-    fn next(&mut self, _stop: &AtomicBool) -> Result<Option<Reading>> {
-        let Some(r) = self.reader.next() else {
-            return Ok(None);
-        };
-        let r = r?;
-        self.pacer.wait(r.t_s);
-        Ok(Some(Reading {
-            t_s: r.t_s,
-            gyro: r.gyro,
-            accel: r.accel,
-            truth: r.truth,
-            speed_m_s: r.speed_m_s,
-            arrived: Instant::now(),
-            gap: 0,
-            line: Some(r.line),
-        }))
-    }
-    fn name(&self) -> String {
-        self.name.clone()
-    }
-}
-
-struct FirmataSource {
-    path: PathBuf,
-    client: FirmataClient<serialport::TTYPort>,
-    config: mpu6050::Config,
-    interval_ms: u16,
-    n: u64,
-    pending_gap: u64,
-}
-
-fn open_port(path: &std::path::Path) -> Result<serialport::TTYPort> {
-    let p = serialport::new(path.to_string_lossy(), 57600)
-        .timeout(Duration::from_millis(20))
-        .open_native()
-        .with_context(|| {
-            format!(
-                "cannot open {}: check the cable and the port name",
-                path.display()
-            )
-        })?;
-    Ok(p)
-}
-
-impl FirmataSource {
-    fn connect(path: &std::path::Path, rate_hz: f64) -> Result<Self> {
-        let port = open_port(path)?;
-        let mut client = FirmataClient::new(port);
-        let (major, minor, name) = client
-            .handshake(Duration::from_millis(4000))
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-        if !name.starts_with("StandardFirmata") {
-            eprintln!(
-                "{}: firmware `{name}` {major}.{minor} is not StandardFirmata; trying anyway",
-                path.display()
-            );
-        }
-        if (major, minor) < (2, 5) && rate_hz > 100.0 {
-            eprintln!(
-                "{}: StandardFirmata {major}.{minor} reads at most 100 times a second",
-                path.display()
-            );
-        }
-        client.i2c_config()?;
-        let config = mpu6050::Config::default();
-        let id = {
-            let mut m = Mpu6050::new(FirmataI2c::new(&mut client, Duration::from_millis(1000)));
-            m.init(config).map_err(|e| match e {
-                mpu6050::Error::NotFound { .. } => anyhow::anyhow!("no MPU6050 at 0x68 — check SDA→A4, SCL→A5, 3.3 V"),
-                mpu6050::Error::I2c(_) => anyhow::anyhow!("no MPU6050 at 0x68 — check SDA→A4, SCL→A5, 3.3 V (the board's I2C read failed)"),
-            })?
-        };
-        if !id.genuine {
-            eprintln!("WHO_AM_I answered 0x{:02X}, not 0x68: a clone or a related chip (MPU6500/9250?); continuing", id.who_am_i);
-        }
-        let interval_ms = (1000.0 / rate_hz).round().clamp(1.0, 16383.0) as u16;
-        client.sampling_interval(interval_ms)?;
-        client.i2c_read_continuous(0x68, 0x3B, 14)?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            client,
-            config,
-            interval_ms,
-            n: 0,
-            pending_gap: 0,
-        })
-    }
-
-    fn reconnect(&mut self, stop: &AtomicBool) -> Result<bool> {
-        let mut wait = Duration::from_millis(500);
-        while !stop.load(Ordering::Relaxed) {
-            std::thread::sleep(wait);
-            match FirmataSource::connect(&self.path, 1000.0 / f64::from(self.interval_ms)) {
-                Ok(fresh) => {
-                    eprintln!("{}: reconnected", self.path.display());
-                    self.client = fresh.client;
-                    return Ok(true);
-                }
-                Err(e) => {
-                    eprintln!(
-                        "{}: reconnect failed ({e:#}); retrying in {:.1} s",
-                        self.path.display(),
-                        wait.as_secs_f64()
-                    );
-                    wait = (wait * 2).min(Duration::from_secs(5));
-                }
-            }
-        }
-        Ok(false)
-    }
-}
-
-/// The two servos on PWM sysfs channels, addressed by the dial pins `run` uses.
-struct PwmServos {
-    channels: Vec<(u8, PwmChannel)>,
-}
-
-impl PwmServos {
-    fn open(args: &RunArgs, chip: &Path, zero_us: u16) -> Result<Self> {
-        let mut channels = Vec::new();
-        for (pin, ch) in [
-            (args.pitch_pin, args.pitch_pwm),
-            (args.roll_pin, args.roll_pwm),
-        ] {
-            channels.push((pin, PwmChannel::open(chip, ch, zero_us)?));
-        }
-        Ok(Self { channels })
-    }
-}
-
-impl ServoOut for PwmServos {
-    fn attach(&mut self, _pin: u8, _min_us: u16, _max_us: u16) -> Result<()> {
-        // The pulse limits live in the dial mapping; the channel only carries the pulses.
-        Ok(())
-    }
-    fn write_us(&mut self, pin: u8, us: u16) -> Result<()> {
-        for (p, ch) in &mut self.channels {
-            if *p == pin {
-                ch.set_pulse_us(us)?;
-            }
-        }
-        Ok(())
-    }
-}
-
-impl Source for FirmataSource {
-    fn accel_full_scale_m_s2(&self) -> Option<f64> {
-        Some(mpu6050_full_scale_m_s2(
-            mpu6050::Config::default().accel_range,
-        ))
-    }
-    fn next(&mut self, stop: &AtomicBool) -> Result<Option<Reading>> {
-        let dt = f64::from(self.interval_ms) / 1000.0;
-        loop {
-            if stop.load(Ordering::Relaxed) {
-                return Ok(None);
-            }
-            match self.client.recv(Duration::from_millis(200)) {
-                Ok(Some(Message::I2cReply {
-                    address: 0x68,
-                    register: 0x3B,
-                    data,
-                })) if data.len() == 14 => {
-                    let arrived = Instant::now();
-                    let mut b = [0u8; 14];
-                    b.copy_from_slice(&data);
-                    let raw = RawSample::from_bytes(&b);
-                    let si = mpu6050::to_si(&raw, &self.config);
-                    // Device time: one sampling interval per reply (the firmware catches up
-                    // back-to-back when it falls behind, so host-time silences are not losses);
-                    // a lost connection adds the samples it could not deliver.
-                    let gap = std::mem::take(&mut self.pending_gap);
-                    self.n += 1 + gap;
-                    return Ok(Some(Reading {
-                        t_s: self.n as f64 * dt,
-                        gyro: Vector3::from(si.gyro_rad_s),
-                        accel: Vector3::from(si.accel_m_s2),
-                        truth: None,
-                        speed_m_s: None,
-                        arrived,
-                        gap,
-                        line: None,
-                    }));
-                }
-                Ok(Some(Message::Text(t))) => eprintln!("board says: {t}"),
-                Ok(_) => {}
-                Err(e) => {
-                    eprintln!(
-                        "{}: connection lost ({e}); reconnecting with back-off",
-                        self.path.display()
-                    );
-                    let lost_at = Instant::now();
-                    if !self.reconnect(stop)? {
-                        return Ok(None);
-                    }
-                    self.pending_gap += (lost_at.elapsed().as_secs_f64() / dt).round() as u64;
-                }
-            }
-        }
-    }
-    fn name(&self) -> String {
-        self.path.display().to_string()
-    }
-    fn servos(&mut self) -> Option<&mut dyn ServoOut> {
-        Some(self)
-    }
-}
-
-impl ServoOut for FirmataSource {
-    fn attach(&mut self, pin: u8, min_us: u16, max_us: u16) -> Result<()> {
-        self.client
-            .servo_config(pin, min_us, max_us)
-            .context("servo config")
-    }
-    fn write_us(&mut self, pin: u8, us: u16) -> Result<()> {
-        self.client.servo_write_us(pin, us).context("servo write")
-    }
-}
-
-#[cfg(target_os = "linux")]
-struct LinuxI2cSource {
-    dev: Mpu6050<linux_i2c::I2cdev>,
-    pacer: Pacer,
-    dt: f64,
-    n: u64,
-}
-
-#[cfg(target_os = "linux")]
-mod linux_i2c {
-    pub use inclino_io::i2c_dev::I2cdev;
-}
-
-#[cfg(target_os = "linux")]
-impl Source for LinuxI2cSource {
-    fn accel_full_scale_m_s2(&self) -> Option<f64> {
-        Some(mpu6050_full_scale_m_s2(
-            mpu6050::Config::default().accel_range,
-        ))
-    }
-    fn next(&mut self, stop: &AtomicBool) -> Result<Option<Reading>> {
-        if stop.load(Ordering::Relaxed) {
-            return Ok(None);
-        }
-        self.n += 1;
-        self.pacer.wait(self.n as f64 * self.dt);
-        let s = self.dev.read().map_err(|e| anyhow::anyhow!("{e}"))?;
-        Ok(Some(Reading {
-            t_s: self.n as f64 * self.dt,
-            gyro: Vector3::from(s.gyro_rad_s),
-            accel: Vector3::from(s.accel_m_s2),
-            truth: None,
-            speed_m_s: None,
-            arrived: Instant::now(),
-            gap: 0,
-            line: None,
-        }))
-    }
-    fn name(&self) -> String {
-        "i2c".into()
-    }
 }
 
 fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
@@ -693,8 +251,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let (mut pitch_dial, mut roll_dial) = (Dial::new(pitch_params), Dial::new(roll_params));
     let mut pwm = match &args.pwm_chip {
         Some(chip) => Some(PwmServos::open(
-            args,
             chip,
+            [
+                (args.pitch_pin, args.pitch_pwm),
+                (args.roll_pin, args.roll_pwm),
+            ],
             dial_params.pulse_us(dial_params.zero_deg).round() as u16,
         )?),
         None => None,
