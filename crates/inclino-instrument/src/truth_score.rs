@@ -61,13 +61,20 @@ mod tests {
         let off = UnitQuaternion::from_euler_angles(0.0, 1f64.to_radians(), 0.0);
         let mut s = TruthScore::default();
         assert_eq!(s.summary(), None);
-        s.add(SETTLE_S - 0.01, &truth, &UnitQuaternion::from_euler_angles(0.3, 0.0, 0.0));
+        s.add(
+            SETTLE_S - 0.01,
+            &truth,
+            &UnitQuaternion::from_euler_angles(0.3, 0.0, 0.0),
+        );
         for i in 0..10 {
             s.add(SETTLE_S + f64::from(i), &truth, &off);
         }
         assert_eq!(s.inclination.count(), 10);
         assert!((s.pitch.rms() - 1.0).abs() < 1e-9 && s.roll.rms() < 1e-9);
         let line = s.summary().unwrap();
-        assert!(line.contains("10 samples") && line.contains("pitch RMSE 1.000°"), "{line}");
+        assert!(
+            line.contains("10 samples") && line.contains("pitch RMSE 1.000°"),
+            "{line}"
+        );
     }
 }

@@ -9,6 +9,7 @@ use clap::{Args, Subcommand};
 use inclino_core::angles::{wrap_pi, EulerZyx};
 use inclino_core::metrics::{inclination_error_rad, ErrorStats};
 use inclino_core::nalgebra::UnitQuaternion;
+use inclino_core::sample_clock::SampleClock;
 use inclino_core::{Filter, ImuSample};
 use inclino_plot::{LineChart, Series};
 use inclino_sim::scenario::{
@@ -252,14 +253,14 @@ fn run_filter(
     speed: SpeedFeed,
     fixes: &[Vec<f64>],
 ) -> Vec<(UnitQuaternion<f64>, (f64, f64))> {
-    let mut prev_t: Option<f64> = None;
+    // The time policy of every log (the simulator's stamps are regular: every step is one).
+    let mut clock = SampleClock::default();
     run.samples
         .iter()
         .zip(&run.calibrated)
         .enumerate()
         .map(|(i, (s, x))| {
-            let dt = prev_t.map_or(0.0, |p| s.t_s - p);
-            prev_t = Some(s.t_s);
+            let dt = clock.advance(s.t_s).dt_for(f);
             let v = match speed {
                 SpeedFeed::None => None,
                 SpeedFeed::Exact => s.speed_m_s,
@@ -269,10 +270,12 @@ fn run_filter(
                     .copied()
                     .filter(|v| v.is_finite()),
             };
-            if let (Some(v), Some(s)) = (v, f.speed_aided_mut()) {
-                s.set_speed(v);
+            if let Some(dt) = dt {
+                if let (Some(v), Some(s)) = (v, f.speed_aided_mut()) {
+                    s.set_speed(v);
+                }
+                f.update(x, dt);
             }
-            f.update(x, dt);
             let st = f.status();
             (f.attitude(), (st.roll_sigma_rad, st.pitch_sigma_rad))
         })
