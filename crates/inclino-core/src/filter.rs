@@ -87,6 +87,34 @@ pub trait Filter {
     }
 }
 
+/// The accessors of the capabilities a filter has, written inside its `impl Filter`:
+/// `capabilities!(SpeedAided, BiasEstimating, TimeReversible)` (each trait implemented beside).
+macro_rules! capabilities {
+    ($($capability:ident),*) => { $( $crate::filter::capabilities!(@one $capability); )* };
+    (@one SpeedAided) => {
+        fn speed_aided(&self) -> Option<&dyn $crate::filter::SpeedAided> {
+            Some(self)
+        }
+        fn speed_aided_mut(&mut self) -> Option<&mut dyn $crate::filter::SpeedAided> {
+            Some(self)
+        }
+    };
+    (@one BiasEstimating) => {
+        fn bias_estimating(&self) -> Option<&dyn $crate::filter::BiasEstimating> {
+            Some(self)
+        }
+        fn bias_estimating_mut(&mut self) -> Option<&mut dyn $crate::filter::BiasEstimating> {
+            Some(self)
+        }
+    };
+    (@one TimeReversible) => {
+        fn time_reversible_mut(&mut self) -> Option<&mut dyn $crate::filter::TimeReversible> {
+            Some(self)
+        }
+    };
+}
+pub(crate) use capabilities;
+
 /// A filter whose whole evolving state is one value (Params → State, after VQF): saved from one
 /// filter and restored into a fresh one of the same settings, the run goes on bit for bit as if
 /// it had never stopped (an instrument that restarts where it was, a log processed in parts).

@@ -277,13 +277,7 @@ impl Filter for Kalman {
         self.state.bias_rad_s = b;
     }
 
-    fn bias_estimating(&self) -> Option<&dyn BiasEstimating> {
-        Some(self)
-    }
-
-    fn bias_estimating_mut(&mut self) -> Option<&mut dyn BiasEstimating> {
-        Some(self)
-    }
+    crate::filter::capabilities!(BiasEstimating);
 }
 
 impl Restorable for Kalman {

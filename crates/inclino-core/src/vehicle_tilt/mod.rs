@@ -604,25 +604,7 @@ impl Filter for VehicleTilt {
         self.state.time_sign = sign;
     }
 
-    fn speed_aided(&self) -> Option<&dyn SpeedAided> {
-        Some(self)
-    }
-
-    fn speed_aided_mut(&mut self) -> Option<&mut dyn SpeedAided> {
-        Some(self)
-    }
-
-    fn bias_estimating(&self) -> Option<&dyn BiasEstimating> {
-        Some(self)
-    }
-
-    fn bias_estimating_mut(&mut self) -> Option<&mut dyn BiasEstimating> {
-        Some(self)
-    }
-
-    fn time_reversible_mut(&mut self) -> Option<&mut dyn TimeReversible> {
-        Some(self)
-    }
+    crate::filter::capabilities!(SpeedAided, BiasEstimating, TimeReversible);
 }
 
 impl Restorable for VehicleTilt {
