@@ -2,10 +2,10 @@
 //! force at rest (one position on level ground, or two with the vehicle turned round on the spot,
 //! which removes the ground's slope: [`Mount::level`](inclino_core::mount::Mount::level)), and
 //! its yaw from a drive, by the `vehicle` filter's estimate of the direction of travel.
-use inclino_core::filter::{Filter, Restorable};
+use inclino_core::filters::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
+use inclino_core::filters::{Filter, Restorable};
 use inclino_core::nalgebra::Vector3;
 use inclino_core::sample_clock::SampleClock;
-use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
 use inclino_core::{Calibration, ImuSample, STANDARD_GRAVITY_M_S2 as G};
 
 use crate::CalibError;

@@ -2,9 +2,9 @@
 //! `vehicle` filter compares each fix with its own speed estimate of the fix's time
 //! (`speed_delay_s`); the mean square of those residuals over drives logged with the source is
 //! smallest at the fixes' true age.
-use inclino_core::filter::{Filter, Restorable, SpeedAided};
+use inclino_core::filters::vehicle_tilt::{VehicleTilt, VehicleTiltParams, SPEED_HISTORY_S};
+use inclino_core::filters::{Filter, Restorable, SpeedAided};
 use inclino_core::sample_clock::TimeStep;
-use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams, SPEED_HISTORY_S};
 use inclino_core::ImuSample;
 
 use crate::CalibError;

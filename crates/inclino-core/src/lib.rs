@@ -23,16 +23,10 @@ pub mod accel_dcm;
 pub mod alignment;
 pub mod angles;
 pub mod calibration;
-pub mod complementary;
-pub mod filter;
-pub mod inertial_tilt;
-pub mod kalman;
+pub mod filters;
 pub mod lowpass;
-pub mod madgwick;
-pub mod mahony;
 pub mod metrics;
 pub mod mount;
-pub mod offline;
 pub mod param_table;
 pub mod poisson;
 pub mod rest_detector;
@@ -41,13 +35,12 @@ pub mod sample;
 pub mod sample_clock;
 pub mod servo_dial;
 pub mod strapdown;
-pub mod vehicle_tilt;
 
 pub use nalgebra;
 
 pub use calibration::{Calibration, CalibrationError, SensorModel};
-pub use complementary::{Complementary, ComplementaryParams, Gain};
-pub use filter::{Filter, FilterStatus, UpdateOutcome};
+pub use filters::complementary::{Complementary, ComplementaryParams, Gain};
+pub use filters::{Filter, FilterStatus, UpdateOutcome};
 pub use sample::ImuSample;
 
 /// `x²` (`f64::powi` needs `std`; this crate builds without it).

@@ -8,7 +8,7 @@
 //! re-aligns once more, so one bad stamp costs a re-alignment, not the rest of the log. All are
 //! reported by the caller with the line number.
 
-use crate::filter::Filter;
+use crate::filters::Filter;
 
 /// What happened between the previous accepted sample and this one.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,7 +120,7 @@ mod tests {
 
     #[test]
     fn the_step_fed_to_a_filter_skips_repeats_and_resets_after_a_gap() {
-        use crate::complementary::Complementary;
+        use crate::filters::complementary::Complementary;
         use crate::sample::ImuSample;
         let mut f = Complementary::default();
         let level = ImuSample::new(

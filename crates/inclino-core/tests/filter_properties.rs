@@ -1,15 +1,15 @@
 //! Properties every filter keeps under random rates and tilts: a unit quaternion, no NaN, and
 //! a finite status, whatever the input (including NaN samples and long steps).
 use inclino_core::angles::EulerZyx;
-use inclino_core::filter::Restorable;
-use inclino_core::inertial_tilt::InertialTilt;
-use inclino_core::kalman::Kalman;
-use inclino_core::madgwick::Madgwick;
-use inclino_core::mahony::Mahony;
+use inclino_core::filters::inertial_tilt::InertialTilt;
+use inclino_core::filters::kalman::Kalman;
+use inclino_core::filters::madgwick::Madgwick;
+use inclino_core::filters::mahony::Mahony;
+use inclino_core::filters::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
+use inclino_core::filters::Restorable;
 use inclino_core::metrics::inclination_error_rad;
 use inclino_core::nalgebra::Vector3;
 use inclino_core::rotation::up_in_body;
-use inclino_core::vehicle_tilt::{VehicleTilt, VehicleTiltParams};
 use inclino_core::{Complementary, Filter, ImuSample};
 use proptest::prelude::*;
 
@@ -60,11 +60,11 @@ proptest! {
 /// (a shock that saturates two axes, pointing 45° away from the vertical) is flagged and not used.
 #[test]
 fn saturated_samples_are_flagged_and_not_used() {
-    use inclino_core::inertial_tilt::InertialTiltParams;
-    use inclino_core::kalman::KalmanParams;
-    use inclino_core::madgwick::MadgwickParams;
-    use inclino_core::mahony::MahonyParams;
-    use inclino_core::vehicle_tilt::VehicleTiltParams;
+    use inclino_core::filters::inertial_tilt::InertialTiltParams;
+    use inclino_core::filters::kalman::KalmanParams;
+    use inclino_core::filters::madgwick::MadgwickParams;
+    use inclino_core::filters::mahony::MahonyParams;
+    use inclino_core::filters::vehicle_tilt::VehicleTiltParams;
     use inclino_core::ComplementaryParams;
     let fs = 19.6;
     let filters: Vec<Box<dyn Filter>> = vec![

@@ -1,13 +1,13 @@
 //! Every filter's parameter table: each parameter reads back what was set, its default is the
 //! type's `Default`, a value out of its range is refused with the parameter's name, an unknown name
 //! is refused, and infinity is taken only where the doc says what it means.
-use inclino_core::complementary::GYRO_ONLY_PARAMS;
-use inclino_core::inertial_tilt::InertialTiltParams;
-use inclino_core::kalman::KalmanParams;
-use inclino_core::madgwick::MadgwickParams;
-use inclino_core::mahony::MahonyParams;
+use inclino_core::filters::complementary::GYRO_ONLY_PARAMS;
+use inclino_core::filters::inertial_tilt::InertialTiltParams;
+use inclino_core::filters::kalman::KalmanParams;
+use inclino_core::filters::madgwick::MadgwickParams;
+use inclino_core::filters::mahony::MahonyParams;
+use inclino_core::filters::vehicle_tilt::VehicleTiltParams;
 use inclino_core::param_table::{ParamError, ParamTable};
-use inclino_core::vehicle_tilt::VehicleTiltParams;
 use inclino_core::ComplementaryParams;
 use proptest::prelude::*;
 

@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 
 use anyhow::Result;
+use inclino_core::filters::offline::forward_backward;
 use inclino_core::nalgebra::{UnitQuaternion, Vector3};
-use inclino_core::offline::forward_backward;
 use inclino_core::sample_clock::{SampleClock, TimeStep};
 use inclino_core::{Calibration, Filter, FilterStatus, ImuSample, UpdateOutcome};
 use inclino_io::{LogError, LogRecord};
@@ -309,7 +309,7 @@ fn run_offline(
         };
         let s = calibration.apply(&r.gyro, &r.accel);
         // The filters' own guard, so that both passes skip what a causal run skips.
-        if let Some(skip) = inclino_core::filter::reject_sample(&s, dt) {
+        if let Some(skip) = inclino_core::filters::reject_sample(&s, dt) {
             summary.count(skip, r.line);
             continue;
         }

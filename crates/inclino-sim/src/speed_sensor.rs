@@ -5,7 +5,7 @@
 //! one *fix* now and then. [`SpeedSensor::fixes`] turns a drive's exact speed into what such a
 //! source delivers at each IMU sample: the fix that arrived since the previous sample, or NaN.
 //!
-//! [`SpeedAided::set_speed`]: inclino_core::filter::SpeedAided::set_speed
+//! [`SpeedAided::set_speed`]: inclino_core::filters::SpeedAided::set_speed
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};

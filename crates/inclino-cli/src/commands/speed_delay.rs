@@ -12,8 +12,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use clap::Args;
 use inclino_calib::speed_delay::{check_ages, fit_speed_delay, Drive, SpeedDelayFit};
+use inclino_core::filters::vehicle_tilt::SPEED_HISTORY_S;
 use inclino_core::sample_clock::SampleClock;
-use inclino_core::vehicle_tilt::SPEED_HISTORY_S;
 use inclino_io::LogReader;
 use serde_json::json;
 

@@ -1,10 +1,10 @@
 //! The workload both benches run: the same samples for every filter and for the peer.
-use inclino_core::inertial_tilt::InertialTilt;
-use inclino_core::kalman::Kalman;
-use inclino_core::madgwick::Madgwick;
-use inclino_core::mahony::Mahony;
+use inclino_core::filters::inertial_tilt::InertialTilt;
+use inclino_core::filters::kalman::Kalman;
+use inclino_core::filters::madgwick::Madgwick;
+use inclino_core::filters::mahony::Mahony;
+use inclino_core::filters::vehicle_tilt::VehicleTilt;
 use inclino_core::nalgebra::Vector3;
-use inclino_core::vehicle_tilt::VehicleTilt;
 use inclino_core::{Complementary, ComplementaryParams, Filter, Gain, ImuSample};
 
 /// Sample time of the workload, s (BROAD's rate).

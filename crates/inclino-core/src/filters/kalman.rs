@@ -22,7 +22,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{
+use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, UpdateOutcome,
 };
 use crate::lowpass::Butterworth2;
@@ -277,7 +277,7 @@ impl Filter for Kalman {
         self.state.bias_rad_s = b;
     }
 
-    crate::filter::capabilities!(BiasEstimating);
+    crate::filters::capabilities!(BiasEstimating);
 }
 
 impl Restorable for Kalman {

@@ -1,4 +1,14 @@
-//! The interface every attitude filter implements.
+//! The attitude filters (one a module) and the interface every one implements: the small core
+//! trait [`Filter`] and the capabilities only some have ([`SpeedAided`], [`BiasEstimating`],
+//! [`TimeReversible`]), and [`Restorable`] for a saved state.
+pub mod complementary;
+pub mod inertial_tilt;
+pub mod kalman;
+pub mod madgwick;
+pub mod mahony;
+pub mod offline;
+pub mod vehicle_tilt;
+
 use nalgebra::UnitQuaternion;
 
 use crate::sample::ImuSample;
@@ -90,25 +100,25 @@ pub trait Filter {
 /// The accessors of the capabilities a filter has, written inside its `impl Filter`:
 /// `capabilities!(SpeedAided, BiasEstimating, TimeReversible)` (each trait implemented beside).
 macro_rules! capabilities {
-    ($($capability:ident),*) => { $( $crate::filter::capabilities!(@one $capability); )* };
+    ($($capability:ident),*) => { $( $crate::filters::capabilities!(@one $capability); )* };
     (@one SpeedAided) => {
-        fn speed_aided(&self) -> Option<&dyn $crate::filter::SpeedAided> {
+        fn speed_aided(&self) -> Option<&dyn $crate::filters::SpeedAided> {
             Some(self)
         }
-        fn speed_aided_mut(&mut self) -> Option<&mut dyn $crate::filter::SpeedAided> {
+        fn speed_aided_mut(&mut self) -> Option<&mut dyn $crate::filters::SpeedAided> {
             Some(self)
         }
     };
     (@one BiasEstimating) => {
-        fn bias_estimating(&self) -> Option<&dyn $crate::filter::BiasEstimating> {
+        fn bias_estimating(&self) -> Option<&dyn $crate::filters::BiasEstimating> {
             Some(self)
         }
-        fn bias_estimating_mut(&mut self) -> Option<&mut dyn $crate::filter::BiasEstimating> {
+        fn bias_estimating_mut(&mut self) -> Option<&mut dyn $crate::filters::BiasEstimating> {
             Some(self)
         }
     };
     (@one TimeReversible) => {
-        fn time_reversible_mut(&mut self) -> Option<&mut dyn $crate::filter::TimeReversible> {
+        fn time_reversible_mut(&mut self) -> Option<&mut dyn $crate::filters::TimeReversible> {
             Some(self)
         }
     };

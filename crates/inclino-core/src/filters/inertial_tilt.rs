@@ -29,7 +29,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{
+use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
 };
@@ -488,7 +488,7 @@ impl Filter for InertialTilt {
         self.state.time_sign = sign;
     }
 
-    crate::filter::capabilities!(SpeedAided, BiasEstimating, TimeReversible);
+    crate::filters::capabilities!(SpeedAided, BiasEstimating, TimeReversible);
 }
 
 impl Restorable for InertialTilt {

@@ -25,7 +25,7 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use crate::accel_dcm::{dcm_from_accel, MIN_SPECIFIC_FORCE_M_S2};
 use crate::alignment::Alignment;
-use crate::filter::{
+use crate::filters::{
     accel_saturated, reject_sample, Filter, FilterStatus, Restorable, UpdateOutcome,
 };
 use crate::metrics::up_in_body_from_quaternion;

@@ -47,11 +47,11 @@
 //! saturated sample (the speed then coasts and its variance grows). The 1σ roll and pitch are the
 //! covariance's plus the model's own error (see [`MODEL_ERROR_TAU_S`]).
 //!
-//! [`InertialTilt`]: crate::inertial_tilt::InertialTilt
+//! [`InertialTilt`]: crate::filters::inertial_tilt::InertialTilt
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
-use crate::filter::{
+use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
 };
@@ -604,7 +604,7 @@ impl Filter for VehicleTilt {
         self.state.time_sign = sign;
     }
 
-    crate::filter::capabilities!(SpeedAided, BiasEstimating, TimeReversible);
+    crate::filters::capabilities!(SpeedAided, BiasEstimating, TimeReversible);
 }
 
 impl Restorable for VehicleTilt {

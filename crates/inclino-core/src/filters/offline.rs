@@ -10,7 +10,7 @@
 //! the heading of the result is the forward pass's.
 use nalgebra::{UnitQuaternion, Vector3};
 
-use crate::filter::Filter;
+use crate::filters::Filter;
 use crate::metrics::up_in_body_from_quaternion;
 use crate::sample::ImuSample;
 
@@ -30,7 +30,7 @@ fn weight(sigma_roll: f64, sigma_pitch: f64) -> f64 {
 
 /// Smooth one continuous segment. `dt_s[i]` is the time from sample `i − 1` to sample `i`
 /// (`dt_s[0]` is ignored); `speed_m_s[i]` is the speed input of sample `i` (see
-/// [`SpeedAided::set_speed`](crate::filter::SpeedAided::set_speed); NaN, or a slice shorter than the samples: none), given to both
+/// [`SpeedAided::set_speed`](crate::filters::SpeedAided::set_speed); NaN, or a slice shorter than the samples: none), given to both
 /// passes (a filter negates it when played backwards). `forward` and `backward` must be fresh
 /// filters of the same kind and settings; `out` receives one attitude per sample (body → level).
 pub fn forward_backward(
@@ -106,7 +106,7 @@ mod tests {
     extern crate std;
     use super::*;
     use crate::angles::EulerZyx;
-    use crate::inertial_tilt::InertialTilt;
+    use crate::filters::inertial_tilt::InertialTilt;
     use crate::metrics::inclination_error_rad;
     use crate::rotation::{dcm_from_rotation_vector, quaternion_from_dcm, up_in_body};
     use crate::sq;

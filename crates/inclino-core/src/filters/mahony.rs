@@ -7,7 +7,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::attitude_from_one_sample;
-use crate::filter::{
+use crate::filters::{
     accel_saturated, reject_sample, Filter, FilterStatus, Restorable, UpdateOutcome,
 };
 use crate::metrics::up_in_body_from_quaternion;

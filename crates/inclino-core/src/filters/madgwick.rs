@@ -10,7 +10,7 @@
 use nalgebra::{Quaternion, UnitQuaternion, Vector3, Vector4};
 
 use crate::alignment::attitude_from_one_sample;
-use crate::filter::{
+use crate::filters::{
     accel_saturated, reject_sample, Filter, FilterStatus, Restorable, UpdateOutcome,
 };
 use crate::param_table::Param;
