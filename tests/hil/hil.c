@@ -9,7 +9,8 @@
  *       -lsimavrparts -lsimavr -lutil -lpthread -lm
  * Run:
  *   ./hil [-s speed] [-r playback_rate_hz] -p playback.csv StandardFirmata.hex
- * playback.csv: one line per sample, "ax,ay,az,gx,gy,gz" as int16 LSB (±2 g, ±250 °/s).
+ * playback.csv: one line per sample, "ax,ay,az,gx,gy,gz[,temp]" as int16 LSB (±2 g, ±250 °/s;
+ * TEMP_OUT, 340 LSB/°C from 36.53 °C at 0; without it 25 °C).
  * stdout (line-buffered): "pty <path>", then "latch <sim_time_s> <index>" for every 14-byte
  * burst the firmware starts reading, and "servo <pin> <sim_time_s> <width_us>" for every pulse.
  */
@@ -38,7 +39,7 @@ static uint8_t regs[128];
 static int selected;      /* address byte (with R/W) while selected, else 0 */
 static int reg_phase;     /* next written byte is the register pointer */
 static uint8_t ptr;
-static int16_t (*table)[6];
+static int16_t (*table)[7];
 static long table_len;
 static double playback_rate = 100.0;
 static double speed = 1.0;
@@ -50,7 +51,7 @@ static void latch_sample(void) {
     if (i >= table_len) i = table_len - 1;
     if (i < 0) i = 0;
     int16_t *s = table[i];
-    int16_t vals[7] = { s[0], s[1], s[2], -3920 /* 25 °C */, s[3], s[4], s[5] };
+    int16_t vals[7] = { s[0], s[1], s[2], s[6], s[3], s[4], s[5] };
     if (regs[0x6B] & 0x40) { memset(vals, 0, sizeof vals); } /* asleep: zeros */
     for (int k = 0; k < 7; k++) {
         regs[0x3B + 2 * k] = (uint8_t)((uint16_t)vals[k] >> 8);
@@ -131,10 +132,14 @@ static int load_table(const char *path) {
     if (!f) { perror(path); return -1; }
     long cap = 1024;
     table = malloc(cap * sizeof *table);
-    int a[6];
-    while (fscanf(f, "%d,%d,%d,%d,%d,%d", &a[0], &a[1], &a[2], &a[3], &a[4], &a[5]) == 6) {
+    int a[7];
+    char line[256];
+    while (fgets(line, sizeof line, f)) {
+        a[6] = -3920; /* 25 °C */
+        if (sscanf(line, "%d,%d,%d,%d,%d,%d,%d", &a[0], &a[1], &a[2], &a[3], &a[4], &a[5], &a[6]) < 6)
+            break;
         if (table_len == cap) { cap *= 2; table = realloc(table, cap * sizeof *table); }
-        for (int k = 0; k < 6; k++) table[table_len][k] = (int16_t)a[k];
+        for (int k = 0; k < 7; k++) table[table_len][k] = (int16_t)a[k];
         table_len++;
     }
     fclose(f);

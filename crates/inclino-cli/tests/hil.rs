@@ -115,12 +115,14 @@ fn trajectory(dir: &Path) -> Traj {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut raw = Vec::new();
     let mut truth = Vec::new();
-    for v in csv_rows(&text) {
+    for (k, v) in csv_rows(&text).into_iter().enumerate() {
         let lsb_g = |a: f64| (a / 9.80665 * 16384.0).round() as i16;
         let lsb_w = |w: f64| (w.to_degrees() * 131.0).round() as i16;
         raw.push(RawSample {
             accel: [lsb_g(v[4]), lsb_g(v[5]), lsb_g(v[6])],
-            temperature: -3920,
+            // The die warming from 25 °C by 1 °C every 6.8 s (340 LSB/°C, one LSB every two
+            // samples at 100 Hz).
+            temperature: -3920 + (k / 2) as i16,
             gyro: [lsb_w(v[1]), lsb_w(v[2]), lsb_w(v[3])],
         });
         truth.push(UnitQuaternion::from_quaternion(Quaternion::new(
@@ -131,8 +133,8 @@ fn trajectory(dir: &Path) -> Traj {
         .iter()
         .map(|r| {
             format!(
-                "{},{},{},{},{},{}\n",
-                r.accel[0], r.accel[1], r.accel[2], r.gyro[0], r.gyro[1], r.gyro[2]
+                "{},{},{},{},{},{},{}\n",
+                r.accel[0], r.accel[1], r.accel[2], r.gyro[0], r.gyro[1], r.gyro[2], r.temperature
             )
         })
         .collect();
@@ -320,7 +322,15 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
             [s.accel_m_s2[0], s.accel_m_s2[1], s.accel_m_s2[2]],
             "row {k}"
         );
+        assert_eq!(row[20], s.temperature_c, "row {k}: temp_c");
     }
+    let temps: Vec<f64> = rows.iter().map(|r| r[20]).collect();
+    assert!(
+        temps[temps.len() - 1] > temps[0] + 0.5,
+        "the logged temperature follows the die's: {} → {} °C",
+        temps[0],
+        temps[temps.len() - 1]
+    );
     // 3. The angles follow the trajectory (after 5 s of settling).
     let (mut se, mut n) = (0.0, 0.0);
     for (k, row) in rows.iter().enumerate().skip(500) {

@@ -137,6 +137,7 @@ impl Source for FirmataSource {
                         accel: Vector3::from(si.accel_m_s2),
                         truth: None,
                         speed_m_s: None,
+                        temp_c: Some(si.temperature_c),
                         arrived,
                         gap,
                         line: None,

@@ -41,6 +41,7 @@ impl Source for LinuxI2cSource {
             accel: Vector3::from(s.accel_m_s2),
             truth: None,
             speed_m_s: None,
+            temp_c: Some(s.temperature_c),
             arrived: Instant::now(),
             gap: 0,
             line: None,

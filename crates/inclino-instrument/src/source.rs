@@ -18,6 +18,8 @@ pub struct Reading {
     pub truth: Option<UnitQuaternion<f64>>,
     /// A speed input of this sample, m/s.
     pub speed_m_s: Option<f64>,
+    /// The sensor's die temperature, °C, where the source reads one.
+    pub temp_c: Option<f64>,
     /// When the last byte of it arrived (for latency).
     pub arrived: Instant,
     /// Samples missed just before this one.

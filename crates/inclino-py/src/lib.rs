@@ -438,6 +438,7 @@ fn records(
             accel: a[i],
             truth: None,
             speed_m_s: speed.map(|s| s[i]).filter(|v| !v.is_nan()),
+            temp_c: None,
         })
         .collect()
 }

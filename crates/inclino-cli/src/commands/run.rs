@@ -296,6 +296,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     "roll_sigma_deg",
                     "pitch_sigma_deg",
                     "gap_samples",
+                    "temp_c",
                 ],
             )
             .with_context(|| format!("cannot create {}", p.display()))?,
@@ -372,6 +373,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                         st.roll_sigma_rad.to_degrees(),
                         st.pitch_sigma_rad.to_degrees(),
                         r.gap as f64,
+                        r.temp_c.unwrap_or(f64::NAN),
                     ],
                 )?;
                 if last_flush.elapsed() >= Duration::from_millis(500) {

@@ -5,10 +5,12 @@ pub(super) struct Columns {
     pub(super) sensors: [usize; 6],
     pub(super) truth: Option<[usize; 4]>,
     pub(super) speed: Option<usize>,
+    pub(super) temp: Option<usize>,
     pub(super) count: usize,
 }
 
-/// Where a parsed field goes in a record's values: `t`, the six sensors, the truth, the speed.
+/// Where a parsed field goes in a record's values: `t`, the six sensors, the truth, the speed,
+/// the temperature.
 pub(super) const SLOT_T: usize = 0;
 
 pub(super) const SLOT_SENSORS: usize = 1;
@@ -17,7 +19,9 @@ pub(super) const SLOT_TRUTH: usize = 7;
 
 pub(super) const SLOT_SPEED: usize = 11;
 
-pub(super) const SLOTS: usize = 12;
+pub(super) const SLOT_TEMP: usize = 12;
+
+pub(super) const SLOTS: usize = 13;
 
 /// A column no record value needs.
 pub(super) const SKIP: u8 = u8::MAX;
@@ -31,6 +35,7 @@ impl Columns {
             .chain(sensors.map(|(i, &c)| (c, SLOT_SENSORS + i)))
             .chain(truth.map(|(i, &c)| (c, SLOT_TRUTH + i)))
             .chain(self.speed.map(|c| (c, SLOT_SPEED)))
+            .chain(self.temp.map(|c| (c, SLOT_TEMP)))
     }
 
     /// The last column with a slot.

@@ -5,7 +5,8 @@
 //!   `ax_m_s2,ay_m_s2,az_m_s2` (SI), **or** the raw triads `gx_raw,gy_raw,gz_raw,ax_raw,ay_raw,az_raw`
 //!   (sensor output in a calibration profile's units, see eqs. (1)–(2));
 //! * optional truth `qw,qx,qy,qz`: body → level (ENU) unit quaternion, `NaN` where unknown;
-//! * optional `speed_m_s`: the vehicle's speed along body X.
+//! * optional `speed_m_s`: the vehicle's speed along body X;
+//! * optional `temp_c`: the sensor's die temperature, °C.
 //!
 //! Gzip is recognised by its magic bytes, whatever the file name.
 use std::fs::File;
@@ -63,6 +64,8 @@ pub struct LogRecord {
     pub truth: Option<UnitQuaternion<f64>>,
     /// Speed along body X, m/s, where the log has a `speed_m_s` column.
     pub speed_m_s: Option<f64>,
+    /// The sensor's die temperature, °C, where the log has a `temp_c` column (NaN: not read).
+    pub temp_c: Option<f64>,
 }
 
 /// An error reading a log, with the place it happened.

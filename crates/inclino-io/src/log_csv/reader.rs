@@ -74,6 +74,7 @@ impl LogReader {
                 sensors: [0; 6],
                 truth: None,
                 speed: None,
+                temp: None,
                 count: 0,
             },
             units: LogUnits::Si,
@@ -140,6 +141,7 @@ impl LogReader {
             sensors,
             truth,
             speed: find("speed_m_s"),
+            temp: find("temp_c"),
             count: names.len(),
         };
         r.index_columns();
@@ -229,6 +231,11 @@ impl LogReader {
     /// Whether the log has a `speed_m_s` column.
     pub fn has_speed(&self) -> bool {
         self.columns.speed.is_some()
+    }
+
+    /// Whether the log has a `temp_c` column (the sensor's die temperature).
+    pub fn has_temperature(&self) -> bool {
+        self.columns.temp.is_some()
     }
 
     /// Send warnings (a log that ends early) to `warn` instead of standard error.
@@ -396,6 +403,7 @@ impl LogReader {
             accel,
             truth,
             speed_m_s: c.speed.map(|_| v(SLOT_SPEED)),
+            temp_c: c.temp.map(|_| v(SLOT_TEMP)),
         })
     }
 }

@@ -149,3 +149,28 @@ fn garbage_never_panics() {
         }
     });
 }
+
+#[test]
+fn the_temperature_column_is_read_where_there_is_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("t.csv");
+    std::fs::write(
+        &p,
+        format!("{CANONICAL_HEADER},temp_c\n0,0,0,0,0,0,9.81,1,0,0,0,24.5\n0.01,0,0,0,0,0,9.81,1,0,0,0,NaN\n"),
+    )
+    .unwrap();
+    let r = LogReader::open(&p).unwrap();
+    assert!(r.has_temperature());
+    let rows: Vec<LogRecord> = r.map(Result::unwrap).collect();
+    assert_eq!(rows[0].temp_c, Some(24.5));
+    assert!(rows[1].temp_c.unwrap().is_nan());
+    let q = dir.path().join("q.csv");
+    std::fs::write(
+        &q,
+        format!("{CANONICAL_HEADER}\n0,0,0,0,0,0,9.81,1,0,0,0\n"),
+    )
+    .unwrap();
+    let r = LogReader::open(&q).unwrap();
+    assert!(!r.has_temperature());
+    assert_eq!(r.map(Result::unwrap).next().unwrap().temp_c, None);
+}
