@@ -176,8 +176,8 @@ fn servo_out<'a>(
     }
 }
 
-/// Run `inclino run`.
-pub fn run(args: &RunArgs) -> Result<()> {
+/// The options that no source can make sense of, refused before anything is opened.
+fn check_args(args: &RunArgs) -> Result<()> {
     // The live log is written in place (what a power cut leaves must be readable), but never
     // over an input.
     if let Some(log) = &args.log {
@@ -205,24 +205,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
             "--offline needs the whole log: use it with `inclino replay` or `evaluate`, not `run`"
         );
     }
-    let mut spec = args.filter.choice().spec()?;
-    let calibration = args.calibration.load()?;
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let s = stop.clone();
-        let _ = ctrlc::set_handler(move || s.store(true, Ordering::Relaxed));
-    }
-    let mut src = source(args)?;
-    // A sensor that knows its range flags clipped samples, unless a full scale was given.
-    if let (Some(fs), Some(v)) = (
-        src.accel_full_scale_m_s2(),
-        spec.params.get_mut("accel_saturation_m_s2"),
-    ) {
-        if v.is_infinite() {
-            *v = fs;
-        }
-    }
-    let mut gnss = match &args.gnss {
+    Ok(())
+}
+
+/// The GNSS receiver of `--gnss`, for a filter that takes a speed.
+fn open_gnss<'a>(
+    args: &'a RunArgs,
+    spec: &inclino_runner::FilterSpec,
+) -> Result<Option<(GnssSpeedReader, &'a std::path::Path)>> {
+    Ok(match &args.gnss {
         Some(path) => {
             if !spec.takes_speed() {
                 bail!(
@@ -242,7 +233,116 @@ pub fn run(args: &RunArgs) -> Result<()> {
             Some((GnssSpeedReader::open(path, args.gnss_baud)?, path.as_path()))
         }
         None => None,
-    };
+    })
+}
+
+/// The live log of `--log`: the canonical columns, then what the instrument showed.
+fn open_log(args: &RunArgs) -> Result<Option<LogWriter>> {
+    Ok(match &args.log {
+        Some(p) => Some(
+            LogWriter::create(
+                p,
+                LogUnits::Si,
+                true,
+                &[
+                    "speed_m_s",
+                    "roll_deg",
+                    "pitch_deg",
+                    "initialising",
+                    "at_rest",
+                    "accel_rejected",
+                    "roll_sigma_deg",
+                    "pitch_sigma_deg",
+                    "gap_samples",
+                    "temp_c",
+                ],
+            )
+            .with_context(|| format!("cannot create {}", p.display()))?,
+        ),
+        None => None,
+    })
+}
+
+/// What a run counted, for its closing report.
+#[derive(Default)]
+struct Tally {
+    /// Samples fed to the filter.
+    n: u64,
+    /// Dropouts of the source, and the samples they missed.
+    gaps: u64,
+    gap_samples: u64,
+    /// Host latency from a reply's arrival to its servo command, ms.
+    latencies: Vec<f64>,
+    /// The first and last time stamps, s.
+    t_first: Option<f64>,
+    t_last: f64,
+    /// The dials against the source's truth.
+    score: TruthScore,
+}
+
+impl Tally {
+    /// The closing lines on standard error: rate and dropouts, the score, the GNSS counts, the
+    /// latency.
+    fn report(&mut self, src_name: &str, gnss: Option<(&GnssSpeedReader, &std::path::Path)>) {
+        let span = self.t_last - self.t_first.unwrap_or(self.t_last);
+        let rate = if span > 0.0 {
+            (self.n.saturating_sub(1)) as f64 / span
+        } else {
+            0.0
+        };
+        eprintln!(
+            "{src_name}: {} samples, {rate:.1} samples/s in device time, {} dropouts ({} samples missed)",
+            self.n, self.gaps, self.gap_samples
+        );
+        if let Some(line) = self.score.summary() {
+            eprintln!("{line}");
+        }
+        if let Some((g, path)) = gnss {
+            let c = g.counts();
+            eprintln!(
+                "{}: {} speed fixes, {} lines rejected",
+                path.display(),
+                c.fixes,
+                c.rejected
+            );
+        }
+        if !self.latencies.is_empty() {
+            self.latencies.sort_by(f64::total_cmp);
+            let pct = |p: f64| {
+                self.latencies[((p * (self.latencies.len() - 1) as f64).round() as usize)
+                    .min(self.latencies.len() - 1)]
+            };
+            eprintln!(
+                "host latency, reply → servo command: median {:.3} ms, p99 {:.3} ms, max {:.3} ms",
+                pct(0.5),
+                pct(0.99),
+                pct(1.0)
+            );
+        }
+    }
+}
+
+/// Run `inclino run`.
+pub fn run(args: &RunArgs) -> Result<()> {
+    check_args(args)?;
+    let mut spec = args.filter.choice().spec()?;
+    let calibration = args.calibration.load()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let s = stop.clone();
+        let _ = ctrlc::set_handler(move || s.store(true, Ordering::Relaxed));
+    }
+    let mut src = source(args)?;
+    // A sensor that knows its range flags clipped samples, unless a full scale was given.
+    if let (Some(fs), Some(v)) = (
+        src.accel_full_scale_m_s2(),
+        spec.params.get_mut("accel_saturation_m_s2"),
+    ) {
+        if v.is_infinite() {
+            *v = fs;
+        }
+    }
+    let mut gnss = open_gnss(args, &spec)?;
     let mut feed = SampleFeed::new(spec.build(), &calibration);
     let mode = inclino_runner::RunMode::for_choice(&args.filter.choice());
     let dial_params = args.dial.params()?;
@@ -280,36 +380,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
         ]))
     };
     let mut rate_window: std::collections::VecDeque<f64> = std::collections::VecDeque::new();
-    let mut log = match &args.log {
-        Some(p) => Some(
-            LogWriter::create(
-                p,
-                LogUnits::Si,
-                true,
-                &[
-                    "speed_m_s",
-                    "roll_deg",
-                    "pitch_deg",
-                    "initialising",
-                    "at_rest",
-                    "accel_rejected",
-                    "roll_sigma_deg",
-                    "pitch_sigma_deg",
-                    "gap_samples",
-                    "temp_c",
-                ],
-            )
-            .with_context(|| format!("cannot create {}", p.display()))?,
-        ),
-        None => None,
-    };
+    let mut log = open_log(args)?;
     let src_name = src.name();
     let mut last_flush = Instant::now();
-    let (mut n, mut gaps, mut gap_samples) = (0u64, 0u64, 0u64);
-    let mut latencies: Vec<f64> = Vec::new();
-    let mut t_first: Option<f64> = None;
-    let mut t_last = 0.0;
-    let mut score = TruthScore::default();
+    let mut tally = Tally::default();
     let result = (|| -> Result<()> {
         while let Some(r) = src.next(&stop)? {
             if stop.load(Ordering::Relaxed) {
@@ -328,8 +402,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 continue;
             };
             if r.gap > 0 {
-                gaps += 1;
-                gap_samples += r.gap;
+                tally.gaps += 1;
+                tally.gap_samples += r.gap;
             }
             let filter = feed.filter();
             let q = filter.attitude();
@@ -345,14 +419,16 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     servos.write_us(args.roll_pin, dial_params.pulse_us(rp).round() as u16)?;
                 }
                 if pm || rm {
-                    latencies.push(r.arrived.elapsed().as_secs_f64() * 1e3);
+                    tally
+                        .latencies
+                        .push(r.arrived.elapsed().as_secs_f64() * 1e3);
                 }
             }
-            n += 1;
-            let t0 = *t_first.get_or_insert(r.t_s);
-            t_last = r.t_s;
+            tally.n += 1;
+            let t0 = *tally.t_first.get_or_insert(r.t_s);
+            tally.t_last = r.t_s;
             if let Some(truth) = &r.truth {
-                score.add(r.t_s - t0, truth, &q);
+                tally.score.add(r.t_s - t0, truth, &q);
             }
             if let Some(w) = log.as_mut() {
                 let flag = |b: bool| if b { 1.0 } else { 0.0 };
@@ -442,7 +518,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 }
             }
             if let Some(d) = args.duration {
-                if r.t_s - t_first.unwrap_or(r.t_s) >= d {
+                if r.t_s - tally.t_first.unwrap_or(r.t_s) >= d {
                     break;
                 }
             }
@@ -453,42 +529,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if let Some(w) = log.take() {
         w.finish().context("cannot finish the log")?;
     }
-    let span = t_last - t_first.unwrap_or(t_last);
-    let rate = if span > 0.0 {
-        (n.saturating_sub(1)) as f64 / span
-    } else {
-        0.0
-    };
     let summary = feed.summary();
     eprint!("{}", summary.report(&src_name));
     if summary.rows == 0 && args.replay.is_some() && result.is_ok() {
         anyhow::bail!("{src_name}: no data rows (the file has a header only)");
     }
-    eprintln!("{}: {n} samples, {:.1} samples/s in device time, {gaps} dropouts ({gap_samples} samples missed)", src.name(), rate);
-    if let Some(line) = score.summary() {
-        eprintln!("{line}");
-    }
-    if let Some((g, path)) = &gnss {
-        let c = g.counts();
-        eprintln!(
-            "{}: {} speed fixes, {} lines rejected",
-            path.display(),
-            c.fixes,
-            c.rejected
-        );
-    }
-    if !latencies.is_empty() {
-        latencies.sort_by(f64::total_cmp);
-        let pct = |p: f64| {
-            latencies
-                [((p * (latencies.len() - 1) as f64).round() as usize).min(latencies.len() - 1)]
-        };
-        eprintln!(
-            "host latency, reply → servo command: median {:.3} ms, p99 {:.3} ms, max {:.3} ms",
-            pct(0.5),
-            pct(0.99),
-            pct(1.0)
-        );
-    }
+    tally.report(&src_name, gnss.as_ref().map(|(g, p)| (g, *p)));
     result
 }
