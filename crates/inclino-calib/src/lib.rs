@@ -13,7 +13,9 @@
 //! * [`g_sensitivity_fit`]: the gyro's sensitivity to specific force (3×3) from the static poses,
 //!   beyond the seed's model;
 //! * [`mount_fit`]: how the sensor sits in the vehicle — roll and pitch at rest, yaw from a drive;
-//! * [`speed_delay`]: how old a speed source's fixes are when they arrive.
+//! * [`speed_delay`]: how old a speed source's fixes are when they arrive;
+//! * [`thermal_fit`]: the offsets as functions of the die temperature, from recordings at rest
+//!   across a temperature range.
 //!
 //! Every fit returns its residuals, condition numbers, 1σ uncertainties and warnings, and refuses
 //! data that cannot determine the answer with a message that says what to record next.
@@ -28,6 +30,7 @@ pub mod mount_fit;
 pub mod series;
 pub mod speed_delay;
 pub mod static_detect;
+pub mod thermal_fit;
 
 pub use series::RawSeries;
 

@@ -13,4 +13,5 @@ pub mod scenario;
 pub mod sensor;
 pub mod shapes;
 pub mod speed_sensor;
+pub mod thermal;
 pub mod trajectory;

@@ -5,6 +5,7 @@ use inclino_core::rotation::quaternion_from_dcm;
 use crate::coning::Coning;
 use crate::road::{RoadDrive, RoadParams, ROAD_VARIANTS};
 use crate::sensor::{Sensor, SensorOutput};
+use crate::thermal::TemperatureProfile;
 use crate::trajectory::{
     ConingTrajectory, Positions, StaticTable, Trajectory, Turntable, Vehicle, VehicleParams,
     VEHICLE_VARIANTS,
@@ -217,6 +218,8 @@ pub struct SimSample {
     pub speed_m_s: Option<f64>,
     /// Exact angle increment over the sample interval, rad (coning).
     pub increment_rad: Option<Vector3<f64>>,
+    /// What the die's temperature sensor read, °C (a sensor with a temperature behaviour).
+    pub temp_c: Option<f64>,
 }
 
 /// Sample `tr` at `rate_hz` through `sensor`: the gyro sees the mean rate over each sample
@@ -227,6 +230,19 @@ pub fn simulate<E>(
     tr: &dyn Trajectory,
     sensor: &mut Sensor,
     rate_hz: f64,
+    sink: impl FnMut(&SimSample) -> Result<(), E>,
+) -> Result<u64, E> {
+    simulate_with_temperature(tr, sensor, rate_hz, None, sink)
+}
+
+/// [`simulate`] with the die's temperature running as `temperature` says (the sensor's
+/// temperature behaviour, if it has one, then acts, and each sample carries what the
+/// temperature sensor read).
+pub fn simulate_with_temperature<E>(
+    tr: &dyn Trajectory,
+    sensor: &mut Sensor,
+    rate_hz: f64,
+    temperature: Option<&TemperatureProfile>,
     mut sink: impl FnMut(&SimSample) -> Result<(), E>,
 ) -> Result<u64, E> {
     let h = 1.0 / rate_hz;
@@ -236,7 +252,11 @@ pub fn simulate<E>(
         let s = tr.state(t);
         let inc = tr.increment(t - h, t);
         let mean_rate = inc / h;
+        if let Some(p) = temperature {
+            sensor.set_temperature(p.temperature_c(t));
+        }
         let output = sensor.sample(&mean_rate, &s.accel_m_s2);
+        let temp_c = temperature.and_then(|_| sensor.read_temperature_c());
         sink(&SimSample {
             index: k,
             t_s: t,
@@ -246,6 +266,7 @@ pub fn simulate<E>(
             true_gyro_rad_s: mean_rate,
             speed_m_s: s.speed_m_s,
             increment_rad: tr.exact_increments_column().then_some(inc),
+            temp_c,
         })?;
     }
     Ok(n + 1)

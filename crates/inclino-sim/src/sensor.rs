@@ -26,6 +26,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use crate::thermal::ThermalErrors;
+
 /// Gyroscope parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -388,6 +390,10 @@ pub struct Sensor {
     g_sensitivity: f64,
     calibration: Option<Calibration>,
     lpf: Option<(f64, SensorOutput)>,
+    /// The temperature behaviour (with the temperature sensor's own noise source) and the die's
+    /// true temperature now, °C.
+    thermal: Option<(ThermalErrors, ChaCha8Rng)>,
+    temperature_c: f64,
 }
 
 impl Sensor {
@@ -443,7 +449,35 @@ impl Sensor {
             g_sensitivity,
             calibration: calibration_truth,
             lpf: None,
+            thermal: None,
+            temperature_c: crate::thermal::REFERENCE_C,
         }
+    }
+
+    /// The same sensor with a temperature behaviour: its offsets, sensitivity and zero rate then
+    /// follow [`Sensor::set_temperature`], and [`Sensor::read_temperature_c`] reads the die.
+    pub fn with_thermal(mut self, errors: ThermalErrors, seed: u64) -> Self {
+        self.thermal = Some((
+            errors,
+            ChaCha8Rng::seed_from_u64(seed ^ 0x0054_454d_505f_4f55),
+        ));
+        self
+    }
+
+    /// The temperature behaviour, if the sensor has one.
+    pub fn thermal(&self) -> Option<&ThermalErrors> {
+        self.thermal.as_ref().map(|(t, _)| t)
+    }
+
+    /// The die's true temperature for the next samples, °C.
+    pub fn set_temperature(&mut self, temp_c: f64) {
+        self.temperature_c = temp_c;
+    }
+
+    /// What the temperature sensor reads now, °C (`None` without a temperature behaviour).
+    pub fn read_temperature_c(&mut self) -> Option<f64> {
+        let t = self.temperature_c;
+        self.thermal.as_mut().map(|(e, rng)| e.read_c(t, rng))
     }
 
     /// The constant errors of this run.
@@ -491,6 +525,14 @@ impl Sensor {
             + self.gyro_rw
             + true_accel_m_s2 * self.g_sensitivity;
         let mut accel = self.accel_scale * true_accel_m_s2 + self.accel_bias + accel_inst;
+        if let Some((t, _)) = &self.thermal {
+            let c = self.temperature_c;
+            gyro += t.gyro_offset_at(c);
+            accel = (self.accel_scale * true_accel_m_s2).component_mul(&t.accel_scale_at(c))
+                + self.accel_bias
+                + accel_inst
+                + t.accel_offset_at(c);
+        }
         if gn > 0.0 {
             gyro += gauss3(&mut self.rng) * gn;
         }

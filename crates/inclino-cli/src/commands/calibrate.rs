@@ -35,6 +35,10 @@ pub enum CalibrateCommand {
     /// How old a speed source's fixes are when they arrive (a GNSS receiver's latency), from
     /// drives logged with them: the `vehicle` filter's `speed_delay_s`.
     SpeedDelay(super::speed_delay::SpeedDelayArgs),
+    /// How the offsets change with the die temperature, from recordings at rest across at least
+    /// 10 °C (a `temp_c` column): the change per axis from a reference temperature, with its
+    /// polynomial order (chosen on held-out data), 1σ and valid range.
+    Thermal(super::thermal::ThermalArgs),
 }
 
 /// Arguments of `inclino calibrate gsens`.
@@ -66,7 +70,7 @@ fn refuse_overwriting_inputs(command: &CalibrateCommand) -> Result<()> {
             .collect()
     };
     let (out, mut inputs): (&Output, Vec<PathBuf>) = match command {
-        CalibrateCommand::SpeedDelay(_) => return Ok(()),
+        CalibrateCommand::SpeedDelay(_) | CalibrateCommand::Thermal(_) => return Ok(()),
         CalibrateCommand::Accel(a) => (
             &a.out,
             a.accel
@@ -465,6 +469,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     refuse_overwriting_inputs(&args.command)?;
     match &args.command {
         CalibrateCommand::SpeedDelay(a) => super::speed_delay::run(a),
+        CalibrateCommand::Thermal(a) => super::thermal::run(a),
         CalibrateCommand::Accel(a) => {
             let mut cal = base(&a.out)?;
             let (fit, det) = accel_fit(&a.accel)?;

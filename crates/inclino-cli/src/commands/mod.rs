@@ -12,6 +12,7 @@ pub mod replay;
 pub mod run;
 pub mod simulate;
 pub mod speed_delay;
+pub mod thermal;
 pub mod tune;
 
 use std::path::PathBuf;

@@ -6,8 +6,11 @@ use clap::{Args, ValueEnum};
 use inclino_core::mount::Mount;
 use inclino_io::profile::MountSection;
 use inclino_io::{LogUnits, LogWriter, Sidecar};
-use inclino_sim::scenario::{build, refuse_more_samples_than, simulate, ScenarioOptions};
+use inclino_sim::scenario::{
+    build, refuse_more_samples_than, simulate_with_temperature, ScenarioOptions,
+};
 use inclino_sim::sensor::{Sensor, SensorProfile};
+use inclino_sim::thermal::{TemperatureProfile, ThermalErrors};
 use inclino_sim::trajectory::Mounted;
 use serde_json::json;
 
@@ -114,6 +117,12 @@ pub struct SimOptions {
     /// default: town 0, highway 22).
     #[arg(long, value_name = "M_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub start_speed_m_s: Option<f64>,
+    /// The die's temperature through the recording: constant (25 °C), cold-start (10 → 40 °C,
+    /// τ 10 min), warm-up (10 → 45 °C, τ 8 min) or heater (25 ± 8 °C, 10-minute cycle). The
+    /// sensor then gets a temperature behaviour drawn from --seed within the datasheet's limits
+    /// (in the sidecar's `thermal_errors`), and the log a `temp_c` column.
+    #[arg(long, value_name = "PROFILE", value_parser = clap::builder::PossibleValuesParser::new(inclino_sim::thermal::TEMPERATURE_PROFILES))]
+    pub temperature: Option<String>,
 }
 
 /// `ROLL,PITCH[,YAW]` in degrees → a mount.
@@ -204,6 +213,13 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         calibration,
         o.g_sensitivity,
     );
+    let temperature = o
+        .temperature
+        .as_deref()
+        .and_then(TemperatureProfile::from_name);
+    if temperature.is_some() {
+        sensor = sensor.with_thermal(ThermalErrors::draw(o.seed), o.seed);
+    }
     let units = if calibration.is_some() {
         LogUnits::Raw
     } else {
@@ -219,6 +235,9 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     if coning {
         extra.extend(["dthx_rad", "dthy_rad", "dthz_rad"]);
     }
+    if temperature.is_some() {
+        extra.push("temp_c");
+    }
     // The log appears only when complete, and never over an input.
     let inputs = o
         .calibration_truth
@@ -232,21 +251,26 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .with_context(|| format!("cannot create {}", args.output.display()))?;
     let n_total = (scenario.duration_s() * o.rate) as u64 + 1;
     let pb = progress::bar(n_total, "simulating");
-    let n = simulate(
+    let n = simulate_with_temperature(
         scenario.as_ref(),
         &mut sensor,
         o.rate,
+        temperature.as_ref(),
         |s| -> std::io::Result<()> {
             let q = s.truth;
-            let mut ex = [f64::NAN; 3];
+            let mut ex = [f64::NAN; 4];
             let mut m = 0;
             if let Some(v) = s.speed_m_s {
                 ex[0] = v;
                 m = 1;
             }
             if let Some(d) = s.increment_rad {
-                ex = [d.x, d.y, d.z];
+                ex[..3].copy_from_slice(&[d.x, d.y, d.z]);
                 m = 3;
+            }
+            if let Some(c) = s.temp_c {
+                ex[m] = c;
+                m += 1;
             }
             if s.index % 4096 == 0 {
                 pb.set_position(s.index);
@@ -279,6 +303,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         "drawn_errors": if calibration.is_some() { serde_json::Value::Null } else { serde_json::to_value(sensor.drawn())? },
         "trajectory": scenario.metadata(),
     });
+    if let Some(t) = sensor.thermal() {
+        meta["temperature"] = json!(o.temperature);
+        meta["thermal_errors"] = serde_json::to_value(t)?;
+    }
     if let Some(c) = &calibration {
         meta["calibration_truth"] =
             serde_json::to_value(inclino_io::profile::ProfileFile::from_calibration(c))?;

@@ -349,3 +349,116 @@ fn calibration_skips_and_reports_a_sample_beyond_the_sensors_range() {
         k(&with_huge)
     );
 }
+
+/// `calibrate thermal`: a warm-up is fitted; a log without temperature, a swing too small and a
+/// temperature that jumps are refused with what to do, and nothing is written.
+#[test]
+fn calibrate_thermal_fits_a_warm_up_and_refuses_what_cannot_be_fitted() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = |name: &str, temperature: &str, duration: &str| {
+        let p = dir.path().join(name);
+        inclino()
+            .args([
+                "simulate",
+                "static",
+                "--rate",
+                "20",
+                "--duration",
+                duration,
+                "--seed",
+                "2",
+            ])
+            .args([
+                "--sensor",
+                "mpu6050-calibrated",
+                "--temperature",
+                temperature,
+                "-o",
+            ])
+            .arg(&p)
+            .assert()
+            .success();
+        p
+    };
+    let warm = sim("warm.csv", "warm-up", "1800");
+    let a = inclino()
+        .args(["calibrate", "thermal", "--json"])
+        .arg(&warm)
+        .assert()
+        .success();
+    let j = json_of(&a);
+    assert!(
+        j["min_c"].as_f64().unwrap() < 12.5 && j["max_c"].as_f64().unwrap() > 43.0,
+        "{j}"
+    );
+    for axis in j["accel_mg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain(j["gyro_deg_s"].as_array().unwrap())
+    {
+        let order = axis["order"].as_u64().unwrap();
+        assert!((1..=3).contains(&order), "{axis}");
+    }
+    let text = inclino()
+        .args(["calibrate", "thermal"])
+        .arg(&warm)
+        .assert()
+        .success();
+    let out = String::from_utf8_lossy(&text.get_output().stdout).to_string();
+    assert!(
+        out.contains("| az |") && out.contains("valid over"),
+        "{out}"
+    );
+    // Refusals.
+    let constant = sim("constant.csv", "constant", "120");
+    let e = stderr_of(
+        &inclino()
+            .args(["calibrate", "thermal"])
+            .arg(&constant)
+            .assert()
+            .failure(),
+    );
+    assert!(e.contains("at least 10 °C are needed; record"), "{e}");
+    let plain = dir.path().join("plain.csv");
+    inclino()
+        .args([
+            "simulate",
+            "static",
+            "--rate",
+            "20",
+            "--duration",
+            "60",
+            "-o",
+        ])
+        .arg(&plain)
+        .assert()
+        .success();
+    let e = stderr_of(
+        &inclino()
+            .args(["calibrate", "thermal"])
+            .arg(&plain)
+            .assert()
+            .failure(),
+    );
+    assert!(e.contains("no `temp_c` column"), "{e}");
+    let text = std::fs::read_to_string(&warm).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let row = lines[5000].clone();
+    let (head, _) = row.rsplit_once(',').unwrap();
+    lines[5000] = format!("{head},85.0");
+    let jumpy = dir.path().join("jumpy.csv");
+    std::fs::write(&jumpy, lines.join("\n") + "\n").unwrap();
+    let e = stderr_of(
+        &inclino()
+            .args(["calibrate", "thermal"])
+            .arg(&jumpy)
+            .assert()
+            .failure(),
+    );
+    assert!(
+        e.contains("line 5001") && e.contains("jumps") && e.contains("bad read"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1, "{e}");
+}
