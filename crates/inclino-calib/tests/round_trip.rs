@@ -87,6 +87,8 @@ fn random_profile(rng: &mut impl Rng) -> Calibration {
         gyroscope: SensorModel::new(Triad::Gyroscope, r, uw0).unwrap(),
         gyro_g_sensitivity: Default::default(),
         mount: Default::default(),
+        accel_thermal: None,
+        gyro_thermal: None,
     }
 }
 

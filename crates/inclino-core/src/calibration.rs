@@ -184,6 +184,32 @@ impl Default for SensorModel {
     }
 }
 
+/// How a triad's calibrated output changes with the die temperature (beyond the seed's model):
+/// per sensor axis `Σ c_k (T − T_ref)^k`, `k = 1…3`, zero at the reference temperature the main
+/// calibration was taken at, held at its end value outside the fitted range `[min_c, max_c]`
+/// (`inclino calibrate thermal` fits it). In the calibrated units (m/s², rad/s), sensor axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThermalModel {
+    /// Where every curve is zero, °C.
+    pub reference_c: f64,
+    /// The valid range's lower end, °C.
+    pub min_c: f64,
+    /// The valid range's upper end, °C.
+    pub max_c: f64,
+    /// `[c1, c2, c3]` per axis, per °C, °C², °C³.
+    pub coefficients: [[f64; 3]; 3],
+}
+
+impl ThermalModel {
+    /// The change at `temp_c` (clamped to the valid range).
+    #[inline]
+    pub fn change_at(&self, temp_c: f64) -> Vector3<f64> {
+        let x = temp_c.clamp(self.min_c, self.max_c) - self.reference_c;
+        let c = &self.coefficients;
+        Vector3::from_fn(|i, _| x * (c[i][0] + x * (c[i][1] + x * c[i][2])))
+    }
+}
+
 /// A full IMU calibration: accelerometer model (K, U_a0), gyroscope model (R, U_ω0), and how
 /// the sensor sits in the vehicle (the calibrated triads are turned into vehicle axes).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -197,6 +223,10 @@ pub struct Calibration {
     pub gyro_g_sensitivity: Matrix3<f64>,
     /// The sensor's orientation in the vehicle (default: square to it).
     pub mount: Mount,
+    /// The accelerometer's change with temperature (default: none).
+    pub accel_thermal: Option<ThermalModel>,
+    /// The gyro's change with temperature (default: none).
+    pub gyro_thermal: Option<ThermalModel>,
 }
 
 impl Calibration {
@@ -218,6 +248,8 @@ impl Calibration {
                 .unwrap_or_default(),
             gyro_g_sensitivity: Matrix3::zeros(),
             mount: Mount::default(),
+            accel_thermal: None,
+            gyro_thermal: None,
         }
     }
 
@@ -234,6 +266,36 @@ impl Calibration {
         let accel_m_s2 = self.accelerometer.apply(raw_accel);
         self.mount.to_vehicle(&ImuSample {
             gyro_rad_s: self.gyroscope.apply(raw_gyro) - self.gyro_g_sensitivity * accel_m_s2,
+            accel_m_s2,
+        })
+    }
+
+    /// [`Self::apply`] for a sample read at the die temperature `temp_c`: the thermal models'
+    /// change is removed after eqs. (1)–(2), before the mount (without a temperature, or without
+    /// thermal models, the same as `apply`).
+    #[inline]
+    pub fn apply_at(
+        &self,
+        raw_gyro: &Vector3<f64>,
+        raw_accel: &Vector3<f64>,
+        temp_c: Option<f64>,
+    ) -> ImuSample {
+        let Some(t) = temp_c.filter(|t| t.is_finite()) else {
+            return self.apply(raw_gyro, raw_accel);
+        };
+        if self.accel_thermal.is_none() && self.gyro_thermal.is_none() {
+            return self.apply(raw_gyro, raw_accel);
+        }
+        let mut accel_m_s2 = self.accelerometer.apply(raw_accel);
+        if let Some(m) = &self.accel_thermal {
+            accel_m_s2 -= m.change_at(t);
+        }
+        let mut gyro_rad_s = self.gyroscope.apply(raw_gyro);
+        if let Some(m) = &self.gyro_thermal {
+            gyro_rad_s -= m.change_at(t);
+        }
+        self.mount.to_vehicle(&ImuSample {
+            gyro_rad_s: gyro_rad_s - self.gyro_g_sensitivity * accel_m_s2,
             accel_m_s2,
         })
     }
@@ -323,5 +385,35 @@ mod tests {
         let s = cal.apply(&Vector3::new(1.0, 2.0, 3.0), &Vector3::new(4.0, 5.0, 6.0));
         assert_eq!(s.gyro_rad_s, Vector3::new(1.0, 2.0, 3.0));
         assert_eq!(s.accel_m_s2, Vector3::new(4.0, 5.0, 6.0));
+    }
+}
+
+#[cfg(test)]
+mod thermal_tests {
+    use super::*;
+
+    #[test]
+    fn the_thermal_change_is_removed_at_its_temperature_and_held_outside_its_range() {
+        let m = ThermalModel {
+            reference_c: 25.0,
+            min_c: 10.0,
+            max_c: 40.0,
+            coefficients: [[0.001, 0.0, 0.0], [0.0, 1e-5, 0.0], [0.0, 0.0, 1e-6]],
+        };
+        assert_eq!(m.change_at(25.0), Vector3::zeros());
+        assert!((m.change_at(35.0) - Vector3::new(0.01, 1e-3, 1e-3)).norm() < 1e-12);
+        assert_eq!(m.change_at(80.0), m.change_at(40.0));
+        let c = Calibration {
+            accel_thermal: Some(m),
+            gyro_thermal: Some(m),
+            ..Default::default()
+        };
+        let (g, a) = (Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.0, 0.0, 9.8));
+        let s = c.apply_at(&g, &a, Some(35.0));
+        assert!((s.accel_m_s2 - (a - m.change_at(35.0))).norm() < 1e-12);
+        assert!((s.gyro_rad_s - (g - m.change_at(35.0))).norm() < 1e-12);
+        assert_eq!(c.apply_at(&g, &a, None), c.apply(&g, &a));
+        assert_eq!(c.apply_at(&g, &a, Some(f64::NAN)), c.apply(&g, &a));
+        assert!(!c.is_identity());
     }
 }

@@ -38,7 +38,7 @@ pub mod strapdown;
 
 pub use nalgebra;
 
-pub use calibration::{Calibration, CalibrationError, SensorModel};
+pub use calibration::{Calibration, CalibrationError, SensorModel, ThermalModel};
 pub use filters::complementary::{Complementary, ComplementaryParams, Gain};
 pub use filters::{Filter, FilterStatus, UpdateOutcome};
 pub use sample::ImuSample;

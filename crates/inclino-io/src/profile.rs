@@ -35,6 +35,82 @@ pub struct SensorSection {
     /// (`inclino calibrate gsens` fits it); left out: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub g_sensitivity_deg_s_per_g: Option<[[f64; 3]; 3]>,
+    /// How the calibrated output changes with the die temperature (`inclino calibrate thermal`
+    /// writes it); left out: not at all.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thermal: Option<ThermalSection>,
+}
+
+/// An `[accelerometer.thermal]` or `[gyroscope.thermal]` table: per sensor axis the change
+/// `Σ c_k (T − reference_c)^k` of the calibrated output, `k = 1…3`, held at its end value outside
+/// `min_c…max_c`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ThermalSection {
+    /// Where every curve is zero (the main calibration's temperature), °C.
+    pub reference_c: f64,
+    /// The valid range (the data's), °C.
+    pub min_c: f64,
+    /// Its upper end, °C.
+    pub max_c: f64,
+    /// `[accelerometer.thermal]`: `[c1, c2, c3]` per axis, mg per °C, °C², °C³.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficients_mg: Option<[[f64; 3]; 3]>,
+    /// `[gyroscope.thermal]`: `[c1, c2, c3]` per axis, °/s per °C, °C², °C³.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficients_deg_s: Option<[[f64; 3]; 3]>,
+}
+
+/// mg in m/s².
+const MG_M_S2: f64 = inclino_core::STANDARD_GRAVITY_M_S2 * 1e-3;
+
+impl ThermalSection {
+    /// The model of the `table` (`accelerometer` or `gyroscope`), checked: a valid range, finite
+    /// coefficients in the table's own unit, a change within the sensor's bounds.
+    fn model(&self, table: &str) -> Result<inclino_core::ThermalModel, String> {
+        let (coefficients, unit, to_si, most) = match table {
+            "accelerometer" => (self.coefficients_mg, "mg", MG_M_S2, 1000.0),
+            _ => (self.coefficients_deg_s, "deg_s", 1f64.to_radians(), 100.0),
+        };
+        let other = if table == "accelerometer" {
+            self.coefficients_deg_s.is_some()
+        } else {
+            self.coefficients_mg.is_some()
+        };
+        let Some(c) = coefficients.filter(|_| !other) else {
+            return Err(format!(
+                "[{table}.thermal] needs `coefficients_{unit}` (and no other coefficients)"
+            ));
+        };
+        if !(self.reference_c.is_finite()
+            && self.min_c.is_finite()
+            && self.max_c.is_finite()
+            && self.min_c < self.max_c
+            && (-60.0..=125.0).contains(&self.min_c)
+            && (-60.0..=125.0).contains(&self.max_c))
+        {
+            return Err(format!(
+                "[{table}.thermal] needs finite reference_c and min_c < max_c within −60…125 °C"
+            ));
+        }
+        let model = inclino_core::ThermalModel {
+            reference_c: self.reference_c,
+            min_c: self.min_c,
+            max_c: self.max_c,
+            coefficients: c.map(|axis| axis.map(|v| v * to_si)),
+        };
+        let within = (0..=50).all(|k| {
+            let t = self.min_c + (self.max_c - self.min_c) * f64::from(k) / 50.0;
+            let d = model.change_at(t);
+            d.iter().all(|v| v.is_finite() && v.abs() <= most * to_si)
+        });
+        if !within || c.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "[{table}.thermal] coefficients_{unit}: the change must stay finite and within ±{most} {unit} over min_c…max_c"
+            ));
+        }
+        Ok(model)
+    }
 }
 
 /// The `[mount]` table: the sensor's roll, pitch and yaw against the vehicle, degrees (ZYX, the
@@ -161,6 +237,7 @@ impl SensorSection {
             scale: inclino_core::calibration::matrix_rows(k),
             offset: [o.x, o.y, o.z],
             g_sensitivity_deg_s_per_g: None,
+            thermal: None,
         }
     }
 }
@@ -226,11 +303,20 @@ impl ProfileFile {
             }
             None => Matrix3::zeros(),
         };
+        let thermal = |section: &Option<SensorSection>, table: &str| match section
+            .as_ref()
+            .and_then(|s| s.thermal.as_ref())
+        {
+            Some(t) => t.model(table).map(Some).map_err(content),
+            None => Ok(None),
+        };
         Ok(Calibration {
             accelerometer,
             gyroscope,
             gyro_g_sensitivity,
             mount,
+            accel_thermal: thermal(&self.accelerometer, "accelerometer")?,
+            gyro_thermal: thermal(&self.gyroscope, "gyroscope")?,
         })
     }
 
@@ -241,12 +327,29 @@ impl ProfileFile {
 
     /// The profile of a calibration (no `[mount]` table for a sensor square to the vehicle).
     pub fn from_calibration(c: &Calibration) -> Self {
+        let section = |m: &Option<inclino_core::ThermalModel>, mg: bool| {
+            m.map(|m| {
+                let to = if mg { 1.0 / MG_M_S2 } else { 1f64.to_degrees() };
+                let c = m.coefficients.map(|axis| axis.map(|v| v * to));
+                ThermalSection {
+                    reference_c: m.reference_c,
+                    min_c: m.min_c,
+                    max_c: m.max_c,
+                    coefficients_mg: mg.then_some(c),
+                    coefficients_deg_s: (!mg).then_some(c),
+                }
+            })
+        };
         Self {
-            accelerometer: Some(SensorSection::from_model(&c.accelerometer)),
+            accelerometer: Some(SensorSection {
+                thermal: section(&c.accel_thermal, true),
+                ..SensorSection::from_model(&c.accelerometer)
+            }),
             gyroscope: Some(SensorSection {
                 g_sensitivity_deg_s_per_g: (c.gyro_g_sensitivity != Matrix3::zeros()).then(|| {
                     inclino_core::calibration::matrix_rows(&(c.gyro_g_sensitivity / DEG_S_PER_G))
                 }),
+                thermal: section(&c.gyro_thermal, false),
                 ..SensorSection::from_model(&c.gyroscope)
             }),
             mount: (!c.mount.is_identity()).then(|| MountSection::from_mount(&c.mount)),
@@ -503,6 +606,81 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn thermal_tables_round_trip_and_bad_ones_are_refused() {
+        let base = "[accelerometer]\nscale = [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]]\noffset = [0.0,0.0,0.0]\n\
+                    [gyroscope]\nscale = [[1.0,0.0,0.0],[0.0,1.0,0.0],[0.0,0.0,1.0]]\noffset = [0.0,0.0,0.0]\n";
+        let table = |name: &str, key: &str, range: &str, c: &str| {
+            format!("[{name}.thermal]\nreference_c = 25.0\n{range}\n{key} = [[{c},0.0,0.0],[0.0,0.0,0.0],[0.0,0.0,0.0]]\n")
+        };
+        let good = format!(
+            "{base}{}{}",
+            table(
+                "accelerometer",
+                "coefficients_mg",
+                "min_c = 10.0\nmax_c = 40.0",
+                "0.2"
+            ),
+            table(
+                "gyroscope",
+                "coefficients_deg_s",
+                "min_c = 10.0\nmax_c = 40.0",
+                "0.01"
+            )
+        );
+        let p = ProfileFile::parse(&good, Path::new("t.toml")).unwrap();
+        let c = p.calibration().unwrap();
+        let a = c.accel_thermal.unwrap();
+        assert!((a.change_at(35.0).x - 2.0 * MG_M_S2).abs() < 1e-12);
+        assert!((c.gyro_thermal.unwrap().change_at(45.0).x - 0.15f64.to_radians()).abs() < 1e-12);
+        let again =
+            ProfileFile::parse(&ProfileFile::from_calibration(&c).to_toml(), Path::new("x"))
+                .unwrap()
+                .calibration()
+                .unwrap();
+        assert_eq!(again.accel_thermal.map(|m| m.min_c), Some(10.0));
+        assert!((again.accel_thermal.unwrap().change_at(35.0) - a.change_at(35.0)).norm() < 1e-12);
+        for (bad, says) in [
+            (
+                table(
+                    "accelerometer",
+                    "coefficients_deg_s",
+                    "min_c = 10.0\nmax_c = 40.0",
+                    "0.2",
+                ),
+                "needs `coefficients_mg`",
+            ),
+            (
+                table(
+                    "accelerometer",
+                    "coefficients_mg",
+                    "min_c = 40.0\nmax_c = 10.0",
+                    "0.2",
+                ),
+                "min_c < max_c",
+            ),
+            (
+                table(
+                    "accelerometer",
+                    "coefficients_mg",
+                    "min_c = 10.0\nmax_c = 40.0",
+                    "1e9",
+                ),
+                "within ±1000 mg",
+            ),
+        ] {
+            let e = ProfileFile::parse(&format!("{base}{bad}"), Path::new("t.toml"))
+                .unwrap()
+                .calibration_at(Path::new("t.toml"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.starts_with("t.toml: [accelerometer.thermal]") && e.contains(says),
+                "{e}"
+            );
         }
     }
 }

@@ -199,6 +199,20 @@ impl SampleFeed {
         speed_m_s: Option<f64>,
         line: u64,
     ) -> Option<f64> {
+        self.feed_at(t_s, gyro, accel, None, speed_m_s, line)
+    }
+
+    /// [`SampleFeed::feed`] for a row read at the die temperature `temp_c` (the calibration's
+    /// thermal models then apply).
+    pub fn feed_at(
+        &mut self,
+        t_s: f64,
+        gyro: &Vector3<f64>,
+        accel: &Vector3<f64>,
+        temp_c: Option<f64>,
+        speed_m_s: Option<f64>,
+        line: u64,
+    ) -> Option<f64> {
         self.summary.rows += 1;
         let dt_s = classify(&mut self.clock, t_s, line, &mut self.summary)?;
         if dt_s == 0.0 && self.summary.rows > 1 {
@@ -207,7 +221,7 @@ impl SampleFeed {
         let sample = if self.identity {
             ImuSample::new(*gyro, *accel)
         } else {
-            self.calibration.apply(gyro, accel)
+            self.calibration.apply_at(gyro, accel, temp_c)
         };
         // (A log's speed column goes to the filters that take one; `compare` runs every filter
         // on the same log.)
@@ -246,7 +260,14 @@ fn run_causal(
     for row in rows {
         let record = row?;
         let speed = speed_of(&record, &mode);
-        feed.feed(record.t_s, &record.gyro, &record.accel, speed, record.line);
+        feed.feed_at(
+            record.t_s,
+            &record.gyro,
+            &record.accel,
+            record.temp_c,
+            speed,
+            record.line,
+        );
         let filter = feed.filter();
         consume(&Step {
             record: &record,
@@ -307,7 +328,7 @@ fn run_offline(
         let Some(dt) = classify(&mut clock, r.t_s, r.line, &mut summary) else {
             continue;
         };
-        let s = calibration.apply(&r.gyro, &r.accel);
+        let s = calibration.apply_at(&r.gyro, &r.accel, r.temp_c);
         // The filters' own guard, so that both passes skip what a causal run skips.
         if let Some(skip) = inclino_core::filters::reject_sample(&s, dt) {
             summary.count(skip, r.line);

@@ -69,7 +69,7 @@ fn static_mean(path: &Path, args: &LevelArgs, cal: &Calibration) -> Result<Stati
     for row in reader {
         let r = row?;
         if r.t_s >= from && r.t_s <= to {
-            mean.add(&cal.apply(&r.gyro, &r.accel));
+            mean.add(&cal.apply_at(&r.gyro, &r.accel, r.temp_c));
         }
     }
     mean.finish()

@@ -398,7 +398,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 None => r.speed_m_s.or(mode.speed_m_s),
             };
             // The one time policy (skips, gaps, resumptions), the calibration and the filter.
-            let Some(dt) = feed.feed(r.t_s, &r.gyro, &r.accel, speed, line) else {
+            let Some(dt) = feed.feed_at(r.t_s, &r.gyro, &r.accel, r.temp_c, speed, line) else {
                 continue;
             };
             if r.gap > 0 {

@@ -58,7 +58,7 @@ fn read_drive(path: &PathBuf, calibration: &CalibrationOption) -> Result<Drive> 
     for row in reader {
         let r = row?;
         drive.push(
-            cal.apply(&r.gyro, &r.accel),
+            cal.apply_at(&r.gyro, &r.accel, r.temp_c),
             clock.advance(r.t_s),
             r.speed_m_s,
         );

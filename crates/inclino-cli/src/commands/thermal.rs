@@ -2,9 +2,12 @@
 //! recordings at rest across a temperature range (the fit is `inclino_calib::thermal_fit`'s).
 use std::path::PathBuf;
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use inclino_calib::thermal_fit::{fit_thermal, AxisFit, ThermalSeries, Window};
+use inclino_core::mount::Mount;
+use inclino_core::{Calibration, ThermalModel};
+use inclino_io::profile::ProfileFile;
 use inclino_io::LogReader;
 use serde_json::json;
 
@@ -21,6 +24,10 @@ pub struct ThermalArgs {
     /// The temperature the main calibration was taken at, where every curve is zero, °C.
     #[arg(long, default_value_t = 25.0, value_name = "C", value_parser = crate::number_arg::finite, allow_negative_numbers = true)]
     pub reference_c: f64,
+    /// Write the profile: the `--calibration` profile's tables (or identity ones) with
+    /// `[accelerometer.thermal]` and `[gyroscope.thermal]` from this fit.
+    #[arg(short = 'o', long = "output", value_name = "FILE.toml")]
+    pub output: Option<PathBuf>,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -30,7 +37,13 @@ pub struct ThermalArgs {
 
 /// The windows at rest of one log.
 fn windows_of(path: &PathBuf, calibration: &CalibrationOption) -> Result<(Vec<Window>, usize)> {
-    let cal = calibration.load()?;
+    // Fitted in sensor axes, after eqs. (1)–(2) and before any thermal model the profile has.
+    let cal = Calibration {
+        mount: Mount::default(),
+        accel_thermal: None,
+        gyro_thermal: None,
+        ..calibration.load()?
+    };
     let reader = LogReader::open(path)?.without_truth();
     if !reader.has_temperature() {
         bail!(
@@ -63,6 +76,14 @@ fn axis_json(a: &AxisFit, unit_scale: f64) -> serde_json::Value {
 
 /// Run `inclino calibrate thermal`.
 pub fn run(args: &ThermalArgs) -> Result<()> {
+    if let Some(out) = &args.output {
+        let inputs = args
+            .files
+            .iter()
+            .map(PathBuf::as_path)
+            .chain(args.calibration.calibration.as_deref());
+        inclino_io::output_file::refuse_if_input(out, inputs)?;
+    }
     let (mut windows, mut moving) = (Vec::new(), 0);
     for f in &args.files {
         let (w, m) = windows_of(f, &args.calibration)?;
@@ -70,6 +91,27 @@ pub fn run(args: &ThermalArgs) -> Result<()> {
         moving += m;
     }
     let fit = fit_thermal(&windows, args.reference_c)?;
+    if let Some(out) = &args.output {
+        let model = |axes: &[AxisFit; 3]| ThermalModel {
+            reference_c: fit.reference_c,
+            min_c: fit.min_c,
+            max_c: fit.max_c,
+            coefficients: axes.map(|a| a.coefficients),
+        };
+        let cal = Calibration {
+            accel_thermal: Some(model(&fit.accel)),
+            gyro_thermal: Some(model(&fit.gyro)),
+            ..args.calibration.load()?
+        };
+        let body = format!(
+            "# inclino calibrate thermal: the offsets' change with temperature, {:.1}–{:.1} °C\n{}",
+            fit.min_c,
+            fit.max_c,
+            ProfileFile::from_calibration(&cal).to_toml()
+        );
+        inclino_io::output_file::write_file(out, body)
+            .with_context(|| format!("cannot write {}", out.display()))?;
+    }
     let mg = 1e3 / inclino_core::STANDARD_GRAVITY_M_S2;
     let deg = 1f64.to_degrees();
     if args.json {
@@ -131,8 +173,15 @@ pub fn run(args: &ThermalArgs) -> Result<()> {
     }
     println!(
         "\nThe change is relative to the reference temperature; outside the valid range it holds \
-         its value at the nearer end. A calibration profile does not take these curves yet: they \
-         measure how far the sensor moves with temperature."
+         its value at the nearer end.{}",
+        match &args.output {
+            Some(p) => format!(
+                " Profile written to {}: pass it as --calibration.",
+                p.display()
+            ),
+            None => " Write the profile with -o FILE.toml (with --calibration, its tables too)."
+                .to_string(),
+        }
     );
     Ok(())
 }

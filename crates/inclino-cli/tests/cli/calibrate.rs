@@ -462,3 +462,92 @@ fn calibrate_thermal_fits_a_warm_up_and_refuses_what_cannot_be_fitted() {
     );
     assert_eq!(e.lines().count(), 1, "{e}");
 }
+
+/// The thermal profile in use: a sensor calibrated on a warm-up holds its tilt through a cold
+/// start (10 → 40 °C over 30 min) that moves it by tenths of a degree uncompensated.
+#[test]
+fn a_thermal_profile_holds_the_tilt_through_a_cold_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = |name: &str, temperature: &str, duration: &str| {
+        let p = dir.path().join(name);
+        inclino()
+            .args([
+                "simulate",
+                "static",
+                "--rate",
+                "50",
+                "--duration",
+                duration,
+                "--seed",
+                "2",
+            ])
+            .args([
+                "--sensor",
+                "mpu6050-calibrated",
+                "--temperature",
+                temperature,
+                "-o",
+            ])
+            .arg(&p)
+            .assert()
+            .success();
+        p
+    };
+    let warm = sim("warm.csv", "warm-up", "2400");
+    let cold = sim("cold.csv", "cold-start", "1800");
+    let profile = dir.path().join("thermal.toml");
+    inclino()
+        .args(["calibrate", "thermal"])
+        .arg(&warm)
+        .arg("-o")
+        .arg(&profile)
+        .assert()
+        .success();
+    let toml = std::fs::read_to_string(&profile).unwrap();
+    assert!(
+        toml.contains("[accelerometer.thermal]") && toml.contains("coefficients_deg_s"),
+        "{toml}"
+    );
+    // Tilt error over the last 50 s minus over the first 50 s after 10 s, the larger of roll and
+    // pitch.
+    let drift = |extra: &[&std::ffi::OsStr]| {
+        let out = dir.path().join("att.csv");
+        inclino()
+            .arg("replay")
+            .arg(&cold)
+            .args(extra)
+            .arg("-o")
+            .arg(&out)
+            .assert()
+            .success();
+        let rows = csv_rows(&std::fs::read_to_string(&out).unwrap());
+        let truth = csv_rows(&std::fs::read_to_string(&cold).unwrap());
+        let err = |k: usize| {
+            let q = inclino_core::nalgebra::UnitQuaternion::from_quaternion(
+                inclino_core::nalgebra::Quaternion::new(
+                    truth[k][7],
+                    truth[k][8],
+                    truth[k][9],
+                    truth[k][10],
+                ),
+            );
+            let (r, p, _) = q.euler_angles();
+            [rows[k][5] - r.to_degrees(), rows[k][6] - p.to_degrees()]
+        };
+        let mean = |ks: std::ops::Range<usize>| {
+            let n = ks.len() as f64;
+            ks.map(err)
+                .fold([0.0, 0.0], |a, e| [a[0] + e[0] / n, a[1] + e[1] / n])
+        };
+        let n = rows.len();
+        let (a, b) = (mean(500..3000), mean(n - 2500..n));
+        (b[0] - a[0]).abs().max((b[1] - a[1]).abs())
+    };
+    let raw = drift(&[]);
+    let compensated = drift(&["--calibration".as_ref(), profile.as_os_str()]);
+    assert!(raw > 0.1, "uncompensated drift {raw:.3}°");
+    assert!(
+        compensated < 0.03,
+        "compensated drift {compensated:.4}° (uncompensated {raw:.3}°)"
+    );
+}
