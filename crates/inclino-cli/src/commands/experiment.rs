@@ -13,10 +13,11 @@ use inclino_core::sample_clock::SampleClock;
 use inclino_core::{Filter, ImuSample};
 use inclino_plot::{LineChart, Series};
 use inclino_sim::scenario::{
-    build, refuse_more_samples_than, simulate, ScenarioOptions, SimSample,
+    build, refuse_more_samples_than, simulate_with_temperature, ScenarioOptions, SimSample,
 };
 use inclino_sim::sensor::{Sensor, SensorProfile};
 use inclino_sim::speed_sensor::{SpeedSensor, SPEED_SOURCE_NAMES};
+use inclino_sim::thermal::{TemperatureProfile, ThermalErrors, TEMPERATURE_PROFILES};
 use inclino_sim::trajectory::VEHICLE_VARIANTS;
 use serde_json::json;
 
@@ -141,6 +142,12 @@ pub struct StaticArgs {
     /// `--calibration` (or the identity) before the filters.
     #[arg(long, value_name = "FILE")]
     pub calibration_truth: Option<PathBuf>,
+    /// The die's temperature through the test (`cold-start`: 10 → 40 °C, τ 10 min; see
+    /// `simulate --temperature`): the sensor gets a temperature behaviour, and a row of the
+    /// project default runs on samples compensated by a thermal calibration fitted on a
+    /// 40-minute warm-up of the same sensor.
+    #[arg(long, value_name = "PROFILE", value_parser = clap::builder::PossibleValuesParser::new(TEMPERATURE_PROFILES))]
+    pub temperature: Option<String>,
     #[command(flatten)]
     pub common: Common,
 }
@@ -198,6 +205,7 @@ fn simulate_run(
     c: &Common,
     truth_cal: Option<inclino_core::Calibration>,
     apply_cal: inclino_core::Calibration,
+    temperature: Option<&TemperatureProfile>,
 ) -> Result<Run> {
     if !(1.0..=100_000.0).contains(&c.rate) {
         bail!("--rate must be between 1 and 100000 Hz, got {}", c.rate);
@@ -212,20 +220,29 @@ fn simulate_run(
     )?;
     let profile = SensorProfile::load(&c.sensor)?;
     let mut sensor = Sensor::new(profile, c.rate, c.seed, truth_cal, false);
+    if temperature.is_some() {
+        sensor = sensor.with_thermal(ThermalErrors::draw(c.seed), c.seed);
+    }
     let mut samples = Vec::with_capacity((tr.duration_s() * c.rate) as usize + 1);
     let pb = progress::bar((tr.duration_s() * c.rate) as u64 + 1, "simulating");
-    simulate(tr.as_ref(), &mut sensor, c.rate, |s| -> Result<(), ()> {
-        samples.push(*s);
-        if s.index % 4096 == 0 {
-            pb.set_position(s.index);
-        }
-        Ok(())
-    })
+    simulate_with_temperature(
+        tr.as_ref(),
+        &mut sensor,
+        c.rate,
+        temperature,
+        |s| -> Result<(), ()> {
+            samples.push(*s);
+            if s.index % 4096 == 0 {
+                pb.set_position(s.index);
+            }
+            Ok(())
+        },
+    )
     .ok();
     pb.finish_and_clear();
     let calibrated = samples
         .iter()
-        .map(|s| apply_cal.apply(&s.output.gyro, &s.output.accel))
+        .map(|s| apply_cal.apply_at(&s.output.gyro, &s.output.accel, s.temp_c))
         .collect();
     Ok(Run {
         samples,
@@ -342,7 +359,11 @@ fn run_static(a: &StaticArgs) -> Result<()> {
         Some(p) => inclino_io::load_profile(p)?,
         None => inclino_core::Calibration::default(),
     };
-    let run = simulate_run("static", &o, c, truth_cal, apply_cal)?;
+    let temperature = a
+        .temperature
+        .as_deref()
+        .and_then(TemperatureProfile::from_name);
+    let run = simulate_run("static", &o, c, truth_cal, apply_cal, temperature.as_ref())?;
     let mut settings: Vec<(String, FilterChoice)> = vec![
         ("seed complementary, k = 0.05".into(), FilterChoice::seed()),
         (
@@ -355,15 +376,72 @@ fn run_static(a: &StaticArgs) -> Result<()> {
         ("gyro-only".into(), FilterChoice::named("gyro-only")),
     ];
     settings.extend(c.extra_settings()?);
+    // With a temperature: the project default again on the samples compensated by a thermal
+    // calibration of the same sensor, fitted on a 40-minute warm-up recording of it.
+    let mut compensated: Option<Run> = None;
+    if temperature.is_some() {
+        let warm = simulate_run(
+            "static",
+            &ScenarioOptions {
+                duration_s: Some(2400.0),
+                ..o.clone()
+            },
+            c,
+            truth_cal,
+            apply_cal,
+            TemperatureProfile::from_name("warm-up").as_ref(),
+        )?;
+        let mut series = inclino_calib::thermal_fit::ThermalSeries::default();
+        for (s, x) in warm.samples.iter().zip(&warm.calibrated) {
+            if let Some(t) = s.temp_c {
+                series.push(s.t_s, t, &x.gyro_rad_s, &x.accel_m_s2)?;
+            }
+        }
+        let fit = inclino_calib::thermal_fit::fit_thermal(&series.finish().0, 25.0)?;
+        let model = |axes: &[inclino_calib::thermal_fit::AxisFit; 3]| inclino_core::ThermalModel {
+            reference_c: fit.reference_c,
+            min_c: fit.min_c,
+            max_c: fit.max_c,
+            coefficients: axes.map(|a| a.coefficients),
+        };
+        let thermal = inclino_core::Calibration {
+            accel_thermal: Some(model(&fit.accel)),
+            gyro_thermal: Some(model(&fit.gyro)),
+            ..Default::default()
+        };
+        compensated = Some(Run {
+            samples: run.samples.clone(),
+            calibrated: run
+                .samples
+                .iter()
+                .zip(&run.calibrated)
+                .map(|(s, x)| thermal.apply_at(&x.gyro_rad_s, &x.accel_m_s2, s.temp_c))
+                .collect(),
+        });
+        settings.push((
+            format!(
+                "{} + thermal calibration (a warm-up, {:.0}–{:.0} °C)",
+                FilterChoice::project_default().label(),
+                fit.min_c,
+                fit.max_c
+            ),
+            FilterChoice::project_default(),
+        ));
+    }
+    let n_plain = settings.len() - usize::from(compensated.is_some());
     let (true_roll, true_pitch) = (a.roll_deg, a.pitch_deg);
     let times: Vec<f64> = run.samples.iter().map(|s| s.t_s).collect();
     let settle = SETTLE_S;
     let idx: Vec<usize> = (0..times.len()).filter(|&i| times[i] >= settle).collect();
     let mut rows = Vec::new();
     let mut angle_series = Vec::new();
-    for (label, opts) in &settings {
+    for (k, (label, opts)) in settings.iter().enumerate() {
         let mut f = opts.build()?;
-        let att = run_filter(f.as_mut(), &run, SpeedFeed::None, &[]);
+        let input = match &compensated {
+            Some(comp) if k >= n_plain => comp,
+            _ => &run,
+        };
+        let att = run_filter(f.as_mut(), input, SpeedFeed::None, &[]);
         let angles: Vec<EulerZyx> = att
             .iter()
             .map(|(q, _)| EulerZyx::from_quaternion(q))
@@ -615,6 +693,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             &common,
             None,
             inclino_core::Calibration::default(),
+            None,
         )?;
         starts_in_motion = run
             .samples

@@ -92,3 +92,58 @@ fn on_the_simulated_drive_the_vehicle_profile_meets_the_target_and_the_speed_inp
         }
     }
 }
+
+/// `experiment static --temperature cold-start`: the tilt drifts with the warming sensor, and
+/// the row compensated by a warm-up's thermal calibration holds it within 0.03°.
+#[test]
+fn the_static_test_with_a_cold_start_shows_what_the_thermal_calibration_buys() {
+    let a = inclino()
+        .args([
+            "experiment",
+            "static",
+            "--duration",
+            "1800",
+            "--temperature",
+            "cold-start",
+        ])
+        .args([
+            "--sensor",
+            "mpu6050-calibrated",
+            "--seed",
+            "3",
+            "--rate",
+            "50",
+            "--json",
+        ])
+        .assert()
+        .success();
+    let j = json_of(&a);
+    let rows = j["filters"].as_array().expect("filters");
+    let drift = |r: &serde_json::Value| {
+        r["pitch_drift_deg"]
+            .as_f64()
+            .unwrap()
+            .abs()
+            .max(r["roll_drift_deg"].as_f64().unwrap().abs())
+    };
+    let plain = rows
+        .iter()
+        .find(|r| r["filter"].as_str().unwrap().starts_with("project default"))
+        .unwrap();
+    let comp = rows
+        .iter()
+        .find(|r| {
+            r["filter"]
+                .as_str()
+                .unwrap()
+                .contains("thermal calibration")
+        })
+        .unwrap();
+    assert!(drift(plain) > 0.1, "uncompensated {}", drift(plain));
+    assert!(
+        drift(comp) < 0.03,
+        "compensated {} (uncompensated {})",
+        drift(comp),
+        drift(plain)
+    );
+}
