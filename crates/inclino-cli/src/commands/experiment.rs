@@ -174,6 +174,12 @@ pub struct VehicleArgs {
     /// estimate.
     #[arg(long, value_name = "R,P[,Y]", allow_negative_numbers = true)]
     pub mount_deg: Option<String>,
+    /// The die's temperature through the drive (`cold-start`: a cab warming from 10 to 40 °C,
+    /// τ 10 min; see `simulate --temperature`): the sensor drifts with it, and a last row runs
+    /// the vehicle profile on the samples compensated by a thermal calibration of the same
+    /// sensor fitted on a simulated warm-up.
+    #[arg(long, value_name = "PROFILE", value_parser = clap::builder::PossibleValuesParser::new(TEMPERATURE_PROFILES))]
+    pub temperature: Option<String>,
     #[command(flatten)]
     pub common: Common,
 }
@@ -248,6 +254,62 @@ fn simulate_run(
         samples,
         calibrated,
     })
+}
+
+/// A thermal calibration of the sensor `c` draws (its temperature behaviour included), fitted as
+/// `inclino calibrate thermal` does on a simulated 40-minute warm-up at rest (10 → 45 °C): the
+/// thermal models and the range they were fitted over, °C.
+fn warm_up_thermal_calibration(
+    c: &Common,
+    truth_cal: Option<inclino_core::Calibration>,
+    apply_cal: inclino_core::Calibration,
+) -> Result<(inclino_core::Calibration, (f64, f64))> {
+    let warm = simulate_run(
+        "static",
+        &ScenarioOptions {
+            duration_s: Some(2400.0),
+            seed: c.seed,
+            ..Default::default()
+        },
+        c,
+        truth_cal,
+        apply_cal,
+        TemperatureProfile::from_name("warm-up").as_ref(),
+    )?;
+    let mut series = inclino_calib::thermal_fit::ThermalSeries::default();
+    for (s, x) in warm.samples.iter().zip(&warm.calibrated) {
+        if let Some(t) = s.temp_c {
+            series.push(s.t_s, t, &x.gyro_rad_s, &x.accel_m_s2)?;
+        }
+    }
+    let fit = inclino_calib::thermal_fit::fit_thermal(&series.finish().0, 25.0)?;
+    let model = |axes: &[inclino_calib::thermal_fit::AxisFit; 3]| inclino_core::ThermalModel {
+        reference_c: fit.reference_c,
+        min_c: fit.min_c,
+        max_c: fit.max_c,
+        coefficients: axes.map(|a| a.coefficients),
+    };
+    Ok((
+        inclino_core::Calibration {
+            accel_thermal: Some(model(&fit.accel)),
+            gyro_thermal: Some(model(&fit.gyro)),
+            ..Default::default()
+        },
+        (fit.min_c, fit.max_c),
+    ))
+}
+
+/// `run`'s calibrated samples with `thermal`'s change at each sample's read temperature removed.
+fn compensate(run: &Run, thermal: &inclino_core::Calibration) -> Run {
+    Run {
+        samples: run.samples.clone(),
+        calibrated: run
+            .samples
+            .iter()
+            .zip(&run.calibrated)
+            .map(|(s, x)| thermal.apply_at(&x.gyro_rad_s, &x.accel_m_s2, s.temp_c))
+            .collect(),
+    }
 }
 
 /// Where a filter's speed input comes from in an experiment.
@@ -380,50 +442,15 @@ fn run_static(a: &StaticArgs) -> Result<()> {
     // calibration of the same sensor, fitted on a 40-minute warm-up recording of it.
     let mut compensated: Option<Run> = None;
     if temperature.is_some() {
-        let warm = simulate_run(
-            "static",
-            &ScenarioOptions {
-                duration_s: Some(2400.0),
-                ..o.clone()
-            },
-            c,
-            truth_cal,
-            apply_cal,
-            TemperatureProfile::from_name("warm-up").as_ref(),
-        )?;
-        let mut series = inclino_calib::thermal_fit::ThermalSeries::default();
-        for (s, x) in warm.samples.iter().zip(&warm.calibrated) {
-            if let Some(t) = s.temp_c {
-                series.push(s.t_s, t, &x.gyro_rad_s, &x.accel_m_s2)?;
-            }
-        }
-        let fit = inclino_calib::thermal_fit::fit_thermal(&series.finish().0, 25.0)?;
-        let model = |axes: &[inclino_calib::thermal_fit::AxisFit; 3]| inclino_core::ThermalModel {
-            reference_c: fit.reference_c,
-            min_c: fit.min_c,
-            max_c: fit.max_c,
-            coefficients: axes.map(|a| a.coefficients),
-        };
-        let thermal = inclino_core::Calibration {
-            accel_thermal: Some(model(&fit.accel)),
-            gyro_thermal: Some(model(&fit.gyro)),
-            ..Default::default()
-        };
-        compensated = Some(Run {
-            samples: run.samples.clone(),
-            calibrated: run
-                .samples
-                .iter()
-                .zip(&run.calibrated)
-                .map(|(s, x)| thermal.apply_at(&x.gyro_rad_s, &x.accel_m_s2, s.temp_c))
-                .collect(),
-        });
+        let (thermal, range) = warm_up_thermal_calibration(c, truth_cal, apply_cal)?;
+        compensated = Some(compensate(&run, &thermal));
+        let fit = range;
         settings.push((
             format!(
                 "{} + thermal calibration (a warm-up, {:.0}–{:.0} °C)",
                 FilterChoice::project_default().label(),
-                fit.min_c,
-                fit.max_c
+                fit.0,
+                fit.1
             ),
             FilterChoice::project_default(),
         ));
@@ -674,6 +701,19 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             .into_iter()
             .map(|(label, o)| (label, o, SpeedFeed::None)),
     );
+    let temperature = a
+        .temperature
+        .as_deref()
+        .and_then(TemperatureProfile::from_name);
+    let n_plain = settings.len();
+    if temperature.is_some() {
+        let v = FilterChoice::project_default_for(inclino_runner::MotionProfile::Vehicle);
+        settings.push((
+            format!("{} + thermal calibration (a warm-up)", v.label()),
+            v,
+            SpeedFeed::None,
+        ));
+    }
     let settle = SETTLE_S;
     let mut stats: Vec<RowStats> = settings.iter().map(|_| RowStats::default()).collect();
     let mut traces = Vec::new();
@@ -693,8 +733,19 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             &common,
             None,
             inclino_core::Calibration::default(),
-            None,
+            temperature.as_ref(),
         )?;
+        let compensated = match temperature {
+            Some(_) => {
+                let (thermal, _) = warm_up_thermal_calibration(
+                    &common,
+                    None,
+                    inclino_core::Calibration::default(),
+                )?;
+                Some(compensate(&run, &thermal))
+            }
+            None => None,
+        };
         starts_in_motion = run
             .samples
             .first()
@@ -710,9 +761,13 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             .map(|(_, src)| src.fixes(&drive_speed, seed))
             .collect();
         traces.clear();
-        for ((label, opts, feed), st) in settings.iter().zip(stats.iter_mut()) {
+        for (k, ((label, opts, feed), st)) in settings.iter().zip(stats.iter_mut()).enumerate() {
             let mut f = opts.build()?;
-            let out = run_filter(f.as_mut(), &run, *feed, &fixes);
+            let input = match &compensated {
+                Some(comp) if k >= n_plain => comp,
+                _ => &run,
+            };
+            let out = run_filter(f.as_mut(), input, *feed, &fixes);
             let (mut ep, mut er, mut ei) = (
                 ErrorStats::default(),
                 ErrorStats::default(),

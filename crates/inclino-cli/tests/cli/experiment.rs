@@ -147,3 +147,34 @@ fn the_static_test_with_a_cold_start_shows_what_the_thermal_calibration_buys() {
         drift(plain)
     );
 }
+
+/// `experiment vehicle --temperature`: the drive with a warming cab has the row of the vehicle
+/// profile on thermally compensated samples, scored like every other.
+#[test]
+fn the_vehicle_test_with_a_warming_cab_has_a_compensated_row() {
+    let a = inclino()
+        .args([
+            "experiment",
+            "vehicle",
+            "--duration",
+            "60",
+            "--temperature",
+            "cold-start",
+        ])
+        .args(["--rate", "50", "--json"])
+        .assert()
+        .success();
+    let j = json_of(&a);
+    let rows = j["filters"].as_array().expect("filters");
+    let comp = rows
+        .iter()
+        .find(|r| {
+            r["filter"]
+                .as_str()
+                .unwrap()
+                .contains("thermal calibration")
+        })
+        .expect("a compensated row");
+    let rmse = comp["pitch_rmse_deg"].as_f64().unwrap();
+    assert!(rmse.is_finite() && rmse < 2.0, "{comp}");
+}
