@@ -522,11 +522,14 @@ fn inclination_error_deg<'py>(
 }
 
 /// A log in the project's format (canonical CSV, optionally gzipped): a dict of `t` (N,),
-/// `gyr`, `acc` (N, 3) as stored, `quat` (N, 4) truth (NaN where none) and `speed` (N,) where
-/// the log has them, and `movement` (N,) where its sidecar marks the movement phases.
+/// `gyr`, `acc` (N, 3) as stored, `quat` (N, 4) truth (NaN where none), `speed` (N,) and
+/// `temp_c` (N,, the die temperature, °C) where the log has them, and `movement` (N,) where its
+/// sidecar marks the movement phases.
 #[pyfunction]
 fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     let reader = LogReader::open(&path).map_err(value_error)?;
+    let has_temp = reader.has_temperature();
+    let mut temp = Vec::new();
     let (mut t, mut g, mut a, mut q, mut v) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut has_truth, mut has_speed) = (false, false);
@@ -544,6 +547,9 @@ fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
         }
         has_speed |= r.speed_m_s.is_some();
         v.push(r.speed_m_s.unwrap_or(f64::NAN));
+        if has_temp {
+            temp.push(r.temp_c.unwrap_or(f64::NAN));
+        }
     }
     let n = t.len();
     let d = PyDict::new(py);
@@ -556,6 +562,9 @@ fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
     }
     if has_speed {
         d.set_item("speed", v.into_pyarray(py))?;
+    }
+    if has_temp {
+        d.set_item("temp_c", temp.into_pyarray(py))?;
     }
     // The rows BROAD's metric scores, where the sidecar (`name.json`) has movement phases.
     if let Some(sidecar) = inclino_io::Sidecar::load_for(&path).map_err(value_error)? {

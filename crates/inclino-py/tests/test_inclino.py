@@ -148,6 +148,11 @@ def test_simulate_gives_the_clis_log(tmp_path):
     for key in ["t", "gyr", "acc", "speed"]:
         assert np.array_equal(got[key], want[key]), key
     np.testing.assert_allclose(got["quat"], want["quat"], rtol=0, atol=1e-15)
+    assert "temp_c" not in want
+    warm = tmp_path / "warm.csv"
+    cli("simulate", "static", "--duration", "30", "--temperature", "cold-start", "-o", warm)
+    temp = inclino.read_log(warm)["temp_c"]
+    assert temp.shape == want["t"].shape[:0] + (3001,) and 8.5 < temp[0] < 11.5
     with pytest.raises(ValueError, match="valid scenarios"):
         inclino.simulate("moon")
     with pytest.raises(ValueError, match="at most"):
