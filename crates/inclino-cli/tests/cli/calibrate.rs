@@ -350,35 +350,46 @@ fn calibration_skips_and_reports_a_sample_beyond_the_sensors_range() {
     );
 }
 
+/// A simulated static recording of sensor 2 (`mpu6050-calibrated`) through `temperature`.
+fn simulate_warming(
+    dir: &tempfile::TempDir,
+    name: &str,
+    temperature: &str,
+    duration: &str,
+    rate: &str,
+) -> PathBuf {
+    let p = dir.path().join(name);
+    inclino()
+        .args([
+            "simulate",
+            "static",
+            "--rate",
+            rate,
+            "--duration",
+            duration,
+            "--seed",
+            "2",
+        ])
+        .args([
+            "--sensor",
+            "mpu6050-calibrated",
+            "--temperature",
+            temperature,
+            "-o",
+        ])
+        .arg(&p)
+        .assert()
+        .success();
+    p
+}
+
 /// `calibrate thermal`: a warm-up is fitted; a log without temperature, a swing too small and a
 /// temperature that jumps are refused with what to do, and nothing is written.
 #[test]
 fn calibrate_thermal_fits_a_warm_up_and_refuses_what_cannot_be_fitted() {
     let dir = tempfile::tempdir().unwrap();
     let sim = |name: &str, temperature: &str, duration: &str| {
-        let p = dir.path().join(name);
-        inclino()
-            .args([
-                "simulate",
-                "static",
-                "--rate",
-                "20",
-                "--duration",
-                duration,
-                "--seed",
-                "2",
-            ])
-            .args([
-                "--sensor",
-                "mpu6050-calibrated",
-                "--temperature",
-                temperature,
-                "-o",
-            ])
-            .arg(&p)
-            .assert()
-            .success();
-        p
+        simulate_warming(&dir, name, temperature, duration, "20")
     };
     let warm = sim("warm.csv", "warm-up", "1800");
     let a = inclino()
@@ -469,29 +480,7 @@ fn calibrate_thermal_fits_a_warm_up_and_refuses_what_cannot_be_fitted() {
 fn a_thermal_profile_holds_the_tilt_through_a_cold_start() {
     let dir = tempfile::tempdir().unwrap();
     let sim = |name: &str, temperature: &str, duration: &str| {
-        let p = dir.path().join(name);
-        inclino()
-            .args([
-                "simulate",
-                "static",
-                "--rate",
-                "50",
-                "--duration",
-                duration,
-                "--seed",
-                "2",
-            ])
-            .args([
-                "--sensor",
-                "mpu6050-calibrated",
-                "--temperature",
-                temperature,
-                "-o",
-            ])
-            .arg(&p)
-            .assert()
-            .success();
-        p
+        simulate_warming(&dir, name, temperature, duration, "50")
     };
     let warm = sim("warm.csv", "warm-up", "2400");
     let cold = sim("cold.csv", "cold-start", "1800");
