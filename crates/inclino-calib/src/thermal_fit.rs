@@ -16,6 +16,7 @@
 //! sensor's own wander). At one pose the accelerometer's sensitivity change is
 //! part of the offset change it shows (a vehicle instrument stays near one pose).
 use inclino_core::nalgebra::Vector3;
+use inclino_core::{Calibration, ThermalModel};
 use nalgebra::{DMatrix, DVector};
 
 use crate::CalibError;
@@ -159,14 +160,6 @@ pub struct AxisFit {
     pub held_out_rms: f64,
 }
 
-impl AxisFit {
-    /// The change at `temp_c`, clamped to the valid range `[min_c, max_c]` around `reference_c`.
-    pub fn at(&self, temp_c: f64, reference_c: f64, min_c: f64, max_c: f64) -> f64 {
-        let x = temp_c.clamp(min_c, max_c) - reference_c;
-        x * (self.coefficients[0] + x * (self.coefficients[1] + x * self.coefficients[2]))
-    }
-}
-
 /// The fit of every axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ThermalFit {
@@ -184,9 +177,46 @@ pub struct ThermalFit {
     pub windows: usize,
 }
 
-/// The polynomial's design row at `x` (scaled by 1/10 °C for conditioning).
-fn design(x: f64, order: usize) -> Vec<f64> {
-    (0..=order).map(|k| (x / 10.0).powi(k as i32)).collect()
+impl ThermalFit {
+    fn model(&self, axes: &[AxisFit; 3]) -> ThermalModel {
+        ThermalModel {
+            reference_c: self.reference_c,
+            min_c: self.min_c,
+            max_c: self.max_c,
+            coefficients: axes.map(|a| a.coefficients),
+        }
+    }
+
+    /// The accelerometer's curves as the calibration model applies them (m/s², clamped to the
+    /// valid range).
+    pub fn accel_model(&self) -> ThermalModel {
+        self.model(&self.accel)
+    }
+
+    /// The gyro's curves as the calibration model applies them (rad/s).
+    pub fn gyro_model(&self) -> ThermalModel {
+        self.model(&self.gyro)
+    }
+
+    /// A calibration with both curves over `base` (its tables and mount kept).
+    pub fn calibration(&self, base: &Calibration) -> Calibration {
+        Calibration {
+            accel_thermal: Some(self.accel_model()),
+            gyro_thermal: Some(self.gyro_model()),
+            ..*base
+        }
+    }
+}
+
+/// Term `k` of the polynomial's design row at `x` (scaled by 1/10 °C for conditioning).
+fn design(x: f64, k: usize) -> f64 {
+    (x / 10.0).powi(k as i32)
+}
+
+/// The fitted polynomial (scaled coefficients) at `x`, from term `first` on: 0 for the curve,
+/// 1 for its change from the reference.
+fn poly(coef: &DVector<f64>, x: f64, first: usize) -> f64 {
+    (first..coef.len()).map(|k| design(x, k) * coef[k]).sum()
 }
 
 /// Least squares of `y` on `x` to `order`: coefficients (scaled) and their covariance.
@@ -196,7 +226,7 @@ fn least_squares(x: &[f64], y: &[f64], order: usize) -> Option<(DVector<f64>, DM
     if n <= m {
         return None;
     }
-    let a = DMatrix::from_fn(n, m, |i, j| design(x[i], order)[j]);
+    let a = DMatrix::from_fn(n, m, |i, j| design(x[i], j));
     let b = DVector::from_column_slice(y);
     let ata = a.transpose() * &a;
     let inv = ata.clone().try_inverse()?;
@@ -235,11 +265,7 @@ fn held_out_rms(x: &[f64], y: &[f64], order: usize) -> Option<f64> {
         let (coef, _, _) = least_squares(&tx, &ty, order)?;
         for (i, (&xi, &yi)) in x.iter().zip(y).enumerate() {
             if i % FOLDS == f {
-                let p: f64 = design(xi, order)
-                    .iter()
-                    .zip(coef.iter())
-                    .map(|(d, c)| d * c)
-                    .sum();
+                let p = poly(&coef, xi, 0);
                 se += (yi - p) * (yi - p);
                 n += 1;
             }
@@ -273,11 +299,7 @@ fn fit_axis(temp_c: &[f64], y: &[f64], reference_c: f64) -> Result<AxisFit, Cali
         let scatter = rms.max(1e-12);
         let inside = (0..=100).all(|k| {
             let xi = lo + (hi - lo) * f64::from(k) / 100.0;
-            let p: f64 = design(xi, order)
-                .iter()
-                .zip(coef.iter())
-                .map(|(d, c)| d * c)
-                .sum();
+            let p = poly(&coef, xi, 0);
             p >= y_lo - scatter && p <= y_hi + scatter
         });
         if inside {
@@ -299,24 +321,10 @@ fn fit_axis(temp_c: &[f64], y: &[f64], reference_c: f64) -> Result<AxisFit, Cali
     // the residuals resampled in blocks of neighbouring windows (a moving-block bootstrap: the
     // sensor's slow wander, shared by neighbours, stays in each block), or the covariance's
     // where that is larger. The constant's own uncertainty is not part of a change.
-    let curve = |c: &DVector<f64>, xi: f64| -> f64 {
-        let mut d = design(xi, order);
-        d[0] = 0.0;
-        d.iter().zip(c.iter()).map(|(a, b)| a * b).sum()
-    };
     let grid: Vec<f64> = (0..=20)
         .map(|k| lo + (hi - lo) * f64::from(k) / 20.0)
         .collect();
-    let fitted: Vec<f64> = x
-        .iter()
-        .map(|&xi| {
-            design(xi, order)
-                .iter()
-                .zip(coef.iter())
-                .map(|(a, b)| a * b)
-                .sum()
-        })
-        .collect();
+    let fitted: Vec<f64> = x.iter().map(|&xi| poly(&coef, xi, 0)).collect();
     let resid: Vec<f64> = y.iter().zip(&fitted).map(|(a, b)| a - b).collect();
     let n = x.len();
     let block = (n / 5).clamp(2, n);
@@ -341,7 +349,7 @@ fn fit_axis(temp_c: &[f64], y: &[f64], reference_c: f64) -> Result<AxisFit, Cali
         }
         if let Some((cb, _, _)) = least_squares(&x, &yb, order) {
             for (g, s) in grid.iter().zip(spread.iter_mut()) {
-                *s += (curve(&cb, *g) - curve(&coef, *g)).powi(2);
+                *s += (poly(&cb, *g, 1) - poly(&coef, *g, 1)).powi(2);
             }
         }
     }
@@ -349,8 +357,7 @@ fn fit_axis(temp_c: &[f64], y: &[f64], reference_c: f64) -> Result<AxisFit, Cali
         .iter()
         .zip(&spread)
         .map(|(&xi, s)| {
-            let mut d = DVector::from_vec(design(xi, order));
-            d[0] = 0.0;
+            let d = DVector::from_fn(order + 1, |k, _| if k == 0 { 0.0 } else { design(xi, k) });
             let analytic = (d.transpose() * &cov * &d)[(0, 0)].max(0.0).sqrt();
             (s / RESAMPLES as f64).sqrt().max(analytic)
         })
@@ -480,13 +487,11 @@ mod tests {
             "{:?}",
             f.accel[2]
         );
-        assert!((f.accel[2].at(35.0, 25.0, f.min_c, f.max_c) - 0.01).abs() < 1e-9);
+        let m = f.accel_model();
+        assert!((m.change_at(35.0).z - 0.01).abs() < 1e-9);
         // Clamped outside the data: 10–40 °C.
         let (lo, hi) = (f.min_c, f.max_c);
         assert!(lo < 10.1 && hi > 39.9);
-        assert_eq!(
-            f.accel[2].at(80.0, 25.0, lo, hi),
-            f.accel[2].at(hi, 25.0, lo, hi)
-        );
+        assert_eq!(m.change_at(80.0), m.change_at(hi));
     }
 }

@@ -43,6 +43,7 @@ fn twenty_thermal_sensors_warming_up_are_recovered() {
         let (windows, moving) = series.finish();
         assert_eq!(moving, 0);
         let fit = fit_thermal(&windows, REFERENCE_C).unwrap();
+        let (accel_model, gyro_model) = (fit.accel_model(), fit.gyro_model());
         // The truth as the sensor's own thermometer reads it, zero at the reference.
         let kf = k * f_true;
         let apparent = |t_read: f64| {
@@ -56,7 +57,7 @@ fn twenty_thermal_sensors_warming_up_are_recovered() {
             let t = fit.min_c + (fit.max_c - fit.min_c) * f64::from(step) / 50.0;
             for (i, axis_err) in gyro_err.iter_mut().enumerate() {
                 let want = apparent(t)[i] - apparent(REFERENCE_C)[i];
-                let got = fit.accel[i].at(t, fit.reference_c, fit.min_c, fit.max_c);
+                let got = accel_model.change_at(t)[i];
                 let tol = (0.5 * mg).max(3.0 * fit.accel[i].sigma);
                 assert!(
                     (got - want).abs() <= tol,
@@ -67,7 +68,7 @@ fn twenty_thermal_sensors_warming_up_are_recovered() {
                 );
                 worst_accel = worst_accel.max((got - want).abs() / mg);
                 let want = gyro_true(t)[i] - gyro_true(REFERENCE_C)[i];
-                let got = fit.gyro[i].at(t, fit.reference_c, fit.min_c, fit.max_c);
+                let got = gyro_model.change_at(t)[i];
                 let tol = 0.01f64.to_radians().max(3.0 * fit.gyro[i].sigma);
                 assert!(
                     (got - want).abs() <= tol,

@@ -263,11 +263,10 @@ impl Calibration {
     /// then turn it into vehicle axes.
     #[inline]
     pub fn apply(&self, raw_gyro: &Vector3<f64>, raw_accel: &Vector3<f64>) -> ImuSample {
-        let accel_m_s2 = self.accelerometer.apply(raw_accel);
-        self.mount.to_vehicle(&ImuSample {
-            gyro_rad_s: self.gyroscope.apply(raw_gyro) - self.gyro_g_sensitivity * accel_m_s2,
-            accel_m_s2,
-        })
+        self.in_vehicle_axes(
+            self.gyroscope.apply(raw_gyro),
+            self.accelerometer.apply(raw_accel),
+        )
     }
 
     /// [`Self::apply`] for a sample read at the die temperature `temp_c`: the thermal models'
@@ -280,20 +279,22 @@ impl Calibration {
         raw_accel: &Vector3<f64>,
         temp_c: Option<f64>,
     ) -> ImuSample {
-        let Some(t) = temp_c.filter(|t| t.is_finite()) else {
-            return self.apply(raw_gyro, raw_accel);
-        };
-        if self.accel_thermal.is_none() && self.gyro_thermal.is_none() {
-            return self.apply(raw_gyro, raw_accel);
-        }
-        let mut accel_m_s2 = self.accelerometer.apply(raw_accel);
-        if let Some(m) = &self.accel_thermal {
-            accel_m_s2 -= m.change_at(t);
-        }
         let mut gyro_rad_s = self.gyroscope.apply(raw_gyro);
-        if let Some(m) = &self.gyro_thermal {
-            gyro_rad_s -= m.change_at(t);
+        let mut accel_m_s2 = self.accelerometer.apply(raw_accel);
+        if let Some(t) = temp_c.filter(|t| t.is_finite()) {
+            if let Some(m) = &self.accel_thermal {
+                accel_m_s2 -= m.change_at(t);
+            }
+            if let Some(m) = &self.gyro_thermal {
+                gyro_rad_s -= m.change_at(t);
+            }
         }
+        self.in_vehicle_axes(gyro_rad_s, accel_m_s2)
+    }
+
+    /// The calibrated triads in vehicle axes, the gyro's g-sensitivity removed.
+    #[inline]
+    fn in_vehicle_axes(&self, gyro_rad_s: Vector3<f64>, accel_m_s2: Vector3<f64>) -> ImuSample {
         self.mount.to_vehicle(&ImuSample {
             gyro_rad_s: gyro_rad_s - self.gyro_g_sensitivity * accel_m_s2,
             accel_m_s2,

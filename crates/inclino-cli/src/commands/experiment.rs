@@ -283,18 +283,8 @@ fn warm_up_thermal_calibration(
         }
     }
     let fit = inclino_calib::thermal_fit::fit_thermal(&series.finish().0, 25.0)?;
-    let model = |axes: &[inclino_calib::thermal_fit::AxisFit; 3]| inclino_core::ThermalModel {
-        reference_c: fit.reference_c,
-        min_c: fit.min_c,
-        max_c: fit.max_c,
-        coefficients: axes.map(|a| a.coefficients),
-    };
     Ok((
-        inclino_core::Calibration {
-            accel_thermal: Some(model(&fit.accel)),
-            gyro_thermal: Some(model(&fit.gyro)),
-            ..Default::default()
-        },
+        fit.calibration(&inclino_core::Calibration::default()),
         (fit.min_c, fit.max_c),
     ))
 }

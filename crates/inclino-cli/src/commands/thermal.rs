@@ -6,7 +6,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use inclino_calib::thermal_fit::{fit_thermal, AxisFit, ThermalSeries, Window};
 use inclino_core::mount::Mount;
-use inclino_core::{Calibration, ThermalModel};
+use inclino_core::Calibration;
 use inclino_io::profile::ProfileFile;
 use inclino_io::LogReader;
 use serde_json::json;
@@ -35,15 +35,8 @@ pub struct ThermalArgs {
     pub calibration: CalibrationOption,
 }
 
-/// The windows at rest of one log.
-fn windows_of(path: &PathBuf, calibration: &CalibrationOption) -> Result<(Vec<Window>, usize)> {
-    // Fitted in sensor axes, after eqs. (1)–(2) and before any thermal model the profile has.
-    let cal = Calibration {
-        mount: Mount::default(),
-        accel_thermal: None,
-        gyro_thermal: None,
-        ..calibration.load()?
-    };
+/// The windows at rest of one log, calibrated by `cal`.
+fn windows_of(path: &PathBuf, cal: &Calibration) -> Result<(Vec<Window>, usize)> {
     let reader = LogReader::open(path)?.without_truth();
     if !reader.has_temperature() {
         bail!(
@@ -84,25 +77,23 @@ pub fn run(args: &ThermalArgs) -> Result<()> {
             .chain(args.calibration.calibration.as_deref());
         inclino_io::output_file::refuse_if_input(out, inputs)?;
     }
+    let base = args.calibration.load()?;
+    // Fitted in sensor axes, after eqs. (1)–(2) and before any thermal model the profile has.
+    let sensor_axes = Calibration {
+        mount: Mount::default(),
+        accel_thermal: None,
+        gyro_thermal: None,
+        ..base
+    };
     let (mut windows, mut moving) = (Vec::new(), 0);
     for f in &args.files {
-        let (w, m) = windows_of(f, &args.calibration)?;
+        let (w, m) = windows_of(f, &sensor_axes)?;
         windows.extend(w);
         moving += m;
     }
     let fit = fit_thermal(&windows, args.reference_c)?;
     if let Some(out) = &args.output {
-        let model = |axes: &[AxisFit; 3]| ThermalModel {
-            reference_c: fit.reference_c,
-            min_c: fit.min_c,
-            max_c: fit.max_c,
-            coefficients: axes.map(|a| a.coefficients),
-        };
-        let cal = Calibration {
-            accel_thermal: Some(model(&fit.accel)),
-            gyro_thermal: Some(model(&fit.gyro)),
-            ..args.calibration.load()?
-        };
+        let cal = fit.calibration(&base);
         let body = format!(
             "# inclino calibrate thermal: the offsets' change with temperature, {:.1}–{:.1} °C\n{}",
             fit.min_c,
@@ -147,19 +138,22 @@ pub fn run(args: &ThermalArgs) -> Result<()> {
         fit.min_c, fit.max_c
     );
     println!("|---|---:|---:|---:|---:|---|");
+    let (accel, gyro) = (fit.accel_model(), fit.gyro_model());
     let rows = fit
         .accel
         .iter()
         .zip(["ax", "ay", "az"])
-        .map(|(a, n)| (n, a, mg, "mg"))
+        .enumerate()
+        .map(|(i, (a, n))| (n, i, a, &accel, mg, "mg"))
         .chain(
             fit.gyro
                 .iter()
                 .zip(["gx", "gy", "gz"])
-                .map(|(a, n)| (n, a, deg, "°/s")),
+                .enumerate()
+                .map(|(i, (a, n))| (n, i, a, &gyro, deg, "°/s")),
         );
-    for (name, a, scale, unit) in rows {
-        let at = |t: f64| a.at(t, fit.reference_c, fit.min_c, fit.max_c) * scale;
+    for (name, i, a, model, scale, unit) in rows {
+        let at = |t: f64| model.change_at(t)[i] * scale;
         println!(
             "| {name} | {} | {:+.3} {unit} | {:+.3} {unit} | {:.3} {unit} | {:.3e}, {:.3e}, {:.3e} |",
             a.order,
