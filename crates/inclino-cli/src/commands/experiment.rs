@@ -290,16 +290,12 @@ fn warm_up_thermal_calibration(
 }
 
 /// `run`'s calibrated samples with `thermal`'s change at each sample's read temperature removed.
-fn compensate(run: &Run, thermal: &inclino_core::Calibration) -> Run {
-    Run {
-        samples: run.samples.clone(),
-        calibrated: run
-            .samples
-            .iter()
-            .zip(&run.calibrated)
-            .map(|(s, x)| thermal.apply_at(&x.gyro_rad_s, &x.accel_m_s2, s.temp_c))
-            .collect(),
-    }
+fn compensate(run: &Run, thermal: &inclino_core::Calibration) -> Vec<ImuSample> {
+    run.samples
+        .iter()
+        .zip(&run.calibrated)
+        .map(|(s, x)| thermal.apply_at(&x.gyro_rad_s, &x.accel_m_s2, s.temp_c))
+        .collect()
 }
 
 /// Where a filter's speed input comes from in an experiment.
@@ -314,11 +310,13 @@ enum SpeedFeed {
     Source(usize),
 }
 
-/// The filter's attitude and its 1σ roll and pitch (rad) at every sample; `fixes` holds each
-/// speed source's fixes of this drive.
+/// The filter's attitude and its 1σ roll and pitch (rad) at every sample of `run`, fed with
+/// `calibrated` (the run's own, or compensated); `fixes` holds each speed source's fixes of this
+/// drive.
 fn run_filter(
     f: &mut dyn Filter,
     run: &Run,
+    calibrated: &[ImuSample],
     speed: SpeedFeed,
     fixes: &[Vec<f64>],
 ) -> Vec<(UnitQuaternion<f64>, (f64, f64))> {
@@ -326,7 +324,7 @@ fn run_filter(
     let mut clock = SampleClock::default();
     run.samples
         .iter()
-        .zip(&run.calibrated)
+        .zip(calibrated)
         .enumerate()
         .map(|(i, (s, x))| {
             let dt = clock.advance(s.t_s).dt_for(f);
@@ -430,17 +428,14 @@ fn run_static(a: &StaticArgs) -> Result<()> {
     settings.extend(c.extra_settings()?);
     // With a temperature: the project default again on the samples compensated by a thermal
     // calibration of the same sensor, fitted on a 40-minute warm-up recording of it.
-    let mut compensated: Option<Run> = None;
+    let mut compensated: Option<Vec<ImuSample>> = None;
     if temperature.is_some() {
-        let (thermal, range) = warm_up_thermal_calibration(c, truth_cal, apply_cal)?;
+        let (thermal, (min_c, max_c)) = warm_up_thermal_calibration(c, truth_cal, apply_cal)?;
         compensated = Some(compensate(&run, &thermal));
-        let fit = range;
         settings.push((
             format!(
-                "{} + thermal calibration (a warm-up, {:.0}–{:.0} °C)",
+                "{} + thermal calibration (a warm-up, {min_c:.0}–{max_c:.0} °C)",
                 FilterChoice::project_default().label(),
-                fit.0,
-                fit.1
             ),
             FilterChoice::project_default(),
         ));
@@ -456,9 +451,9 @@ fn run_static(a: &StaticArgs) -> Result<()> {
         let mut f = opts.build()?;
         let input = match &compensated {
             Some(comp) if k >= n_plain => comp,
-            _ => &run,
+            _ => &run.calibrated,
         };
-        let att = run_filter(f.as_mut(), input, SpeedFeed::None, &[]);
+        let att = run_filter(f.as_mut(), &run, input, SpeedFeed::None, &[]);
         let angles: Vec<EulerZyx> = att
             .iter()
             .map(|(q, _)| EulerZyx::from_quaternion(q))
@@ -755,9 +750,9 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             let mut f = opts.build()?;
             let input = match &compensated {
                 Some(comp) if k >= n_plain => comp,
-                _ => &run,
+                _ => &run.calibrated,
             };
-            let out = run_filter(f.as_mut(), input, *feed, &fixes);
+            let out = run_filter(f.as_mut(), &run, input, *feed, &fixes);
             let (mut ep, mut er, mut ei) = (
                 ErrorStats::default(),
                 ErrorStats::default(),
