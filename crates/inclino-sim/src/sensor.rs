@@ -524,14 +524,14 @@ impl Sensor {
             + gyro_inst
             + self.gyro_rw
             + true_accel_m_s2 * self.g_sensitivity;
-        let mut accel = self.accel_scale * true_accel_m_s2 + self.accel_bias + accel_inst;
+        let mut sensed = self.accel_scale * true_accel_m_s2;
         if let Some((t, _)) = &self.thermal {
-            let c = self.temperature_c;
-            gyro += t.gyro_offset_at(c);
-            accel = (self.accel_scale * true_accel_m_s2).component_mul(&t.accel_scale_at(c))
-                + self.accel_bias
-                + accel_inst
-                + t.accel_offset_at(c);
+            gyro += t.gyro_offset_at(self.temperature_c);
+            sensed.component_mul_assign(&t.accel_scale_at(self.temperature_c));
+        }
+        let mut accel = sensed + self.accel_bias + accel_inst;
+        if let Some((t, _)) = &self.thermal {
+            accel += t.accel_offset_at(self.temperature_c);
         }
         if gn > 0.0 {
             gyro += gauss3(&mut self.rng) * gn;
