@@ -104,7 +104,7 @@ impl ThermalSection {
             let d = model.change_at(t);
             d.iter().all(|v| v.is_finite() && v.abs() <= most * to_si)
         });
-        if !within || c.iter().flatten().any(|v| !v.is_finite()) {
+        if !within {
             return Err(format!(
                 "[{table}.thermal] coefficients_{unit}: the change must stay finite and within ±{most} {unit} over min_c…max_c"
             ));
@@ -670,6 +670,15 @@ mod tests {
                     "1e9",
                 ),
                 "within ±1000 mg",
+            ),
+            (
+                table(
+                    "accelerometer",
+                    "coefficients_mg",
+                    "min_c = 10.0\nmax_c = 40.0",
+                    "nan",
+                ),
+                "stay finite",
             ),
         ] {
             let e = ProfileFile::parse(&format!("{base}{bad}"), Path::new("t.toml"))
