@@ -8,7 +8,7 @@
 //! initial run of positive lags (Geyer's initial positive sequence), and the slope's standard
 //! error is that of a fit to `100/τ` independent bins, with Student's t for that many. In a
 //! test with a fast and a 30 s memory (`tests`), the interval held the true slope 87 % of the
-//! time (nominal 95 %); the lag-1 AR(1) correction it replaced, 29 %.
+//! time (nominal 95 %); a lag-1 AR(1) correction at the full rate, 29 %.
 
 /// Bins the residuals are averaged into.
 const BINS: usize = 100;
@@ -111,8 +111,8 @@ mod tests {
         (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
     }
 
-    /// The interval of an AR(1) correction from the lag-1 autocorrelation at the full rate (what
-    /// this module replaced), for comparison.
+    /// The interval of an AR(1) correction from the lag-1 autocorrelation at the full rate, for
+    /// comparison.
     fn lag1_ci(t: &[f64], y: &[f64]) -> f64 {
         let n = t.len() as f64;
         let (tm, ym) = (t.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);

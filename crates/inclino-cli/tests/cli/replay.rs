@@ -129,8 +129,8 @@ fn nan_and_long_gaps_never_leave_any_filter_nan() {
     }
 }
 
-/// `--offline` uses the log's speed column like the causal filter does (it used to drop it
-/// silently: the general profile then read every turn as tilt).
+/// `--offline` uses the log's speed column like the causal filter does (without it the general
+/// profile reads every turn as tilt).
 #[test]
 fn offline_smoothing_uses_the_speed_column() {
     let dir = tempfile::tempdir().unwrap();
