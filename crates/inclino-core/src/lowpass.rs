@@ -142,6 +142,50 @@ impl<const N: usize> FirstOrder<N> {
     }
 }
 
+/// The accelerometer's low-pass in the gyro-integrated frame: the specific force is turned into
+/// the frame the gyros carry along (so that a rotation of the body does not smear it), low-passed
+/// there, and a rejected sample (a saturated accelerometer) repeats the last accepted one so the
+/// filter's memory of the acceleration stays balanced. The caller turns the sample into the frame
+/// (each filter keeps its own gyro-integrated attitude) and the output back out of it.
+#[derive(Debug, Clone, Copy)]
+pub struct GyroFrameLowPass {
+    low_pass: Butterworth2<3>,
+    last_f_m_s2: Option<nalgebra::Vector3<f64>>,
+}
+
+impl GyroFrameLowPass {
+    /// A low-pass of time constant `tau_s`, not yet started.
+    pub fn new(tau_s: f64) -> Self {
+        Self {
+            low_pass: Butterworth2::new(tau_s),
+            last_f_m_s2: None,
+        }
+    }
+
+    /// Start at a steady state equal to `f_m_s2` (given in the gyro-integrated frame).
+    pub fn reset_to(&mut self, f_m_s2: nalgebra::Vector3<f64>, dt_s: f64) {
+        self.low_pass.reset_to(f_m_s2.into(), dt_s);
+        self.last_f_m_s2 = Some(f_m_s2);
+    }
+
+    /// Filter one sample: `f_in_frame` gives the specific force in the gyro-integrated frame, and
+    /// is not called when the sample is `rejected` and an accepted one came before.
+    #[inline]
+    pub fn step(
+        &mut self,
+        rejected: bool,
+        f_in_frame: impl FnOnce() -> nalgebra::Vector3<f64>,
+        dt_s: f64,
+    ) -> nalgebra::Vector3<f64> {
+        let f = match (rejected, self.last_f_m_s2) {
+            (true, Some(last)) => last,
+            _ => f_in_frame(),
+        };
+        self.last_f_m_s2 = Some(f);
+        nalgebra::Vector3::from(self.low_pass.step(f.into(), dt_s))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,5 +209,24 @@ mod tests {
         g.reset_to([2.0, -1.0], 0.0035);
         let y = g.step([2.0, -1.0], 0.0035);
         assert!((y[0] - 2.0).abs() < 1e-12 && (y[1] + 1.0).abs() < 1e-12);
+    }
+    #[test]
+    fn gyro_frame_low_pass_repeats_the_last_accepted_sample_when_one_is_rejected() {
+        use nalgebra::Vector3;
+        let g = Vector3::new(0.0, 0.0, 9.81);
+        let mut a = GyroFrameLowPass::new(1.0);
+        let mut b = GyroFrameLowPass::new(1.0);
+        a.reset_to(g, 0.01);
+        b.reset_to(g, 0.01);
+        let kick = Vector3::new(3.0, 0.0, 9.81);
+        a.step(false, || kick, 0.01);
+        b.step(false, || kick, 0.01);
+        // A rejected sample is never turned into the frame: the filter sees the kick again.
+        let ya = a.step(true, || panic!("a rejected sample is not read"), 0.01);
+        let yb = b.step(false, || kick, 0.01);
+        assert_eq!(ya, yb);
+        // Before any accepted sample, a rejected one is all there is.
+        let mut c = GyroFrameLowPass::new(1.0);
+        assert_eq!(c.step(true, || g, 0.01), g);
     }
 }

@@ -33,7 +33,7 @@ use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
 };
-use crate::lowpass::Butterworth2;
+use crate::lowpass::GyroFrameLowPass;
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
 use crate::rotation::{product_unit, quaternion_from_rotation_vector, rotate, rotate_back};
@@ -119,11 +119,9 @@ pub struct InertialTiltState {
     /// Whether the alignment is done.
     pub aligned: bool,
     /// The accelerometer's low-pass, in the frame I.
-    pub acc_lp: Butterworth2<3>,
+    pub acc_lp: GyroFrameLowPass,
     /// The rest detector.
     pub rest: RestDetector,
-    /// The last unsaturated specific force in I, m/s².
-    pub last_f_i: Vector3<f64>,
     /// The speed input of this sample and the previous one, m/s (signed by the time direction).
     pub speed_m_s: Option<(f64, f64)>,
     /// The flags of the last update.
@@ -163,13 +161,12 @@ impl InertialTilt {
                 alignment_var: 0.0,
                 alignment: Alignment::new(params.alignment_s),
                 aligned: false,
-                acc_lp: Butterworth2::new(params.tau_acc_s),
+                acc_lp: GyroFrameLowPass::new(params.tau_acc_s),
                 rest: RestDetector::new(
                     params.rest_gyro_deg_s,
                     params.rest_accel_m_s2,
                     params.rest_min_s,
                 ),
-                last_f_i: Vector3::zeros(),
                 speed_m_s: None,
                 status: FilterStatus::default(),
                 prev_gyro_rad_s: None,
@@ -365,8 +362,7 @@ impl Filter for InertialTilt {
                     + sq(0.5f64.to_radians())
                     + if st.rest_time_s > 0.0 { 0.0 } else { 0.05 };
                 let f_i = st.q_gyr * sample.accel_m_s2;
-                st.acc_lp.reset_to(f_i.into(), 1e-3);
-                st.last_f_i = f_i;
+                st.acc_lp.reset_to(f_i, 1e-3);
             }
             let _ = self.update_rest(sample, dt_s);
             return UpdateOutcome::Applied;
@@ -393,13 +389,8 @@ impl Filter for InertialTilt {
             f_b -= Vector3::new(v_dot, v * w.z, -v * w.y);
             st.speed_m_s = Some((v, v));
         }
-        let f_i = if rejected {
-            st.last_f_i
-        } else {
-            rotate(&st.q_gyr, &f_b)
-        };
-        st.last_f_i = f_i;
-        let f_lp = Vector3::from(st.acc_lp.step(f_i.into(), dt_s));
+        let q_gyr = st.q_gyr;
+        let f_lp = st.acc_lp.step(rejected, || rotate(&q_gyr, &f_b), dt_s);
         // 3. Turn the filtered specific force onto the vertical.
         let f_e = rotate(&st.q_inc, &f_lp);
         let correction = if f_e.z > 0.0 && f_e.x * f_e.x + f_e.y * f_e.y < f_e.z * f_e.z {

@@ -25,7 +25,7 @@ use crate::alignment::Alignment;
 use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, UpdateOutcome,
 };
-use crate::lowpass::Butterworth2;
+use crate::lowpass::GyroFrameLowPass;
 use crate::metrics::up_in_body_from_quaternion;
 use crate::param_table::Param;
 use crate::rotation::{quaternion_from_rotation_vector, skew};
@@ -114,9 +114,7 @@ pub struct KalmanState {
     /// The gyro-only attitude the accelerometer prefilter runs in.
     pub q_gyr: UnitQuaternion<f64>,
     /// The accelerometer prefilter (in the gyro frame).
-    pub prefilter: Butterworth2<3>,
-    /// The last unsaturated specific force in the prefilter's frame.
-    pub last_f_i: Option<Vector3<f64>>,
+    pub prefilter: GyroFrameLowPass,
 }
 
 /// The Kalman filter.
@@ -148,8 +146,7 @@ impl Kalman {
                 aligned: false,
                 status: FilterStatus::default(),
                 q_gyr: UnitQuaternion::identity(),
-                prefilter: Butterworth2::new(params.accel_prefilter_tau_s),
-                last_f_i: None,
+                prefilter: GyroFrameLowPass::new(params.accel_prefilter_tau_s),
             },
         }
     }
@@ -186,13 +183,12 @@ impl Filter for Kalman {
         self.state.q_gyr = UnitQuaternion::new_normalize(*self.state.q_gyr.quaternion() * dq);
         let saturated = accel_saturated(&sample.accel_m_s2, pr.accel_saturation_m_s2);
         let f_body = if pr.accel_prefilter_tau_s > 0.0 {
-            let f_i = match (saturated, self.state.last_f_i) {
-                (true, Some(last)) => last,
-                _ => self.state.q_gyr * sample.accel_m_s2,
-            };
-            self.state.last_f_i = Some(f_i);
-            let lp = Vector3::from(self.state.prefilter.step(f_i.into(), dt_s));
-            self.state.q_gyr.inverse() * lp
+            let q_gyr = self.state.q_gyr;
+            let lp = self
+                .state
+                .prefilter
+                .step(saturated, || q_gyr * sample.accel_m_s2, dt_s);
+            q_gyr.inverse() * lp
         } else {
             sample.accel_m_s2
         };
