@@ -22,6 +22,7 @@
 pub mod accel_dcm;
 pub mod alignment;
 pub mod angles;
+pub mod bias_thermal_walk;
 pub mod calibration;
 pub mod filters;
 pub mod lowpass;

@@ -208,8 +208,9 @@ fn capabilities_are_what_the_filters_do() {
 }
 
 /// Samples of a motion with everything a filter keeps state for: a rest (bias, rest detection),
-/// tilting and turning (the low-passes, the covariance), a speed input and a saturated sample.
-fn eventful_log() -> Vec<(ImuSample, f64, f64)> {
+/// tilting and turning (the low-passes, the covariance), a speed input, a saturated sample, and a
+/// die temperature warming by 15 °C: (sample, dt, speed, temperature).
+fn eventful_log() -> Vec<(ImuSample, f64, f64, f64)> {
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     let mut noise = move || {
         seed ^= seed << 13;
@@ -239,7 +240,13 @@ fn eventful_log() -> Vec<(ImuSample, f64, f64)> {
                 a.x = 1e3;
             }
             let speed = if moving { 5.0 + (0.2 * t).sin() } else { 0.0 };
-            (ImuSample::new(w, a), if i == 0 { 0.0 } else { dt }, speed)
+            let temp_c = 20.0 + 15.0 * (1.0 - (-t / 10.0).exp()) + 0.05 * noise();
+            (
+                ImuSample::new(w, a),
+                if i == 0 { 0.0 } else { dt },
+                speed,
+                temp_c,
+            )
         })
         .collect()
 }
@@ -266,9 +273,12 @@ fn trace(f: &dyn Filter) -> [u64; 10] {
 /// the outputs must be the same to the bit.
 fn resumes_bit_for_bit<F: Filter + Restorable>(make: impl Fn() -> F, cut: usize) {
     let log = eventful_log();
-    let feed = |f: &mut F, (s, dt, v): &(ImuSample, f64, f64)| {
+    let feed = |f: &mut F, (s, dt, v, temp_c): &(ImuSample, f64, f64, f64)| {
         if let Some(a) = f.speed_aided_mut() {
             a.set_speed(*v);
+        }
+        if let Some(b) = f.bias_estimating_mut() {
+            b.set_temperature_c(*temp_c);
         }
         f.update(s, *dt);
         trace(f)
@@ -308,5 +318,74 @@ fn every_filter_resumes_from_a_saved_state_bit_for_bit() {
             },
             cut,
         );
+    }
+}
+
+/// Run `log` through `f`, telling it the temperature when `told`; the traces.
+fn run_told(
+    mut f: Box<dyn Filter>,
+    log: &[(ImuSample, f64, f64, f64)],
+    told: bool,
+) -> Vec<[u64; 10]> {
+    log.iter()
+        .map(|(s, dt, _, temp_c)| {
+            if let (true, Some(b)) = (told, f.bias_estimating_mut()) {
+                b.set_temperature_c(*temp_c);
+            }
+            f.update(s, *dt);
+            trace(f.as_ref())
+        })
+        .collect()
+}
+
+#[test]
+fn a_moving_temperature_makes_the_bias_less_known_and_a_steady_one_changes_nothing() {
+    use inclino_core::filters::inertial_tilt::InertialTiltParams;
+    use inclino_core::filters::kalman::KalmanParams;
+    let warming = eventful_log();
+    // The same log at a steady 25 °C (the reading's noise only).
+    let steady: Vec<_> = warming
+        .iter()
+        .enumerate()
+        .map(|(i, &(s, dt, v, _))| (s, dt, v, 25.0 + if i % 2 == 0 { 0.04 } else { -0.04 }))
+        .collect();
+    type WithWalk = fn(f64) -> Box<dyn Filter>;
+    let makers: [(&str, WithWalk); 3] = [
+        ("default", |w| {
+            Box::new(InertialTilt::new(InertialTiltParams {
+                bias_thermal_walk_deg_s_rt_c: w,
+                ..Default::default()
+            }))
+        }),
+        ("kalman", |w| {
+            Box::new(Kalman::new(KalmanParams {
+                bias_thermal_walk_deg_s_rt_c: w,
+                ..Default::default()
+            }))
+        }),
+        ("vehicle", |w| {
+            Box::new(VehicleTilt::new(VehicleTiltParams {
+                bias_thermal_walk_deg_s_rt_c: w,
+                ..Default::default()
+            }))
+        }),
+    ];
+    for (name, make) in makers {
+        let untold = run_told(make(0.05), &warming, false);
+        assert_eq!(
+            run_told(make(0.05), &steady, true),
+            untold,
+            "{name}: steady"
+        );
+        assert_eq!(
+            run_told(make(0.0), &warming, true),
+            untold,
+            "{name}: walk 0"
+        );
+        // Warming by 15 °C: each axis's bias is less known, and so is the tilt it drifts.
+        let told = run_told(make(0.05), &warming, true);
+        let sigma = |t: &[u64; 10]| f64::from_bits(t[8]).hypot(f64::from_bits(t[9]));
+        let (a, b) = (sigma(&told[2999]), sigma(&untold[2999]));
+        assert!(a > b, "{name}: 1σ {a} told, {b} not told");
     }
 }

@@ -228,6 +228,10 @@ impl SampleFeed {
         if let (Some(v), Some(f)) = (speed_m_s, self.filter.speed_aided_mut()) {
             f.set_speed(v);
         }
+        // The temperature goes to the filters whose gyro bias follows it.
+        if let (Some(t), Some(f)) = (temp_c, self.filter.bias_estimating_mut()) {
+            f.set_temperature_c(t);
+        }
         let outcome = self.filter.update(&sample, dt_s);
         self.summary.count(outcome, line);
         Some(dt_s)

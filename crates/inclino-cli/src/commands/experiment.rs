@@ -341,6 +341,9 @@ fn run_filter(
                 if let (Some(v), Some(s)) = (v, f.speed_aided_mut()) {
                     s.set_speed(v);
                 }
+                if let (Some(t), Some(b)) = (s.temp_c, f.bias_estimating_mut()) {
+                    b.set_temperature_c(t);
+                }
                 f.update(x, dt);
             }
             let st = f.status();

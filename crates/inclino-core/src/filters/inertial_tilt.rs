@@ -29,6 +29,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
+use crate::bias_thermal_walk::BiasThermalWalk;
 use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
@@ -58,6 +59,10 @@ pub struct InertialTiltParams {
     pub rest_min_s: f64,
     /// Largest bias magnitude per axis accepted, °/s (default 2).
     pub bias_clip_deg_s: f64,
+    /// The gyro bias's random walk over the die temperature, °/s/√°C (default 0.05; see
+    /// [`crate::bias_thermal_walk`]): where the filter is told the temperature, the bias's
+    /// variance (and so the reported 1σ) grows as it moves; 0: never.
+    pub bias_thermal_walk_deg_s_rt_c: f64,
     /// Initial alignment window (mean accelerometer), s (default 0.5).
     pub alignment_s: f64,
     /// Accelerometer saturation per axis, m/s² (samples at or above are rejected; default
@@ -85,6 +90,7 @@ impl Default for InertialTiltParams {
             rest_accel_m_s2: 0.5,
             rest_min_s: 1.5,
             bias_clip_deg_s: 2.0,
+            bias_thermal_walk_deg_s_rt_c: 0.05,
             alignment_s: 0.5,
             accel_saturation_m_s2: f64::INFINITY,
             gyro_noise_deg_s_rt_hz: 0.005,
@@ -132,6 +138,8 @@ pub struct InertialTiltState {
     pub time_sign: f64,
     /// Bias corrections summed since the last bias update, rad/s, and their count.
     pub pending_corr: (Vector3<f64>, u32),
+    /// The die temperature's part of the bias's uncertainty.
+    pub thermal_walk: BiasThermalWalk,
 }
 
 /// The default filter.
@@ -172,6 +180,7 @@ impl InertialTilt {
                 prev_gyro_rad_s: None,
                 time_sign: 1.0,
                 pending_corr: (Vector3::zeros(), 0),
+                thermal_walk: BiasThermalWalk::default(),
             },
             coefficients: StepCoefficients::empty(),
         }
@@ -377,6 +386,10 @@ impl Filter for InertialTilt {
         let raw = sample.gyro_rad_s + (sample.gyro_rad_s - prev) * co.lead;
         let st = &mut self.state;
         st.time_s += dt_s;
+        st.bias_var += Vector3::repeat(
+            st.thermal_walk
+                .step(dt_s, p.bias_thermal_walk_deg_s_rt_c.to_radians()),
+        );
         let w = raw - st.bias_rad_s;
         let dq = quaternion_from_rotation_vector(&(w * dt_s));
         st.q_gyr = product_unit(&st.q_gyr, &dq);
@@ -472,7 +485,9 @@ impl Filter for InertialTilt {
         let sign = self.state.time_sign;
         let bias = self.state.bias_rad_s;
         let var = self.state.bias_var;
+        let thermal_walk = self.state.thermal_walk;
         *self = Self::new(self.params);
+        self.state.thermal_walk = thermal_walk;
         // The gyro bias survives a re-alignment: it is a property of the sensor, not the motion.
         self.state.bias_rad_s = bias;
         self.state.bias_var = var;
@@ -510,6 +525,10 @@ impl BiasEstimating for InertialTilt {
     fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
         self.set_bias(bias_rad_s, sigma_rad_s);
     }
+
+    fn set_temperature_c(&mut self, temp_c: f64) {
+        self.state.thermal_walk.set_temperature_c(temp_c);
+    }
 }
 
 impl TimeReversible for InertialTilt {
@@ -526,6 +545,7 @@ crate::param_table!(InertialTiltParams {
     rest_accel_m_s2 => Param::new("rest_accel_m_s2", "rest detection: accelerometer deviation threshold, m/s²");
     rest_min_s => Param::new("rest_min_s", "rest detection: minimum duration, s");
     bias_clip_deg_s => Param::new("bias_clip_deg_s", "largest accepted bias per axis, °/s");
+    bias_thermal_walk_deg_s_rt_c => Param::new("bias_thermal_walk_deg_s_rt_c", "gyro bias random walk over the die temperature, °/s/√°C (with a log's temp_c; 0: never)");
     alignment_s => Param::new("alignment_s", "initial alignment window, s");
     accel_saturation_m_s2 => Param::new("accel_saturation_m_s2", "accelerometer full scale per axis, m/s²: samples at or beyond it are not used (inf: unknown)");
     gyro_delay_s => Param::new("gyro_delay_s", "gyro group delay compensated by extrapolation, s");

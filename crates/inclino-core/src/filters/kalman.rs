@@ -22,6 +22,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
+use crate::bias_thermal_walk::BiasThermalWalk;
 use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, UpdateOutcome,
 };
@@ -43,6 +44,9 @@ pub struct KalmanParams {
     pub gyro_noise_deg_s_rt_hz: f64,
     /// Gyro bias random walk, °/s/√s (default 0.0005).
     pub bias_walk_deg_s_rt_s: f64,
+    /// The gyro bias's random walk over the die temperature, °/s/√°C (default 0.05; see
+    /// [`crate::bias_thermal_walk`]); acts where the filter is told the temperature; 0: never.
+    pub bias_thermal_walk_deg_s_rt_c: f64,
     /// Accelerometer direction noise, rad (default 0.01).
     pub accel_noise_rad: f64,
     /// Inflation of the accelerometer noise per unit of | |f| − g | / g (default 1).
@@ -66,6 +70,7 @@ impl Default for KalmanParams {
         Self {
             gyro_noise_deg_s_rt_hz: 0.2,
             bias_walk_deg_s_rt_s: 0.0005,
+            bias_thermal_walk_deg_s_rt_c: 0.05,
             accel_noise_rad: 0.01,
             disturbance_gain: 1.0,
             rejection: 0.5,
@@ -84,6 +89,8 @@ pub struct KalmanCoefficients {
     pub gyro_noise_rad_s_rt_hz: f64,
     /// Gyro bias random walk, rad/s/√s.
     pub bias_walk_rad_s_rt_s: f64,
+    /// Gyro bias random walk over the die temperature, rad/s/√°C.
+    pub bias_thermal_walk_rad_s_rt_c: f64,
 }
 
 impl KalmanCoefficients {
@@ -92,6 +99,7 @@ impl KalmanCoefficients {
         Self {
             gyro_noise_rad_s_rt_hz: params.gyro_noise_deg_s_rt_hz.to_radians(),
             bias_walk_rad_s_rt_s: params.bias_walk_deg_s_rt_s.to_radians(),
+            bias_thermal_walk_rad_s_rt_c: params.bias_thermal_walk_deg_s_rt_c.to_radians(),
         }
     }
 }
@@ -115,6 +123,8 @@ pub struct KalmanState {
     pub q_gyr: UnitQuaternion<f64>,
     /// The accelerometer prefilter (in the gyro frame).
     pub prefilter: GyroFrameLowPass,
+    /// The die temperature's part of the bias's uncertainty.
+    pub thermal_walk: BiasThermalWalk,
 }
 
 /// The Kalman filter.
@@ -147,6 +157,7 @@ impl Kalman {
                 status: FilterStatus::default(),
                 q_gyr: UnitQuaternion::identity(),
                 prefilter: GyroFrameLowPass::new(params.accel_prefilter_tau_s),
+                thermal_walk: BiasThermalWalk::default(),
             },
         }
     }
@@ -202,10 +213,14 @@ impl Filter for Kalman {
             self.coefficients.gyro_noise_rad_s_rt_hz,
             self.coefficients.bias_walk_rad_s_rt_s,
         );
+        let thermal = self
+            .state
+            .thermal_walk
+            .step(dt_s, self.coefficients.bias_thermal_walk_rad_s_rt_c);
         let mut q = M6::zeros();
         for i in 0..3 {
             q[(i, i)] = sg * sg * dt_s;
-            q[(i + 3, i + 3)] = sb * sb * dt_s;
+            q[(i + 3, i + 3)] = sb * sb * dt_s + thermal;
         }
         self.state.p = phi * self.state.p * phi.transpose() + q;
         // Update with the accelerometer direction.
@@ -268,9 +283,10 @@ impl Filter for Kalman {
     }
 
     fn reset(&mut self) {
-        let b = self.state.bias_rad_s;
+        let (b, thermal_walk) = (self.state.bias_rad_s, self.state.thermal_walk);
         *self = Self::new(self.params);
         self.state.bias_rad_s = b;
+        self.state.thermal_walk = thermal_walk;
     }
 
     crate::filters::capabilities!(BiasEstimating);
@@ -297,11 +313,16 @@ impl BiasEstimating for Kalman {
             self.state.p[(i, i)] = sigma_rad_s * sigma_rad_s;
         }
     }
+
+    fn set_temperature_c(&mut self, temp_c: f64) {
+        self.state.thermal_walk.set_temperature_c(temp_c);
+    }
 }
 
 crate::param_table!(KalmanParams {
     gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density (also covers scale errors), °/s/√Hz");
     bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk, °/s/√s");
+    bias_thermal_walk_deg_s_rt_c => Param::new("bias_thermal_walk_deg_s_rt_c", "gyro bias random walk over the die temperature, °/s/√°C (with a log's temp_c; 0: never)");
     accel_noise_rad => Param::new("accel_noise_rad", "accelerometer direction noise, rad");
     disturbance_gain => Param::new("disturbance_gain", "noise inflation per unit of ||f| − g|/g");
     rejection => Param::new("rejection", "||f| − g|/g above which a sample is not used");

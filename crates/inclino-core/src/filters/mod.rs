@@ -153,6 +153,9 @@ pub trait BiasEstimating {
     fn gyro_bias(&self) -> nalgebra::Vector3<f64>;
     /// Start from a known gyro bias (rad/s) with its 1σ uncertainty.
     fn set_gyro_bias(&mut self, bias_rad_s: nalgebra::Vector3<f64>, sigma_rad_s: f64);
+    /// The die temperature read with the next sample, °C: a bias that follows the temperature
+    /// is then known less well as the temperature moves (see [`crate::bias_thermal_walk`]).
+    fn set_temperature_c(&mut self, temp_c: f64);
 }
 
 /// A filter that must know the direction of time (see [`Filter::time_reversible_mut`]).

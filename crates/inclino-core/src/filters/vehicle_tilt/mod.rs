@@ -51,6 +51,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;
+use crate::bias_thermal_walk::BiasThermalWalk;
 use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
@@ -144,6 +145,8 @@ pub struct VehicleTiltState {
     speed_history: SpeedHistory,
     /// +1 forward in time, −1 in the offline smoother's backward pass.
     pub time_sign: f64,
+    /// The die temperature's part of the bias's uncertainty.
+    pub thermal_walk: BiasThermalWalk,
     /// The flags of the last update.
     pub status: FilterStatus,
 }
@@ -185,6 +188,8 @@ pub struct VehicleTiltCoefficients {
     pub gyro_noise_rad_s_rt_hz: f64,
     /// Gyro bias random walk, rad/s/√s.
     pub bias_walk_rad_s_rt_s: f64,
+    /// Gyro bias random walk over the die temperature, rad/s/√°C.
+    pub bias_thermal_walk_rad_s_rt_c: f64,
     /// The rest's gyro exit threshold, squared, (rad/s)².
     pub rest_exit_gyro_sq: f64,
 }
@@ -195,6 +200,7 @@ impl VehicleTiltCoefficients {
         Self {
             gyro_noise_rad_s_rt_hz: p.gyro_noise_deg_s_rt_hz.to_radians(),
             bias_walk_rad_s_rt_s: p.bias_walk_deg_s_rt_s.to_radians(),
+            bias_thermal_walk_rad_s_rt_c: p.bias_thermal_walk_deg_s_rt_c.to_radians(),
             rest_exit_gyro_sq: sq(p.rest_exit_gyro_deg_s.to_radians()),
         }
     }
@@ -242,6 +248,7 @@ impl VehicleTilt {
                 speed_input_m_s: None,
                 speed_history: SpeedHistory::new(),
                 time_sign: 1.0,
+                thermal_walk: BiasThermalWalk::default(),
                 status: FilterStatus::default(),
             },
         }
@@ -313,9 +320,10 @@ impl VehicleTilt {
         let cov = phi * st.covariance * phi.transpose();
         st.covariance = cov;
         let (arw, walk) = (co.gyro_noise_rad_s_rt_hz, co.bias_walk_rad_s_rt_s);
+        let thermal = st.thermal_walk.step(dt, co.bias_thermal_walk_rad_s_rt_c);
         for i in 0..3 {
             st.covariance[(i, i)] += arw * arw * dt;
-            st.covariance[(DB + i, DB + i)] += walk * walk * dt;
+            st.covariance[(DB + i, DB + i)] += walk * walk * dt + thermal;
         }
         if use_f {
             // u is the third row of C.
@@ -589,8 +597,9 @@ impl Filter for VehicleTilt {
         let bias_var = self.state.covariance[(DB, DB)]
             .max(self.state.covariance[(DB + 1, DB + 1)])
             .max(self.state.covariance[(DB + 2, DB + 2)]);
-        let residuals = self.state.speed_residuals;
+        let (residuals, thermal_walk) = (self.state.speed_residuals, self.state.thermal_walk);
         *self = Self::new(self.params);
+        self.state.thermal_walk = thermal_walk;
         // Statistics of the whole run, not of the motion.
         self.state.speed_residuals = residuals;
         // The gyro bias survives a re-alignment: it belongs to the sensor, not the motion.
@@ -643,6 +652,10 @@ impl BiasEstimating for VehicleTilt {
             }
             self.state.covariance[(DB + i, DB + i)] = sigma_rad_s * sigma_rad_s;
         }
+    }
+
+    fn set_temperature_c(&mut self, temp_c: f64) {
+        self.state.thermal_walk.set_temperature_c(temp_c);
     }
 }
 

@@ -10,6 +10,11 @@ pub struct VehicleTiltParams {
     pub gyro_noise_deg_s_rt_hz: f64,
     /// Gyro bias random walk, °/s/√s (default 0.006).
     pub bias_walk_deg_s_rt_s: f64,
+    /// The gyro bias's random walk over the die temperature, °/s/√°C (default 0.05; see
+    /// [`crate::bias_thermal_walk`]): each °C the temperature moves makes the bias this much less
+    /// known, so that a warming sensor's bias is learnt from the motion rather than at the next
+    /// rest. Acts only where the filter is told the temperature (a log's `temp_c`); 0: never.
+    pub bias_thermal_walk_deg_s_rt_c: f64,
     /// Longitudinal acceleration noise (accelerometer noise and model error on `v̇`),
     /// m/s²/√Hz (default 0.05).
     pub longitudinal_noise_m_s2_rt_hz: f64,
@@ -137,6 +142,7 @@ impl Default for VehicleTiltParams {
         Self {
             gyro_noise_deg_s_rt_hz: 0.005,
             bias_walk_deg_s_rt_s: 0.006,
+            bias_thermal_walk_deg_s_rt_c: 0.05,
             longitudinal_noise_m_s2_rt_hz: 0.05,
             lateral_noise_m_s2: 0.3,
             lateral_adapt_s: 5.0,
@@ -171,6 +177,7 @@ crate::param_table!(VehicleTiltParams {
     longitudinal_noise_m_s2_rt_hz => Param::new("longitudinal_noise_m_s2_rt_hz", "longitudinal acceleration noise, m/s²/√Hz");
     gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density, °/s/√Hz");
     bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk, °/s/√s");
+    bias_thermal_walk_deg_s_rt_c => Param::new("bias_thermal_walk_deg_s_rt_c", "gyro bias random walk over the die temperature, °/s/√°C (with a log's temp_c; 0: never)");
     rest_accel_noise_m_s2 => Param::new("rest_accel_noise_m_s2", "accelerometer noise at rest, 1σ per axis, m/s²");
     speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s");
     speed_delay_s => Param::new("speed_delay_s", "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27)").at_most(SPEED_HISTORY_S, false);
