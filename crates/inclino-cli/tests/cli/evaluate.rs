@@ -177,7 +177,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.9454, 13.076, 0.8553]),
+        ("vehicle", [0.9867, 12.028, 0.8645]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

@@ -188,6 +188,8 @@ pub struct VehicleTiltCoefficients {
     pub gyro_noise_rad_s_rt_hz: f64,
     /// Gyro bias random walk, rad/s/√s.
     pub bias_walk_rad_s_rt_s: f64,
+    /// Random walk of the bias about body Y, rad/s/√s.
+    pub pitch_bias_walk_rad_s_rt_s: f64,
     /// Gyro bias random walk over the die temperature, rad/s/√°C.
     pub bias_thermal_walk_rad_s_rt_c: f64,
     /// The rest's gyro exit threshold, squared, (rad/s)².
@@ -200,6 +202,7 @@ impl VehicleTiltCoefficients {
         Self {
             gyro_noise_rad_s_rt_hz: p.gyro_noise_deg_s_rt_hz.to_radians(),
             bias_walk_rad_s_rt_s: p.bias_walk_deg_s_rt_s.to_radians(),
+            pitch_bias_walk_rad_s_rt_s: p.pitch_bias_walk_deg_s_rt_s.to_radians(),
             bias_thermal_walk_rad_s_rt_c: p.bias_thermal_walk_deg_s_rt_c.to_radians(),
             rest_exit_gyro_sq: sq(p.rest_exit_gyro_deg_s.to_radians()),
         }
@@ -323,6 +326,11 @@ impl VehicleTilt {
         let thermal = st.thermal_walk.step(dt, co.bias_thermal_walk_rad_s_rt_c);
         for i in 0..3 {
             st.covariance[(i, i)] += arw * arw * dt;
+            let walk = if i == 1 {
+                co.pitch_bias_walk_rad_s_rt_s
+            } else {
+                walk
+            };
             st.covariance[(DB + i, DB + i)] += walk * walk * dt + thermal;
         }
         if use_f {

@@ -8,12 +8,20 @@ use super::*;
 pub struct VehicleTiltParams {
     /// Gyro white-noise density, °/s/√Hz (default 0.005, MPU6050).
     pub gyro_noise_deg_s_rt_hz: f64,
-    /// Gyro bias random walk, °/s/√s (default 0.006).
+    /// Gyro bias random walk about body X and Z, °/s/√s (default 0.006).
     pub bias_walk_deg_s_rt_s: f64,
-    /// The gyro bias's random walk over the die temperature, °/s/√°C (default 0.05; see
+    /// Gyro bias random walk about body Y, the pitch axis, °/s/√s (default 0.002, an MPU6050's
+    /// wander: about its 0.005 °/s bias instability over minutes). Turns and the lateral channel
+    /// show the other axes' bias while driving; nothing but a rest shows this one, and a looser
+    /// walk lets a pitch error hide in it, which the speed then follows: on a long drive without
+    /// stops the error grows without bound.
+    pub pitch_bias_walk_deg_s_rt_s: f64,
+    /// The gyro bias's random walk over the die temperature, °/s/√°C (default 0: off; see
     /// [`crate::bias_thermal_walk`]): each °C the temperature moves makes the bias this much less
     /// known, so that a warming sensor's bias is learnt from the motion rather than at the next
-    /// rest. Acts only where the filter is told the temperature (a log's `temp_c`); 0: never.
+    /// rest. Off by default: the pitch axis's bias is the one a drive does not observe, and a
+    /// looser bias there costs more pitch than the warming does. Acts only where the filter is
+    /// told the temperature (a log's `temp_c`).
     pub bias_thermal_walk_deg_s_rt_c: f64,
     /// Longitudinal acceleration noise (accelerometer noise and model error on `v̇`),
     /// m/s²/√Hz (default 0.05).
@@ -142,7 +150,8 @@ impl Default for VehicleTiltParams {
         Self {
             gyro_noise_deg_s_rt_hz: 0.005,
             bias_walk_deg_s_rt_s: 0.006,
-            bias_thermal_walk_deg_s_rt_c: 0.05,
+            pitch_bias_walk_deg_s_rt_s: 0.002,
+            bias_thermal_walk_deg_s_rt_c: 0.0,
             longitudinal_noise_m_s2_rt_hz: 0.05,
             lateral_noise_m_s2: 0.3,
             lateral_adapt_s: 5.0,
@@ -176,7 +185,8 @@ crate::param_table!(VehicleTiltParams {
     lateral_adapt_s => Param::new("lateral_adapt_s", "the residuals' mean square over this time is the lateral model error where larger, s (0: fixed)");
     longitudinal_noise_m_s2_rt_hz => Param::new("longitudinal_noise_m_s2_rt_hz", "longitudinal acceleration noise, m/s²/√Hz");
     gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density, °/s/√Hz");
-    bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk, °/s/√s");
+    bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk about body X and Z, °/s/√s");
+    pitch_bias_walk_deg_s_rt_s => Param::new("pitch_bias_walk_deg_s_rt_s", "gyro bias random walk about body Y (pitch), °/s/√s");
     bias_thermal_walk_deg_s_rt_c => Param::new("bias_thermal_walk_deg_s_rt_c", "gyro bias random walk over the die temperature, °/s/√°C (with a log's temp_c; 0: never)");
     rest_accel_noise_m_s2 => Param::new("rest_accel_noise_m_s2", "accelerometer noise at rest, 1σ per axis, m/s²");
     speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s");
