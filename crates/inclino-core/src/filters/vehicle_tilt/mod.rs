@@ -137,6 +137,8 @@ pub struct VehicleTiltState {
     exit_lp: (Vector3<f64>, Vector3<f64>),
     /// The speed input for the next sample, m/s.
     pub speed_input_m_s: Option<f64>,
+    /// Time since the last speed input, s (infinite: none yet).
+    pub since_speed_input_s: f64,
     /// The rest's windows, used one late.
     rest_windows: RestWindows,
     /// Whether the speed has been known (1σ below [`SPEED_KNOWN_SIGMA_M_S`]) since the start.
@@ -249,6 +251,7 @@ impl VehicleTilt {
                 rest_windows: RestWindows::default(),
                 speed_known: false,
                 speed_input_m_s: None,
+                since_speed_input_s: f64::INFINITY,
                 speed_history: SpeedHistory::new(),
                 time_sign: 1.0,
                 thermal_walk: BiasThermalWalk::default(),
@@ -326,7 +329,8 @@ impl VehicleTilt {
         let thermal = st.thermal_walk.step(dt, co.bias_thermal_walk_rad_s_rt_c);
         for i in 0..3 {
             st.covariance[(i, i)] += arw * arw * dt;
-            let walk = if i == 1 {
+            // Without a speed input nothing but a rest observes the pitch axis's bias.
+            let walk = if i == 1 && st.since_speed_input_s > SPEED_INPUT_HOLD_S {
                 co.pitch_bias_walk_rad_s_rt_s
             } else {
                 walk
@@ -535,7 +539,9 @@ impl Filter for VehicleTilt {
             me.1 += (me.0 * me.0 - me.1) * (dt_s / 10.0).min(1.0);
             self.measure_vertical(&mut dx, &f, &w, &c, dt_s);
         }
+        self.state.since_speed_input_s += dt_s;
         if let Some(speed) = self.state.speed_input_m_s.take() {
+            self.state.since_speed_input_s = 0.0;
             let mut h = Row::zeros();
             h[DV] = 1.0;
             let var = p.speed_noise_m_s * p.speed_noise_m_s;

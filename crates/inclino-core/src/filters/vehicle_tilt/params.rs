@@ -10,11 +10,12 @@ pub struct VehicleTiltParams {
     pub gyro_noise_deg_s_rt_hz: f64,
     /// Gyro bias random walk about body X and Z, °/s/√s (default 0.006).
     pub bias_walk_deg_s_rt_s: f64,
-    /// Gyro bias random walk about body Y, the pitch axis, °/s/√s (default 0.002, an MPU6050's
-    /// wander: about its 0.005 °/s bias instability over minutes). Turns and the lateral channel
-    /// show the other axes' bias while driving; nothing but a rest shows this one, and a looser
-    /// walk lets a pitch error hide in it, which the speed then follows: on a long drive without
-    /// stops the error grows without bound.
+    /// Gyro bias random walk about body Y, the pitch axis, while there is no speed input, °/s/√s
+    /// (default 0.002, an MPU6050's wander: about its 0.005 °/s bias instability over minutes).
+    /// Turns and the lateral channel show the other axes' bias while driving; without a speed
+    /// input nothing but a rest shows this one, and a looser walk lets a pitch error hide in it,
+    /// which the speed then follows: on a long drive without stops the error grows without
+    /// bound. With a speed input (one within [`SPEED_INPUT_HOLD_S`]) it walks as the others.
     pub pitch_bias_walk_deg_s_rt_s: f64,
     /// The gyro bias's random walk over the die temperature, °/s/√°C (default 0: off; see
     /// [`crate::bias_thermal_walk`]): each °C the temperature moves makes the bias this much less
@@ -133,6 +134,10 @@ pub(super) const REST_EXIT_MOST: f64 = 4.0;
 /// Time constant of the low-pass that the rest's exit test looks at, s.
 pub const REST_EXIT_TAU_S: f64 = 0.05;
 
+/// A speed input counts as present this long after the last one, s (GNSS dropouts of a few
+/// seconds included).
+pub const SPEED_INPUT_HOLD_S: f64 = 10.0;
+
 /// The speed's 1σ below which it counts as known (`initialising` clears, for good), m/s.
 pub const SPEED_KNOWN_SIGMA_M_S: f64 = 1.0;
 
@@ -186,7 +191,7 @@ crate::param_table!(VehicleTiltParams {
     longitudinal_noise_m_s2_rt_hz => Param::new("longitudinal_noise_m_s2_rt_hz", "longitudinal acceleration noise, m/s²/√Hz");
     gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density, °/s/√Hz");
     bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk about body X and Z, °/s/√s");
-    pitch_bias_walk_deg_s_rt_s => Param::new("pitch_bias_walk_deg_s_rt_s", "gyro bias random walk about body Y (pitch), °/s/√s");
+    pitch_bias_walk_deg_s_rt_s => Param::new("pitch_bias_walk_deg_s_rt_s", "gyro bias random walk about body Y (pitch) without a speed input, °/s/√s");
     bias_thermal_walk_deg_s_rt_c => Param::new("bias_thermal_walk_deg_s_rt_c", "gyro bias random walk over the die temperature, °/s/√°C (with a log's temp_c; 0: never)");
     rest_accel_noise_m_s2 => Param::new("rest_accel_noise_m_s2", "accelerometer noise at rest, 1σ per axis, m/s²");
     speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s");

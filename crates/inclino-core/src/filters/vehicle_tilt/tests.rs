@@ -320,9 +320,12 @@ fn on_rough_ground_the_lateral_noise_follows_the_residuals() {
     // The drive with a sideways shake of 1.5 m/s² at 1.3 Hz (body roll on the suspension,
     // not modelled): the fixed 0.3 m/s² reads it as roll; the residuals' own mean square
     // weighs it down.
-    let run = |adapt_s: f64| {
+    // The pitch axis's bias walks as the others' here, so that the comparison sees the lateral
+    // noise alone (the tighter default walk takes up part of the shake's pitch on its own).
+    let run_with = |adapt_s: f64, pitch_walk: f64| {
         let mut f = VehicleTilt::new(VehicleTiltParams {
             lateral_adapt_s: adapt_s,
+            pitch_bias_walk_deg_s_rt_s: pitch_walk,
             ..VehicleTiltParams::default()
         });
         let mut err = crate::metrics::ErrorStats::default();
@@ -342,7 +345,14 @@ fn on_rough_ground_the_lateral_noise_follows_the_residuals() {
             f.state().lateral_residual_mean_square,
         )
     };
+    let run = |adapt_s: f64| run_with(adapt_s, VehicleTiltParams::default().bias_walk_deg_s_rt_s);
     let ((adaptive, ms), (fixed, _)) = (run(5.0), run(0.0));
+    // The defaults do at least as well as that.
+    let (default, _) = run_with(5.0, VehicleTiltParams::default().pitch_bias_walk_deg_s_rt_s);
+    assert!(
+        default <= adaptive,
+        "defaults {default}°, adaptive {adaptive}°"
+    );
     assert!(ms > 0.3 * 0.3, "mean square residual {ms}");
     assert!(
         adaptive < 0.5 * fixed,
