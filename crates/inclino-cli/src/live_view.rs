@@ -39,6 +39,23 @@ pub struct ViewState<'a> {
     pub speed_estimate_m_s: Option<f64>,
     /// Device time, s.
     pub t_s: f64,
+    /// The tilt alarm sounds.
+    pub alarm: bool,
+    /// The peaks since the last reset: roll left/right, pitch down/up, °.
+    pub peaks_deg: ((f64, f64), (f64, f64)),
+}
+
+/// What a key asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ViewAction {
+    /// Nothing.
+    None,
+    /// Quit (q, Esc, Ctrl-C).
+    Quit,
+    /// Take the current roll and pitch as level (l).
+    LevelHere,
+    /// Forget the peaks (r).
+    ResetPeaks,
 }
 
 /// The terminal, in raw mode on the alternate screen while it lives.
@@ -59,28 +76,35 @@ impl LiveView {
         }
     }
 
-    /// Handle keys and redraw (at most 20 times a second). Returns `true` when the user quits.
-    pub fn frame(&mut self, s: &ViewState) -> Result<bool> {
+    /// Handle keys and redraw (at most 20 times a second).
+    pub fn frame(&mut self, s: &ViewState) -> Result<ViewAction> {
+        let mut action = ViewAction::None;
         while event::poll(Duration::ZERO)? {
             if let Event::Key(k) = event::read()? {
-                if k.kind == KeyEventKind::Press
-                    && (matches!(k.code, KeyCode::Char('q') | KeyCode::Esc)
-                        || (k.code == KeyCode::Char('c')
-                            && k.modifiers.contains(KeyModifiers::CONTROL)))
+                if k.kind != KeyEventKind::Press {
+                    continue;
+                }
+                if matches!(k.code, KeyCode::Char('q') | KeyCode::Esc)
+                    || (k.code == KeyCode::Char('c') && k.modifiers.contains(KeyModifiers::CONTROL))
                 {
-                    return Ok(true);
+                    return Ok(ViewAction::Quit);
+                }
+                match k.code {
+                    KeyCode::Char('l') => action = ViewAction::LevelHere,
+                    KeyCode::Char('r') => action = ViewAction::ResetPeaks,
+                    _ => {}
                 }
             }
         }
         if self.last_draw.elapsed() < Duration::from_millis(50) {
-            return Ok(false);
+            return Ok(action);
         }
         self.last_draw = Instant::now();
         let params = self.params;
         self.terminal.draw(|f| {
             let rows = Layout::default()
                 .direction(Direction::Vertical)
-                .constraints([Constraint::Min(10), Constraint::Length(4)])
+                .constraints([Constraint::Min(10), Constraint::Length(5)])
                 .split(f.area());
             let cols = Layout::default()
                 .direction(Direction::Horizontal)
@@ -148,6 +172,9 @@ impl LiveView {
                 f.render_widget(canvas, cols[i]);
             }
             let mut flags = Vec::new();
+            if s.alarm {
+                flags.push("TILT ALARM");
+            }
             if s.initialising {
                 flags.push("initialising");
             }
@@ -163,7 +190,11 @@ impl LiveView {
                     s.source, s.t_s, s.rate_hz, s.sigma_deg.0, s.sigma_deg.1
                 )),
                 Line::from(format!(
-                    "flags: {}{}    q: quit",
+                    "peaks: roll L {:.1}° R {:.1}°, pitch down {:.1}° up {:.1}°",
+                    -s.peaks_deg.0 .0, s.peaks_deg.0 .1, -s.peaks_deg.1 .0, s.peaks_deg.1 .1
+                )),
+                Line::from(format!(
+                    "flags: {}{}    l: level here  r: reset peaks  q: quit",
                     if flags.is_empty() {
                         "-".into()
                     } else {
@@ -181,7 +212,7 @@ impl LiveView {
                 rows[1],
             );
         })?;
-        Ok(false)
+        Ok(action)
     }
 }
 

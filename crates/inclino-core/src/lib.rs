@@ -36,6 +36,7 @@ pub mod sample;
 pub mod sample_clock;
 pub mod servo_dial;
 pub mod strapdown;
+pub mod tilt_alarm;
 
 pub use nalgebra;
 

@@ -5,10 +5,10 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use inclino_core::nalgebra::Vector3;
-use inclino_io::firmata::{FirmataClient, FirmataI2c, Message};
+use inclino_io::firmata::{FirmataClient, FirmataI2c, Message, PinMode};
 use inclino_mpu6050::{self as mpu6050, Mpu6050, RawSample};
 
-use crate::source::{mpu6050_full_scale_m_s2, Reading, ServoOut, Source};
+use crate::source::{mpu6050_full_scale_m_s2, DigitalOut, Reading, ServoOut, Source};
 
 /// An MPU6050 read through a stock StandardFirmata Arduino on a serial port; its servos are the
 /// dials' outputs.
@@ -164,6 +164,23 @@ impl Source for FirmataSource {
     }
     fn servos(&mut self) -> Option<&mut dyn ServoOut> {
         Some(self)
+    }
+    fn digital_out(&mut self) -> Option<&mut dyn DigitalOut> {
+        Some(self)
+    }
+}
+
+impl DigitalOut for FirmataSource {
+    fn attach_output(&mut self, pin: u8) -> Result<()> {
+        self.client
+            .set_pin_mode(pin, PinMode::Output)
+            .context("pin mode")?;
+        self.write_pin(pin, false)
+    }
+    fn write_pin(&mut self, pin: u8, high: bool) -> Result<()> {
+        self.client
+            .digital_write(pin, high)
+            .context("digital write")
     }
 }
 

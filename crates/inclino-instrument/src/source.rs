@@ -38,6 +38,11 @@ pub trait Source {
     fn servos(&mut self) -> Option<&mut dyn ServoOut> {
         None
     }
+    /// The digital outputs the source carries (a Firmata board's pins), if any: the tilt alarm's
+    /// buzzer or LED.
+    fn digital_out(&mut self) -> Option<&mut dyn DigitalOut> {
+        None
+    }
     /// The accelerometer's full scale per axis, m/s², where the source knows it (an MPU6050 at
     /// its configured range, or the simulated one); a sample there is clipped.
     fn accel_full_scale_m_s2(&self) -> Option<f64> {
@@ -49,6 +54,14 @@ pub trait Source {
 /// still counts after a calibration's small scale and offset corrections.
 pub fn mpu6050_full_scale_m_s2(range: mpu6050::AccelRange) -> f64 {
     0.995 * range.full_scale_g() * inclino_core::STANDARD_GRAVITY_M_S2
+}
+
+/// Digital outputs, addressed by pin.
+pub trait DigitalOut {
+    /// Make `pin` an output, low.
+    fn attach_output(&mut self, pin: u8) -> Result<()>;
+    /// Drive `pin` high or low.
+    fn write_pin(&mut self, pin: u8, high: bool) -> Result<()>;
 }
 
 /// Servo pulses out, addressed by pin.

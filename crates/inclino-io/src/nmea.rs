@@ -56,7 +56,7 @@ pub fn parse_speed(line: &str) -> Result<Option<(SpeedSentence, f64)>, NmeaError
     let body = line.strip_prefix('$').ok_or_else(not)?;
     let (body, sum) = body.rsplit_once('*').ok_or_else(not)?;
     let given = u8::from_str_radix(sum.get(..2).ok_or_else(not)?, 16).map_err(|_| not())?;
-    let computed = body.bytes().fold(0u8, |x, b| x ^ b);
+    let computed = checksum(body);
     if computed != given {
         return Err(NmeaError::Checksum {
             line: line.to_string(),
@@ -166,8 +166,61 @@ impl SpeedSentences {
     }
 }
 
+/// The NMEA 0183 checksum of a sentence's body (the bytes between `$` and `*`).
+pub fn checksum(body: &str) -> u8 {
+    body.bytes().fold(0u8, |x, b| x ^ b)
+}
+
+/// Pitch and roll as an NMEA 0183 transducer sentence, `$IIXDR,A,<pitch>,D,PTCH,A,<roll>,D,ROLL*hh`
+/// (type `A` angle, unit `D` degrees; the names OpenCPN's dashboard and Signal K read as
+/// attitude): pitch positive nose up, roll positive right side down, degrees with one decimal,
+/// ending in CR LF. A non-finite angle leaves its value field empty (NMEA's "no data").
+pub fn xdr_attitude(pitch_deg: f64, roll_deg: f64) -> String {
+    let field = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.1}")
+        } else {
+            String::new()
+        }
+    };
+    let body = format!(
+        "IIXDR,A,{},D,PTCH,A,{},D,ROLL",
+        field(pitch_deg),
+        field(roll_deg)
+    );
+    format!("${body}*{:02X}\r\n", checksum(&body))
+}
+
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_attitude_sentence_parses_back_with_its_checksum() {
+        let s = xdr_attitude(-3.26, 12.04);
+        assert_eq!(
+            s,
+            "$IIXDR,A,-3.3,D,PTCH,A,12.0,D,ROLL*hh\r\n".replace(
+                "hh",
+                &format!("{:02X}", checksum("IIXDR,A,-3.3,D,PTCH,A,12.0,D,ROLL"))
+            )
+        );
+        let line = s.trim_end();
+        let (body, sum) = line[1..].rsplit_once('*').unwrap();
+        assert_eq!(u8::from_str_radix(sum, 16).unwrap(), checksum(body));
+        let f: Vec<&str> = body.split(',').collect();
+        assert_eq!(
+            (f[0], f[1], f[3], f[4], f[5], f[7], f[8]),
+            ("IIXDR", "A", "D", "PTCH", "A", "D", "ROLL")
+        );
+        assert_eq!(
+            (f[2].parse::<f64>().unwrap(), f[6].parse::<f64>().unwrap()),
+            (-3.3, 12.0)
+        );
+        // An unknown angle is an empty field, still a valid sentence.
+        assert!(xdr_attitude(f64::NAN, 1.0).starts_with("$IIXDR,A,,D,PTCH,A,1.0,D,ROLL*"));
+        // Every sentence fits NMEA's 82 characters.
+        assert!(xdr_attitude(-179.95, -179.95).len() <= 82);
+    }
     use super::*;
     use proptest::prelude::*;
 

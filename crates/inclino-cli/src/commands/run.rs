@@ -29,6 +29,9 @@ use inclino_instrument::truth_score::TruthScore;
 
 use super::CalibrationOption;
 use crate::filter_choice::FilterOptions;
+use crate::live_view::ViewAction;
+use inclino_core::tilt_alarm::TiltAlarmParams;
+use inclino_live::cab::{Cab, CabOptions};
 use inclino_runner::log_run::SampleFeed;
 
 /// Arguments of `inclino run`.
@@ -91,6 +94,37 @@ pub struct RunArgs {
     /// Baud rate of the GNSS receiver's line.
     #[arg(long, default_value_t = 9600, value_name = "BAUD")]
     pub gnss_baud: u32,
+    /// Serve the cab display (a phone-sized page, live) on this address; `--web` alone:
+    /// 127.0.0.1:8080. Other devices reach it only at an address you name (0.0.0.0:8080 for a
+    /// phone on the Raspberry Pi's Wi-Fi); the buttons need the token printed at start.
+    #[arg(long, num_args = 0..=1, default_missing_value = "127.0.0.1:8080", value_name = "ADDR")]
+    pub web: Option<String>,
+    /// Tilt alarm: the roll warning threshold, ° (counted with the 1σ; see docs/hardware.md).
+    #[arg(long, value_name = "DEG")]
+    pub alarm_roll_deg: Option<f64>,
+    /// Tilt alarm: the pitch warning threshold, °.
+    #[arg(long, value_name = "DEG")]
+    pub alarm_pitch_deg: Option<f64>,
+    /// How long the angle must stay over a threshold before the alarm sounds, s.
+    #[arg(long, default_value_t = 0.5, value_name = "S")]
+    pub alarm_hold_s: f64,
+    /// How far below the threshold the angle must come back to clear the alarm, °.
+    #[arg(long, default_value_t = 2.0, value_name = "DEG")]
+    pub alarm_hysteresis_deg: f64,
+    /// A pin of the Firmata board driven high while the alarm sounds (a buzzer or an LED).
+    #[arg(long, value_name = "PIN")]
+    pub alarm_pin: Option<u8>,
+    /// Live JSON lines (time, roll, pitch, 1σ, flags, alarm): `udp://HOST:PORT` or a serial
+    /// port (repeatable).
+    #[arg(long = "out", value_name = "URL")]
+    pub json_out: Vec<String>,
+    /// Live NMEA 0183 `XDR` pitch and roll (OpenCPN, Signal K): `udp://HOST:PORT` or a serial
+    /// port, `PATH[@BAUD]` (4800 by default) (repeatable).
+    #[arg(long = "nmea-out", value_name = "URL")]
+    pub nmea_out: Vec<String>,
+    /// Messages a second on each `--out` and `--nmea-out`, Hz.
+    #[arg(long, default_value_t = 10.0, value_name = "HZ")]
+    pub out_rate: f64,
     #[command(flatten)]
     pub dial: super::dial_face::DialOptions,
     #[command(flatten)]
@@ -177,6 +211,34 @@ fn servo_out<'a>(
 }
 
 /// The options that no source can make sense of, refused before anything is opened.
+/// The cab's outputs: the web display (its address and token printed), the alarm, the live
+/// outputs.
+fn open_cab(args: &RunArgs) -> Result<Cab> {
+    let cab = Cab::open(&CabOptions {
+        web: args.web.clone(),
+        alarm: TiltAlarmParams {
+            roll_deg: args.alarm_roll_deg.unwrap_or(f64::INFINITY),
+            pitch_deg: args.alarm_pitch_deg.unwrap_or(f64::INFINITY),
+            hysteresis_deg: args.alarm_hysteresis_deg,
+            hold_s: args.alarm_hold_s,
+            ..Default::default()
+        },
+        json_out: args.json_out.clone(),
+        nmea_out: args.nmea_out.clone(),
+        out_rate_hz: args.out_rate,
+        ..Default::default()
+    })?;
+    if let Some(w) = cab.web() {
+        eprintln!(
+            "cab display: http://{}/  (buttons: http://{}/?token={})",
+            w.local_addr(),
+            w.local_addr(),
+            w.token()
+        );
+    }
+    Ok(cab)
+}
+
 fn check_args(args: &RunArgs) -> Result<()> {
     // The live log is written in place (what a power cut leaves must be readable), but never
     // over an input.
@@ -199,6 +261,43 @@ fn check_args(args: &RunArgs) -> Result<()> {
         if !(d.is_finite() && d > 0.0) {
             bail!("--duration must be a positive number of seconds, got {d}");
         }
+    }
+    for (name, v) in [
+        ("--alarm-roll-deg", args.alarm_roll_deg),
+        ("--alarm-pitch-deg", args.alarm_pitch_deg),
+    ] {
+        if let Some(v) = v {
+            if !(v > 0.0 && v <= 90.0) {
+                bail!("{name} must be a threshold between 0 and 90°, got {v}");
+            }
+        }
+    }
+    if !(args.alarm_hold_s.is_finite() && args.alarm_hold_s >= 0.0) {
+        bail!(
+            "--alarm-hold-s must be 0 or more seconds, got {}",
+            args.alarm_hold_s
+        );
+    }
+    if !(args.alarm_hysteresis_deg.is_finite() && args.alarm_hysteresis_deg >= 0.0) {
+        bail!(
+            "--alarm-hysteresis-deg must be 0 or more degrees, got {}",
+            args.alarm_hysteresis_deg
+        );
+    }
+    if args.alarm_pin.is_some() && args.port.is_none() {
+        bail!("--alarm-pin drives a pin of the Firmata board: give the board with --port");
+    }
+    if let Some(pin) = args.alarm_pin {
+        if pin == args.pitch_pin || pin == args.roll_pin {
+            bail!(
+                "--alarm-pin {pin} is a servo's pin: choose another (the dials use D{} and D{})",
+                args.pitch_pin,
+                args.roll_pin
+            );
+        }
+    }
+    if args.alarm_pin.is_some() && args.alarm_roll_deg.is_none() && args.alarm_pitch_deg.is_none() {
+        bail!("--alarm-pin needs a threshold: --alarm-roll-deg and/or --alarm-pitch-deg");
     }
     if args.filter.offline {
         bail!(
@@ -370,6 +469,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
             )?;
         }
     }
+    let mut cab = open_cab(args)?;
+    if let (Some(pin), Some(out)) = (args.alarm_pin, src.digital_out()) {
+        out.attach_output(pin)?;
+    }
     let lines = args.no_tui || !std::io::stdout().is_terminal();
     let mut view = if lines {
         None
@@ -384,6 +487,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let src_name = src.name();
     let mut last_flush = Instant::now();
     let mut tally = Tally::default();
+    let mut bell_at_s = f64::NEG_INFINITY;
     let result = (|| -> Result<()> {
         while let Some(r) = src.next(&stop)? {
             if stop.load(Ordering::Relaxed) {
@@ -409,8 +513,40 @@ pub fn run(args: &RunArgs) -> Result<()> {
             let q = filter.attitude();
             let e = EulerZyx::from_quaternion(&q);
             let st = filter.status();
-            let (pp, pm) = pitch_dial.update(e.pitch_rad, dt);
-            let (rp, rm) = roll_dial.update(e.roll_rad, dt);
+            rate_window.push_back(r.t_s);
+            while rate_window.front().is_some_and(|&t0| r.t_s - t0 > 1.0) {
+                rate_window.pop_front();
+            }
+            let span = rate_window.back().copied().unwrap_or(0.0)
+                - rate_window.front().copied().unwrap_or(0.0);
+            let rate_hz = if span > 0.0 {
+                (rate_window.len() - 1) as f64 / span
+            } else {
+                0.0
+            };
+            // The cab: the "level here" zero, the peaks, the alarm and the live outputs.
+            let shown = cab.update(
+                r.t_s,
+                dt,
+                e.roll_rad.to_degrees(),
+                e.pitch_rad.to_degrees(),
+                &st,
+                rate_hz,
+                tally.gaps,
+                &src_name,
+            );
+            if shown.alarm_changed {
+                if let (Some(pin), Some(out)) = (args.alarm_pin, src.digital_out()) {
+                    out.write_pin(pin, shown.alarm)?;
+                }
+            }
+            if shown.alarm && (shown.alarm_changed || r.t_s - bell_at_s >= 2.0) {
+                // The terminal bell, every 2 s while the alarm sounds.
+                eprint!("\x07");
+                bell_at_s = r.t_s;
+            }
+            let (pp, pm) = pitch_dial.update(shown.pitch_deg.to_radians(), dt);
+            let (rp, rm) = roll_dial.update(shown.roll_deg.to_radians(), dt);
             if let Some(servos) = servo_out(&mut pwm, src.as_mut()) {
                 if pm {
                     servos.write_us(args.pitch_pin, dial_params.pulse_us(pp).round() as u16)?;
@@ -457,24 +593,17 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     last_flush = Instant::now();
                 }
             }
-            rate_window.push_back(r.t_s);
-            while rate_window.front().is_some_and(|&t0| r.t_s - t0 > 1.0) {
-                rate_window.pop_front();
-            }
             if let Some(v) = view.as_mut() {
-                let span = rate_window.back().copied().unwrap_or(0.0)
-                    - rate_window.front().copied().unwrap_or(0.0);
+                let peaks = cab.peaks();
                 let state = crate::live_view::ViewState {
                     source: &src_name,
-                    pitch_deg: e.pitch_rad.to_degrees(),
-                    roll_deg: e.roll_rad.to_degrees(),
+                    pitch_deg: shown.pitch_deg,
+                    roll_deg: shown.roll_deg,
                     pitch_pointer: pp,
                     roll_pointer: rp,
-                    rate_hz: if span > 0.0 {
-                        (rate_window.len() - 1) as f64 / span
-                    } else {
-                        0.0
-                    },
+                    rate_hz,
+                    alarm: shown.alarm,
+                    peaks_deg: (peaks.roll_deg, peaks.pitch_deg),
                     initialising: st.initialising,
                     at_rest: st.at_rest,
                     accel_rejected: st.accel_rejected,
@@ -485,8 +614,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
                     t_s: r.t_s,
                     speed_estimate_m_s: filter.speed_aided().and_then(|s| s.speed_estimate_m_s()),
                 };
-                if v.frame(&state)? {
-                    break;
+                match v.frame(&state)? {
+                    ViewAction::Quit => break,
+                    ViewAction::LevelHere => cab.level_here(),
+                    ViewAction::ResetPeaks => cab.reset_peaks(),
+                    ViewAction::None => {}
                 }
             }
             if lines {
@@ -495,12 +627,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 // closed, not cut.
                 let written = writeln!(
                     std::io::stdout(),
-                    "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}{}",
+                    "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}{}{}",
                     r.t_s,
-                    e.roll_rad.to_degrees(),
-                    e.pitch_rad.to_degrees(),
+                    shown.roll_deg,
+                    shown.pitch_deg,
                     pp,
                     rp,
+                    if shown.alarm { " ALARM" } else { "" },
                     if st.at_rest { " rest" } else { "" },
                     if st.accel_rejected {
                         " acc-rejected"
@@ -535,5 +668,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
         anyhow::bail!("{src_name}: no data rows (the file has a header only)");
     }
     tally.report(&src_name, gnss.as_ref().map(|(g, p)| (g, *p)));
+    for line in cab.reports() {
+        eprintln!("{line}");
+    }
     result
 }

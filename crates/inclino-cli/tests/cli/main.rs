@@ -47,6 +47,7 @@ fn stderr_of(a: &assert_cmd::assert::Assert) -> String {
 }
 
 mod allan;
+mod cab;
 mod calibrate;
 mod coning;
 mod demo;

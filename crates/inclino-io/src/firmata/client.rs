@@ -232,7 +232,12 @@ impl<P: Read + Write> FirmataClient<P> {
         })
     }
 
-    /// Set a pin's mode.
+    /// Drive an output pin high or low (SET_DIGITAL_PIN_VALUE).
+    pub fn digital_write(&mut self, pin: u8, high: bool) -> io::Result<()> {
+        self.send(&Message::SetDigitalPinValue { pin, high })
+    }
+
+    /// Set a pin's mode (SET_PIN_MODE).
     pub fn set_pin_mode(&mut self, pin: u8, mode: PinMode) -> io::Result<()> {
         self.send(&Message::SetPinMode { pin, mode })
     }

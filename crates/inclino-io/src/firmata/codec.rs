@@ -101,6 +101,13 @@ pub enum Message {
         /// Mode.
         mode: PinMode,
     },
+    /// SET_DIGITAL_PIN_VALUE: drive one output pin high or low.
+    SetDigitalPinValue {
+        /// Pin.
+        pin: u8,
+        /// High.
+        high: bool,
+    },
     /// SERVO_CONFIG: attach a servo with pulse limits.
     ServoConfig {
         /// Pin.
@@ -204,6 +211,9 @@ impl Message {
                 out.push(END_SYSEX);
             }
             Message::SetPinMode { pin, mode } => out.extend([0xF4, pin & 0x7F, mode.code()]),
+            Message::SetDigitalPinValue { pin, high } => {
+                out.extend([0xF5, pin & 0x7F, u8::from(*high)])
+            }
             Message::ServoConfig {
                 pin,
                 min_us,
@@ -445,6 +455,10 @@ impl Parser {
                 pin: d[0],
                 mode: PinMode::from_code(d[1]),
             },
+            0xF5 => Message::SetDigitalPinValue {
+                pin: d[0],
+                high: d[1] != 0,
+            },
             c if (0xE0..=0xEF).contains(&c) => Message::Analog {
                 pin: c & 0x0F,
                 value: u14(d[0], d[1]),
@@ -627,6 +641,8 @@ mod tests {
                     pin,
                     mode: PinMode::from_code(m)
                 }),
+            (b7.clone(), any::<bool>())
+                .prop_map(|(pin, high)| Message::SetDigitalPinValue { pin, high }),
             (b7.clone(), u14.clone(), u14.clone()).prop_map(|(pin, min_us, max_us)| {
                 Message::ServoConfig {
                     pin,
@@ -694,7 +710,7 @@ mod tests {
     proptest! {
         #[test]
         fn every_message_round_trips(m in message()) {
-            let role = match m { Message::FirmwareQuery | Message::SetPinMode { .. } | Message::ServoConfig { .. } | Message::I2cConfig { .. } | Message::I2cRequest { .. } | Message::SamplingInterval { .. } => Role::FromHost, _ => Role::FromBoard };
+            let role = match m { Message::FirmwareQuery | Message::SetPinMode { .. } | Message::SetDigitalPinValue { .. } | Message::ServoConfig { .. } | Message::I2cConfig { .. } | Message::I2cRequest { .. } | Message::SamplingInterval { .. } => Role::FromHost, _ => Role::FromBoard };
             let mut p = Parser::new(role);
             let got = p.push_all(&m.to_bytes());
             prop_assert_eq!(got, vec![m]);
