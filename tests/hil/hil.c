@@ -107,6 +107,11 @@ static void pin_hook(struct avr_irq_t *irq, uint32_t value, void *param) {
     }
 }
 
+/* D8 (PB0), the tilt alarm's pin: every change of level. */
+static void alarm_pin_hook(struct avr_irq_t *irq, uint32_t value, void *param) {
+    printf("pin 8 %.6f %u\n", sim_time(), value ? 1u : 0u);
+}
+
 static struct timespec wall0;
 static double sim0;
 static avr_cycle_count_t throttle(struct avr_t *a, avr_cycle_count_t when, void *param) {
@@ -184,6 +189,7 @@ int main(int argc, char **argv) {
     avr_connect_irq(twi_irqs + TWI_IRQ_INPUT, avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT));
     avr_connect_irq(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT), twi_irqs + TWI_IRQ_OUTPUT);
 
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 0), alarm_pin_hook, NULL);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 1), pin_hook, (void *)(intptr_t)0);
     avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), 2), pin_hook, (void *)(intptr_t)1);
 

@@ -266,6 +266,11 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
             "--no-tui",
             "--duration",
             "20",
+            // The coning pitches the board by ±15°: past the alarm's 10° twice a cycle.
+            "--alarm-pitch-deg",
+            "10",
+            "--alarm-pin",
+            "8",
             "--log",
         ])
         .arg(&log)
@@ -381,6 +386,47 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         checked += 1;
     }
     assert!(checked > 500, "only {checked} pulses checked");
+    // 5. The alarm's pin (D8) goes high where the pitch with its 1σ has reached 10° for the
+    //    hold time, and low again where it fell below 10° − 2° of hysteresis.
+    let edges: Vec<(f64, bool)> = all
+        .iter()
+        .filter_map(|l| {
+            l.strip_prefix("pin 8 ").map(|r| {
+                let v: Vec<&str> = r.split(' ').collect();
+                (v[0].parse().unwrap(), v[1] == "1")
+            })
+        })
+        .collect();
+    let reach = |r: &Vec<f64>| r[13].abs() + r[18];
+    let latched = &latches;
+    let near = |t: f64| {
+        rows.iter()
+            .enumerate()
+            .filter(move |(k, _)| latched[*k].0 <= t && latched[*k].0 >= t - 1.0)
+            .map(|(_, r)| r)
+    };
+    let (rises, falls) = (
+        edges.iter().filter(|e| e.1).count(),
+        edges.iter().filter(|e| !e.1).count(),
+    );
+    assert!(
+        rises >= 2 && falls >= 2,
+        "alarm pin: {rises} rises, {falls} falls"
+    );
+    for &(t, high) in edges.iter().filter(|e| e.0 > latches[0].0) {
+        if high {
+            assert!(
+                near(t).any(|r| reach(r) >= 10.0),
+                "alarm pin high at {t:.3} s without the pitch past 10°"
+            );
+        } else {
+            assert!(
+                near(t).any(|r| reach(r) < 8.0),
+                "alarm pin low at {t:.3} s with the pitch still past 8°"
+            );
+        }
+    }
+    eprintln!("HIL: alarm pin {rises} rises, {falls} falls");
     let v = Vector3::new(rate, rms, checked as f64);
     eprintln!(
         "HIL: rate {:.1}/s, angle RMS {:.3}°, {} pulses within 1°",

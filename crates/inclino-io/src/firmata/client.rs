@@ -34,6 +34,8 @@ pub struct FirmataClient<P> {
     inbox: VecDeque<Message>,
     texts: Vec<String>,
     out: Vec<u8>,
+    /// The levels this client has written to each port's output pins.
+    port_levels: [u8; 16],
 }
 
 impl<P: Read + Write> FirmataClient<P> {
@@ -45,6 +47,7 @@ impl<P: Read + Write> FirmataClient<P> {
             inbox: VecDeque::new(),
             texts: Vec::new(),
             out: Vec::with_capacity(64),
+            port_levels: [0; 16],
         }
     }
 
@@ -232,9 +235,23 @@ impl<P: Read + Write> FirmataClient<P> {
         })
     }
 
-    /// Drive an output pin high or low (SET_DIGITAL_PIN_VALUE).
+    /// Drive an output pin high or low: a DIGITAL_MESSAGE for its port with the levels this
+    /// client wrote to the port's other pins (every StandardFirmata takes it; 2.4 ignores
+    /// SET_DIGITAL_PIN_VALUE). The firmware writes only the port's pins in OUTPUT mode, so a
+    /// servo on the same port is not touched.
     pub fn digital_write(&mut self, pin: u8, high: bool) -> io::Result<()> {
-        self.send(&Message::SetDigitalPinValue { pin, high })
+        let (port, bit) = (usize::from(pin / 8) & 0x0F, 1u8 << (pin % 8));
+        let levels = &mut self.port_levels[port];
+        if high {
+            *levels |= bit;
+        } else {
+            *levels &= !bit;
+        }
+        let value = *levels;
+        self.send(&Message::Digital {
+            port: port as u8,
+            value,
+        })
     }
 
     /// Set a pin's mode (SET_PIN_MODE).
@@ -419,5 +436,36 @@ mod tests {
         assert!(c.garbage_bytes() > 0);
         stop.store(true, std::sync::atomic::Ordering::Relaxed);
         h.join().unwrap().unwrap();
+    }
+
+    /// A port that keeps what is written to it.
+    struct Wire(Vec<u8>);
+    impl Read for Wire {
+        fn read(&mut self, _: &mut [u8]) -> io::Result<usize> {
+            Ok(0)
+        }
+    }
+    impl Write for Wire {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            self.0.extend_from_slice(b);
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_digital_write_sends_the_port_with_the_other_pins_written_before() {
+        let mut c = FirmataClient::new(Wire(Vec::new()));
+        c.digital_write(8, true).unwrap();
+        c.digital_write(13, true).unwrap();
+        c.digital_write(8, false).unwrap();
+        c.digital_write(2, true).unwrap();
+        // DIGITAL_MESSAGE: 0x90 | port, bits 0–6, bit 7.
+        assert_eq!(
+            c.port_mut().0,
+            [0x91, 0x01, 0x00, 0x91, 0x21, 0x00, 0x91, 0x20, 0x00, 0x90, 0x04, 0x00]
+        );
     }
 }
