@@ -98,6 +98,15 @@ impl Mount {
         ImuSample::new(c * s.gyro_rad_s, c * s.accel_m_s2)
     }
 
+    /// The mount that makes the vehicle level where it now shows roll `roll_rad` and pitch
+    /// `pitch_rad` through this mount ("level here"): the vehicle frame turned by that tilt,
+    /// `C_vehicle'_from_sensor = R_y(pitch) R_x(roll) C_vehicle_from_sensor` (the heading is not
+    /// a tilt and is left as it is).
+    pub fn levelled_at(&self, roll_rad: f64, pitch_rad: f64) -> Self {
+        let tilt = EulerZyx::new(roll_rad, pitch_rad, 0.0).to_dcm();
+        Self::from_angles(EulerZyx::from_dcm(&(tilt * self.c_vehicle_from_sensor)))
+    }
+
     /// The same mount with another yaw, rad (levelling cannot see the yaw).
     pub fn with_yaw(&self, yaw_rad: f64) -> Self {
         Self::from_angles(EulerZyx::new(
@@ -207,5 +216,23 @@ mod tests {
             let tilt = libm::acos(up_in_body(&slope).z.min(1.0));
             prop_assert!((l.ground_slope_rad.unwrap() - tilt).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn levelled_here_the_same_gravity_reads_level() {
+        // A bracket already in the profile, and the vehicle parked showing 3° of roll and −2° of
+        // pitch through it: levelled there, the same gravity reads level.
+        let old = Mount::from_degrees(1.0, 4.0, 10.0);
+        let c_level_from_vehicle =
+            EulerZyx::new(3f64.to_radians(), -2f64.to_radians(), 0.7).to_dcm();
+        let g_level = Vector3::new(0.0, 0.0, 9.81);
+        let f_sensor =
+            old.c_vehicle_from_sensor().transpose() * c_level_from_vehicle.transpose() * g_level;
+        let new = old.levelled_at(3f64.to_radians(), -2f64.to_radians());
+        let f_vehicle = new.c_vehicle_from_sensor() * f_sensor;
+        assert!((f_vehicle - g_level).norm() < 1e-9, "{f_vehicle}");
+        // Level already: nothing changes.
+        let same = old.levelled_at(0.0, 0.0);
+        assert!((same.c_vehicle_from_sensor() - old.c_vehicle_from_sensor()).norm() < 1e-12);
     }
 }

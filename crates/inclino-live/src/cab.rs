@@ -62,6 +62,7 @@ pub struct Cab {
     zero_deg: (f64, f64),
     last_raw_deg: (f64, f64),
     was_on: bool,
+    levelled: Option<(f64, f64)>,
 }
 
 impl Cab {
@@ -86,6 +87,7 @@ impl Cab {
             zero_deg: (0.0, 0.0),
             last_raw_deg: (0.0, 0.0),
             was_on: false,
+            levelled: None,
         })
     }
 
@@ -112,7 +114,14 @@ impl Cab {
     /// Take the last estimate as level (the peaks start again from there).
     pub fn level_here(&mut self) {
         self.zero_deg = self.last_raw_deg;
+        self.levelled = Some(self.zero_deg);
         self.peaks.reset();
+    }
+
+    /// The zero (roll, pitch, °, in the filter's own angles) if "level here" was taken since the
+    /// last call: what a front end saves into the profile's `[mount]`.
+    pub fn take_levelled(&mut self) -> Option<(f64, f64)> {
+        self.levelled.take()
     }
 
     /// Forget the peaks.
@@ -221,6 +230,8 @@ mod tests {
         cab.level_here();
         let f = cab.update(0.01, 0.01, 3.0, -1.0, &st, 100.0, 0, "sim");
         assert_eq!((f.roll_deg, f.pitch_deg), (0.0, 0.0));
+        assert_eq!(cab.take_levelled(), Some((3.0, -1.0)));
+        assert_eq!(cab.take_levelled(), None);
         // 12° raw is 9° from the zero, +0.2° σ: under 10°, no alarm.
         for i in 0..100 {
             assert!(

@@ -122,6 +122,11 @@ pub struct RunArgs {
     /// port, `PATH[@BAUD]` (4800 by default) (repeatable).
     #[arg(long = "nmea-out", value_name = "URL")]
     pub nmea_out: Vec<String>,
+    /// Save each "level here" (the page's button, `l` in the live view) into this calibration
+    /// profile's `[mount]` (the `--calibration` profile with its mount levelled there; it may be
+    /// the same file), so the next run starts level.
+    #[arg(long, value_name = "FILE.toml")]
+    pub save_level: Option<PathBuf>,
     /// Messages a second on each `--out` and `--nmea-out`, Hz.
     #[arg(long, default_value_t = 10.0, value_name = "HZ")]
     pub out_rate: f64,
@@ -211,6 +216,40 @@ fn servo_out<'a>(
 }
 
 /// The options that no source can make sense of, refused before anything is opened.
+/// Write `calibration` with its mount levelled where the filter showed `roll0_deg`,
+/// `pitch0_deg` into `path`; a failure is reported, never the end of the run.
+fn save_level(
+    path: &std::path::Path,
+    calibration: &inclino_core::Calibration,
+    roll0_deg: f64,
+    pitch0_deg: f64,
+) {
+    let mount = calibration
+        .mount
+        .levelled_at(roll0_deg.to_radians(), pitch0_deg.to_radians());
+    let levelled = inclino_core::Calibration {
+        mount,
+        ..*calibration
+    };
+    let body = format!(
+        "# inclino run: levelled here (the filter showed roll {roll0_deg:+.2}°, pitch {pitch0_deg:+.2}°)\n{}",
+        inclino_io::profile::ProfileFile::from_calibration(&levelled).to_toml()
+    );
+    match inclino_io::output_file::write_file(path, body) {
+        Ok(()) => {
+            let a = mount.angles();
+            eprintln!(
+                "level here: the mount (roll {:+.2}°, pitch {:+.2}°, yaw {:+.2}°) saved into {}",
+                a.roll_rad.to_degrees(),
+                a.pitch_rad.to_degrees(),
+                a.yaw_rad.to_degrees(),
+                path.display()
+            );
+        }
+        Err(e) => eprintln!("level here: cannot save into {}: {e:#}", path.display()),
+    }
+}
+
 /// The cab's outputs: the web display (its address and token printed), the alarm, the live
 /// outputs.
 fn open_cab(args: &RunArgs) -> Result<Cab> {
@@ -283,6 +322,15 @@ fn check_args(args: &RunArgs) -> Result<()> {
             "--alarm-hysteresis-deg must be 0 or more degrees, got {}",
             args.alarm_hysteresis_deg
         );
+    }
+    if let Some(out) = &args.save_level {
+        let inputs = args
+            .replay
+            .iter()
+            .map(PathBuf::as_path)
+            .chain(args.log.as_deref())
+            .chain(args.filter.filter_config.as_deref());
+        inclino_io::output_file::refuse_if_input(out, inputs)?;
     }
     if args.alarm_pin.is_some() && args.port.is_none() {
         bail!("--alarm-pin drives a pin of the Firmata board: give the board with --port");
@@ -649,6 +697,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 if written.is_err() {
                     break;
                 }
+            }
+            if let (Some((roll0, pitch0)), Some(path)) = (cab.take_levelled(), &args.save_level) {
+                save_level(path, &calibration, roll0, pitch0);
             }
             if let Some(d) = args.duration {
                 if r.t_s - tally.t_first.unwrap_or(r.t_s) >= d {

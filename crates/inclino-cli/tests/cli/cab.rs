@@ -9,6 +9,12 @@ use std::time::Duration;
 
 /// Start `run` with `args` and the web display on a free port: the child and the address.
 fn start_run(args: &[&str]) -> (Child, String) {
+    let (child, addr, _) = start_run_with_token(args);
+    (child, addr)
+}
+
+/// [`start_run`], and the token `run` printed.
+fn start_run_with_token(args: &[&str]) -> (Child, String, String) {
     let mut child = Process::new(assert_cmd::cargo::cargo_bin("inclino"))
         .arg("run")
         .args(args)
@@ -31,11 +37,18 @@ fn start_run(args: &[&str]) -> (Child, String) {
         .next()
         .unwrap()
         .to_string();
+    let token = line
+        .split("?token=")
+        .nth(1)
+        .unwrap()
+        .trim_end()
+        .trim_end_matches(')')
+        .to_string();
     // Keep draining stderr so the child never blocks on it.
     std::thread::spawn(move || {
         let _ = std::io::copy(&mut err, &mut std::io::sink());
     });
-    (child, addr)
+    (child, addr, token)
 }
 
 /// The log's roll and pitch by time stamp.
@@ -179,8 +192,28 @@ fn the_stream_and_the_outputs_say_what_the_log_says_and_the_alarm_follows_the_ru
 }
 
 #[test]
-fn the_buttons_need_the_token_and_level_here_zeroes_the_display() {
-    let (mut child, addr) = start_run(&["--sim", "static", "--speed", "4", "--duration", "12"]);
+fn the_buttons_need_the_token_and_level_here_is_saved_into_the_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    let saved = dir.path().join("car.toml");
+    // A sensor standing still, tilted by 5° of roll and −3° of pitch, for 30 s.
+    let (roll, pitch) = (5f64.to_radians(), -3f64.to_radians());
+    let g = [
+        -9.81 * pitch.sin(),
+        9.81 * roll.sin() * pitch.cos(),
+        9.81 * roll.cos() * pitch.cos(),
+    ];
+    let log = static_log(3000, |_, t| {
+        Some(format!("{t},0,0,0,{},{},{},1,0,0,0", g[0], g[1], g[2]))
+    });
+    let still = write_tmp(&dir, "still.csv", &log);
+    let (mut child, addr, token) = start_run_with_token(&[
+        "--replay",
+        still.to_str().unwrap(),
+        "--speed",
+        "1",
+        "--save-level",
+        saved.to_str().unwrap(),
+    ]);
     let request = |req: &str| {
         let mut s = TcpStream::connect(&addr).unwrap();
         s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
@@ -189,11 +222,71 @@ fn the_buttons_need_the_token_and_level_here_zeroes_the_display() {
         let _ = s.read_to_string(&mut out);
         out
     };
-    std::thread::sleep(Duration::from_secs(1));
+    std::thread::sleep(Duration::from_secs(3));
     assert!(request("POST /api/level HTTP/1.1\r\n\r\n").starts_with("HTTP/1.1 403"));
     let page = request("GET /?token=x HTTP/1.1\r\n\r\n");
     assert!(page.contains("level here"));
+    let state = |r: String| -> serde_json::Value {
+        serde_json::from_str(r.split("\r\n\r\n").nth(1).unwrap()).unwrap()
+    };
+    let before = state(request("GET /api/state HTTP/1.1\r\n\r\n"));
+    let ok = request(&format!("POST /api/level?token={token} HTTP/1.1\r\n\r\n"));
+    assert!(ok.starts_with("HTTP/1.1 200"), "{ok}");
+    std::thread::sleep(Duration::from_millis(500));
+    let after = state(request("GET /api/state HTTP/1.1\r\n\r\n"));
     let _ = child.kill();
+    let _ = child.wait();
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    // The display reads level from there…
+    assert!(
+        (f(&before, "roll_deg") - 5.0).abs() < 0.2 && (f(&before, "pitch_deg") + 3.0).abs() < 0.2,
+        "{before}"
+    );
+    assert!(
+        f(&after, "roll_deg").abs() < 0.1 && f(&after, "pitch_deg").abs() < 0.1,
+        "{after}"
+    );
+    // …and the profile's [mount] holds that tilt, so the next run starts level.
+    let text = std::fs::read_to_string(&saved).expect("the profile is saved");
+    let mount: toml::Value = toml::from_str(&text).unwrap();
+    let m = &mount["mount"];
+    let deg = |k: &str| m[k].as_float().unwrap();
+    assert!(
+        (deg("roll_deg") - f(&before, "roll_deg")).abs() < 0.2,
+        "{text} vs {before}"
+    );
+    assert!(
+        (deg("pitch_deg") - f(&before, "pitch_deg")).abs() < 0.2,
+        "{text} vs {before}"
+    );
+    // Replayed through the saved profile, the same sensor reads level.
+    let out = dir.path().join("levelled.csv");
+    inclino()
+        .args([
+            "replay",
+            still.to_str().unwrap(),
+            "--calibration",
+            saved.to_str().unwrap(),
+            "-o",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    assert!(
+        last[col("roll_deg")].abs() < 0.2 && last[col("pitch_deg")].abs() < 0.2,
+        "{:?}",
+        last
+    );
 }
 
 /// The browser, or `None` (the test then says how to run it) unless `.ci/run` requires it.
