@@ -11,6 +11,8 @@ pub mod firmata;
 pub mod fixed_decimal;
 pub mod gnss_serial;
 #[cfg(target_os = "linux")]
+pub mod gpio_line;
+#[cfg(target_os = "linux")]
 pub mod i2c_dev;
 pub mod log_csv;
 pub mod log_writer;

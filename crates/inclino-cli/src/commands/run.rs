@@ -114,6 +114,10 @@ pub struct RunArgs {
     /// A pin of the Firmata board driven high while the alarm sounds (a buzzer or an LED).
     #[arg(long, value_name = "PIN")]
     pub alarm_pin: Option<u8>,
+    /// A Linux GPIO line driven high while the alarm sounds, `CHIP:LINE` (a Raspberry Pi 4:
+    /// `/dev/gpiochip0:17` for GPIO17, pin 11; a Pi 5: `/dev/gpiochip4:17`).
+    #[arg(long, value_name = "CHIP:LINE")]
+    pub alarm_gpio: Option<String>,
     /// Live JSON lines (time, roll, pitch, 1σ, flags, alarm): `udp://HOST:PORT` or a serial
     /// port (repeatable).
     #[arg(long = "out", value_name = "URL")]
@@ -216,6 +220,48 @@ fn servo_out<'a>(
 }
 
 /// The options that no source can make sense of, refused before anything is opened.
+/// The alarm's Linux GPIO line (`--alarm-gpio`), if any.
+struct AlarmGpio {
+    #[cfg(target_os = "linux")]
+    line: Option<inclino_io::gpio_line::GpioOutput>,
+}
+
+impl AlarmGpio {
+    /// Drive it; a failure is reported, never the end of the run (the dials go on).
+    fn set(&self, high: bool) {
+        #[cfg(target_os = "linux")]
+        if let Some(line) = &self.line {
+            if let Err(e) = line.set(high) {
+                eprintln!("alarm: {e}");
+            }
+        }
+        #[cfg(not(target_os = "linux"))]
+        let _ = high;
+    }
+}
+
+fn open_alarm_gpio(args: &RunArgs) -> Result<AlarmGpio> {
+    #[cfg(target_os = "linux")]
+    {
+        let line = match &args.alarm_gpio {
+            Some(spec) => {
+                let spec =
+                    inclino_io::gpio_line::GpioSpec::parse(spec).map_err(anyhow::Error::msg)?;
+                Some(inclino_io::gpio_line::GpioOutput::open(&spec).map_err(anyhow::Error::msg)?)
+            }
+            None => None,
+        };
+        Ok(AlarmGpio { line })
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        if args.alarm_gpio.is_some() {
+            bail!("--alarm-gpio needs Linux's GPIO character device");
+        }
+        Ok(AlarmGpio {})
+    }
+}
+
 /// Write `calibration` with its mount levelled where the filter showed `roll0_deg`,
 /// `pitch0_deg` into `path`; a failure is reported, never the end of the run.
 fn save_level(
@@ -343,6 +389,10 @@ fn check_args(args: &RunArgs) -> Result<()> {
                 args.roll_pin
             );
         }
+    }
+    if args.alarm_gpio.is_some() && args.alarm_roll_deg.is_none() && args.alarm_pitch_deg.is_none()
+    {
+        bail!("--alarm-gpio needs a threshold: --alarm-roll-deg and/or --alarm-pitch-deg");
     }
     if args.alarm_pin.is_some() && args.alarm_roll_deg.is_none() && args.alarm_pitch_deg.is_none() {
         bail!("--alarm-pin needs a threshold: --alarm-roll-deg and/or --alarm-pitch-deg");
@@ -518,6 +568,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     }
     let mut cab = open_cab(args)?;
+    let alarm_gpio = open_alarm_gpio(args)?;
     if let (Some(pin), Some(out)) = (args.alarm_pin, src.digital_out()) {
         out.attach_output(pin)?;
     }
@@ -587,6 +638,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
                 if let (Some(pin), Some(out)) = (args.alarm_pin, src.digital_out()) {
                     out.write_pin(pin, shown.alarm)?;
                 }
+                alarm_gpio.set(shown.alarm);
             }
             if shown.alarm && (shown.alarm_changed || r.t_s - bell_at_s >= 2.0) {
                 // The terminal bell, every 2 s while the alarm sounds.

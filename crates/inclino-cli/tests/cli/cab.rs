@@ -442,3 +442,37 @@ fn the_page_in_a_browser_shows_the_logs_numbers_the_gauges_turn_and_the_alarm_sh
         colours.len()
     );
 }
+
+#[test]
+fn bad_cab_options_are_refused_before_the_run_with_what_to_do() {
+    let refused = |args: &[&str], says: &[&str]| {
+        let a = inclino()
+            .args(["run", "--sim", "vehicle", "--no-tui", "--duration", "1"])
+            .args(args)
+            .assert()
+            .failure();
+        let e = stderr_of(&a);
+        for s in says {
+            assert!(e.contains(s), "{args:?}: `{e}` does not say `{s}`");
+        }
+    };
+    refused(
+        &["--alarm-roll-deg", "95"],
+        &["--alarm-roll-deg", "0 and 90"],
+    );
+    refused(&["--alarm-pitch-deg", "nan"], &["--alarm-pitch-deg"]);
+    refused(&["--alarm-roll-deg", "20", "--alarm-pin", "8"], &["--port"]);
+    refused(&["--alarm-gpio", "17"], &["threshold"]);
+    refused(
+        &[
+            "--alarm-roll-deg",
+            "20",
+            "--alarm-gpio",
+            "/dev/no-gpiochip:17",
+        ],
+        &["/dev/no-gpiochip", "gpiochip"],
+    );
+    refused(&["--out", "tcp://x:1"], &["udp://HOST:PORT"]);
+    refused(&["--nmea-out", "/dev/no-such-tty"], &["/dev/no-such-tty"]);
+    refused(&["--web", "256.1.1.1:80"], &["web display", "256.1.1.1:80"]);
+}
