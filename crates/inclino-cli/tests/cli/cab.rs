@@ -365,6 +365,19 @@ fn the_page_in_a_browser_shows_the_logs_numbers_the_gauges_turn_and_the_alarm_sh
         ],
         &format!("{url}?token=x"),
     );
+    // The night theme (the phone's dark mode), in landscape.
+    let night = dir.path().join("night.png");
+    headless(
+        &browser,
+        &[
+            "--window-size=915,412",
+            "--force-dark-mode",
+            "--blink-settings=preferredColorScheme=0",
+            "--timeout=3000",
+            &format!("--screenshot={}", night.display()),
+        ],
+        &url,
+    );
     let _ = child.kill();
     let _ = child.wait();
     assert!(
@@ -424,22 +437,37 @@ fn the_page_in_a_browser_shows_the_logs_numbers_the_gauges_turn_and_the_alarm_sh
     if alarm_shown {
         assert!(row.1.abs() + row.3 >= 8.0, "alarm shown at {row:?}");
     }
-    // The screenshot draws the page: many colours, not a blank one.
-    let decoder = png::Decoder::new(std::fs::File::open(&shot).unwrap());
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let px = &buf[..info.buffer_size()];
-    let step = info.color_type.samples();
-    let mut colours: Vec<&[u8]> = px.chunks(step).collect();
-    colours.sort_unstable();
-    colours.dedup();
+    // The screenshots draw the page: many colours, not a blank one; the day theme light, the
+    // night theme dark.
+    let look = |path: &std::path::Path| -> (u32, u32, usize, f64) {
+        let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        let px = &buf[..info.buffer_size()];
+        let step = info.color_type.samples();
+        let mean = px
+            .chunks(step)
+            .map(|p| (f64::from(p[0]) + f64::from(p[1]) + f64::from(p[2])) / 3.0)
+            .sum::<f64>()
+            / (px.len() / step) as f64;
+        let mut colours: Vec<&[u8]> = px.chunks(step).collect();
+        colours.sort_unstable();
+        colours.dedup();
+        (info.width, info.height, colours.len(), mean)
+    };
+    let (w, h, colours, day_mean) = look(&shot);
     assert!(
-        info.width >= 400 && colours.len() > 50,
-        "{}×{}, {} colours",
-        info.width,
-        info.height,
-        colours.len()
+        w >= 400 && h > w && colours > 50,
+        "day: {w}×{h}, {colours} colours"
+    );
+    assert!(day_mean > 150.0, "the day theme is light: mean {day_mean}");
+    assert!(night.is_file(), "no night screenshot");
+    let (w, h, colours, night_mean) = look(&night);
+    assert!(w > h && colours > 50, "night: {w}×{h}, {colours} colours");
+    assert!(
+        night_mean < 80.0,
+        "the night theme is dark: mean {night_mean}"
     );
 }
 
