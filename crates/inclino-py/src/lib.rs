@@ -258,8 +258,9 @@ impl PyFilter {
 
     /// One sample: `gyr` (rad/s) and `acc` (m/s²) of 3 each; `dt` (s) since the last sample,
     /// default `1/rate_hz`, or its time stamp `t` (s) as a log has it; `speed` along body X, m/s,
-    /// for the filters that take one (`default`, `vehicle`).
-    #[pyo3(signature = (gyr, acc, dt = None, speed = None, t = None))]
+    /// for the filters that take one (`default`, `vehicle`); `temp_c` the sensor's die
+    /// temperature, °C, for the bias-estimating filters (and a calibration's thermal tables).
+    #[pyo3(signature = (gyr, acc, dt = None, speed = None, t = None, temp_c = None))]
     fn update(
         &mut self,
         gyr: PyReadonlyArray1<'_, f64>,
@@ -267,6 +268,7 @@ impl PyFilter {
         dt: Option<f64>,
         speed: Option<f64>,
         t: Option<f64>,
+        temp_c: Option<f64>,
     ) -> PyResult<()> {
         no_speed_input(
             &self.spec.name,
@@ -303,15 +305,17 @@ impl PyFilter {
         self.t_s = t;
         let g = Vector3::new(g[0], g[1], g[2]);
         let a = Vector3::new(a[0], a[1], a[2]);
-        self.feed.feed(t, &g, &a, speed, self.rows);
+        let temp_c = temp_c.filter(|c| !c.is_nan());
+        self.feed.feed_at(t, &g, &a, temp_c, speed, self.rows);
         Ok(())
     }
 
     /// Many samples in one call (the GIL released): `gyr`, `acc` of shape (N, 3); `t` (N,) time
-    /// stamps, s, default `i / rate_hz`; `speed` (N,) m/s, NaN where none. Returns a dict of
-    /// arrays: `quat` (N, 4), `roll_deg`, `pitch_deg`, `sigma_roll_deg`, `sigma_pitch_deg`,
-    /// `initialising`, `at_rest`, `accel_rejected`.
-    #[pyo3(signature = (gyr, acc, t = None, speed = None))]
+    /// stamps, s, default `i / rate_hz`; `speed` (N,) m/s, NaN where none; `temp_c` (N,) the die
+    /// temperature, °C, NaN where not read. Returns a dict of arrays: `quat` (N, 4), `roll_deg`,
+    /// `pitch_deg`, `sigma_roll_deg`, `sigma_pitch_deg`, `initialising`, `at_rest`,
+    /// `accel_rejected`.
+    #[pyo3(signature = (gyr, acc, t = None, speed = None, temp_c = None))]
     fn update_batch<'py>(
         &mut self,
         py: Python<'py>,
@@ -319,10 +323,12 @@ impl PyFilter {
         acc: &Bound<'py, PyAny>,
         t: Option<&Bound<'py, PyAny>>,
         speed: Option<&Bound<'py, PyAny>>,
+        temp_c: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let g = triads(gyr, "gyr")?;
         let a = triads(acc, "acc")?;
         let (t, speed) = (floats_1d(t, "t")?, floats_1d(speed, "speed")?);
+        let temp_c = floats_1d(temp_c, "temp_c")?;
         if g.len() != a.len() {
             return Err(value_error(format!(
                 "gyr and acc must have the same number of rows, got {} and {}",
@@ -345,6 +351,7 @@ impl PyFilter {
             }
         };
         let speed = column(speed, n, "speed")?;
+        let temp_c = column(temp_c, n, "temp_c")?;
         no_speed_input(
             &self.spec.name,
             self.feed.filter().speed_aided().is_some(),
@@ -356,7 +363,8 @@ impl PyFilter {
             let mut out = Outputs::with_capacity(n);
             for i in 0..n {
                 let v = speed.as_ref().map(|s| s[i]).filter(|v| !v.is_nan());
-                feed.feed(t[i], &g[i], &a[i], v, first_row + i as u64 + 1);
+                let c = temp_c.as_ref().map(|c| c[i]).filter(|c| !c.is_nan());
+                feed.feed_at(t[i], &g[i], &a[i], c, v, first_row + i as u64 + 1);
                 let f = feed.filter();
                 out.push(&f.attitude(), &f.status());
             }

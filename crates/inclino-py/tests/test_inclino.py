@@ -176,3 +176,21 @@ def test_a_calibration_profile_applies_the_seeds_model():
     assert np.array_equal(same_g, raw_g) and np.array_equal(same_a, raw_a)
     with pytest.raises(ValueError, match="no-such.toml"):
         inclino.Calibration.from_toml("no-such.toml")
+
+
+def test_the_die_temperature_reaches_the_filter_as_in_the_cli(tmp_path):
+    warm = tmp_path / "warm.csv"
+    cli("simulate", "static", "--duration", "120", "--temperature", "cold-start", "-o", warm)
+    log = inclino.read_log(warm)
+    header, want = cli_replay(warm, "--filter", "kalman", "--with-status")
+    told = inclino.Filter("kalman").update_batch(log["gyr"], log["acc"], t=log["t"], temp_c=log["temp_c"])
+    np.testing.assert_allclose(told["quat"], want[:, 1:5], rtol=0, atol=6e-11)
+    sigma = want[:, header.index("roll_sigma_deg")]
+    np.testing.assert_allclose(told["sigma_roll_deg"], sigma, rtol=0, atol=6e-9)
+    # Not told, the warming adds nothing to the bias's uncertainty.
+    untold = inclino.Filter("kalman").update_batch(log["gyr"], log["acc"], t=log["t"])
+    assert untold["sigma_roll_deg"][-1] < told["sigma_roll_deg"][-1]
+    f = inclino.Filter("kalman")
+    for i in range(len(log["t"])):
+        f.update(log["gyr"][i], log["acc"][i], t=log["t"][i], temp_c=log["temp_c"][i])
+    assert np.array_equal(f.quat(), told["quat"][-1])

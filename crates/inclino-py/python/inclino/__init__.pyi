@@ -30,6 +30,7 @@ class Filter:
         dt: Optional[float] = None,
         speed: Optional[float] = None,
         t: Optional[float] = None,
+        temp_c: Optional[float] = None,
     ) -> None: ...
     def update_batch(
         self,
@@ -37,6 +38,7 @@ class Filter:
         acc: Array,
         t: Optional[Array] = None,
         speed: Optional[Array] = None,
+        temp_c: Optional[Array] = None,
     ) -> dict[str, np.ndarray]: ...
     def quat(self) -> Array: ...
     def status(self) -> dict[str, Union[bool, float, None]]: ...
