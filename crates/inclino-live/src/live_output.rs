@@ -217,4 +217,38 @@ mod tests {
         }
         assert_eq!(o.sent() + o.errors(), 10);
     }
+
+    #[cfg(unix)]
+    #[test]
+    fn xdr_on_a_serial_line_arrives_whole_and_checks() {
+        use serialport::SerialPort;
+        use std::io::Read;
+        let (mut master, slave) = serialport::TTYPort::pair().unwrap();
+        master.set_timeout(Duration::from_secs(2)).unwrap();
+        let path = slave.name().unwrap();
+        let mut o = LiveOutput::open(&format!("{path}@4800"), OutputFormat::NmeaXdr, 10.0).unwrap();
+        for i in 0..3 {
+            o.send(&snap(f64::from(i) * 0.1, 2.5, -1.25));
+        }
+        assert_eq!(o.sent(), 3);
+        let mut got = Vec::new();
+        let mut buf = [0u8; 256];
+        while got.iter().filter(|&&b| b == b'\n').count() < 3 {
+            let n = master.read(&mut buf).unwrap();
+            got.extend_from_slice(&buf[..n]);
+        }
+        let text = String::from_utf8(got).unwrap();
+        for line in text.lines() {
+            let (body, sum) = line.trim_end()[1..].rsplit_once('*').unwrap();
+            assert_eq!(
+                u8::from_str_radix(sum, 16).unwrap(),
+                inclino_io::nmea::checksum(body)
+            );
+            assert!(
+                body.starts_with("IIXDR,A,-1.2,D,PTCH,A,2.5,D,ROLL"),
+                "{body}"
+            );
+        }
+        drop(slave);
+    }
 }
