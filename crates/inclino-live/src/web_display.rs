@@ -28,6 +28,10 @@ use crate::snapshot::LiveSnapshot;
 /// The page.
 pub const PAGE_HTML: &str = include_str!("cab_page.html");
 
+/// Connections served at once; one more is closed at once (a phone or two, a logger, a few
+/// stale tabs fit; a flood of connections cannot take the host's threads).
+pub const MOST_CONNECTIONS: usize = 32;
+
 /// How much history a new client gets, s, and at what rate, Hz.
 pub const HISTORY_S: f64 = 60.0;
 const HISTORY_HZ: f64 = 10.0;
@@ -46,6 +50,7 @@ struct Shared {
     history: Mutex<VecDeque<[f64; 3]>>,
     stop: AtomicBool,
     clients: AtomicUsize,
+    connections: AtomicUsize,
     token: String,
     commands: Mutex<Sender<WebCommand>>,
     interval: Duration,
@@ -93,6 +98,7 @@ impl WebDisplay {
             history: Mutex::new(VecDeque::new()),
             stop: AtomicBool::new(false),
             clients: AtomicUsize::new(0),
+            connections: AtomicUsize::new(0),
             token: new_token(),
             commands: Mutex::new(tx),
             interval: Duration::from_secs_f64(1.0 / update_hz),
@@ -173,12 +179,21 @@ fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
     while !shared.stop.load(Ordering::Relaxed) {
         match listener.accept() {
             Ok((stream, _)) => {
+                if shared.connections.load(Ordering::Relaxed) >= MOST_CONNECTIONS {
+                    drop(stream);
+                    continue;
+                }
+                shared.connections.fetch_add(1, Ordering::Relaxed);
                 let s = shared.clone();
-                let _ = thread::Builder::new()
+                let spawned = thread::Builder::new()
                     .name("web-client".into())
                     .spawn(move || {
+                        let _count = ClientCount(&s.connections);
                         let _ = serve(stream, &s);
                     });
+                if spawned.is_err() {
+                    shared.connections.fetch_sub(1, Ordering::Relaxed);
+                }
             }
             Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                 thread::sleep(Duration::from_millis(20));
@@ -417,5 +432,33 @@ mod tests {
         // At 50 Hz of the stamps, every second sample of 100 Hz: the last one kept is 19 998.
         assert_eq!(v["roll_deg"], 19998.0);
         drop(stuck);
+    }
+
+    #[test]
+    fn a_flood_of_connections_is_capped_and_the_display_goes_on() {
+        let mut w = WebDisplay::start("127.0.0.1:0", 25.0).unwrap();
+        let addr = w.local_addr();
+        w.publish(&LiveSnapshot {
+            t_s: 1.0,
+            roll_deg: 2.0,
+            ..Default::default()
+        });
+        // Connections that never send a request hold their threads until the read timeout.
+        let idle: Vec<TcpStream> = (0..MOST_CONNECTIONS + 10)
+            .map(|_| TcpStream::connect(addr).unwrap())
+            .collect();
+        std::thread::sleep(Duration::from_millis(300));
+        assert!(w.shared.connections.load(Ordering::Relaxed) <= MOST_CONNECTIONS);
+        drop(idle);
+        // Once they are gone (closed by the peer, the threads end), the display answers again.
+        let mut state = String::new();
+        for _ in 0..50 {
+            state = get(addr, "GET /api/state HTTP/1.1\r\n\r\n");
+            if state.contains("\"roll_deg\":2.0") {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        assert!(state.contains("\"roll_deg\":2.0"), "{state}");
     }
 }
