@@ -203,9 +203,11 @@ fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
     }
 }
 
-/// The request line's method and target, the headers read and dropped (at most 8 KiB).
+/// The request line's method and target, the headers read and dropped (at most 8 KiB in all: a
+/// line that never ends is not read into memory).
 fn read_request(stream: &TcpStream) -> Option<(String, String)> {
-    let mut reader = BufReader::new(stream.try_clone().ok()?);
+    use std::io::Read as _;
+    let mut reader = BufReader::new(stream.try_clone().ok()?.take(8192));
     let mut line = String::new();
     reader.read_line(&mut line).ok()?;
     let mut parts = line.split_whitespace();
@@ -405,8 +407,13 @@ mod tests {
             vec![WebCommand::ResetPeaks, WebCommand::LevelHere]
         );
         assert!(get(addr, "GET /nothing HTTP/1.1\r\n\r\n").starts_with("HTTP/1.1 404"));
-        // Garbage instead of a request: the connection is closed, the display goes on.
+        // Garbage instead of a request, or a line that never ends: the connection is closed,
+        // the display goes on.
         let _ = get(addr, "\u{1}\u{2}garbage\r\n\r\n");
+        let mut endless = TcpStream::connect(addr).unwrap();
+        // The display stops reading after 8 KiB and closes: the rest may be refused.
+        let _ = endless.write_all("GET /".repeat(100_000).as_bytes());
+        drop(endless);
         assert!(get(addr, "GET /api/state HTTP/1.1\r\n\r\n").contains("-7.25"));
     }
 
