@@ -14,6 +14,7 @@ use crate::source::{mpu6050_full_scale_m_s2, DigitalOut, Reading, ServoOut, Sour
 /// dials' outputs.
 pub struct FirmataSource {
     path: PathBuf,
+    notice: Notice,
     client: FirmataClient<serialport::TTYPort>,
     config: mpu6050::Config,
     interval_ms: u16,
@@ -34,25 +35,47 @@ fn open_port(path: &std::path::Path) -> Result<serialport::TTYPort> {
     Ok(p)
 }
 
+/// Where a source tells what it noticed on the way (a clone chip, a lost connection, a
+/// reconnection, the board's own messages); the front end shows it.
+pub type Notice = Box<dyn FnMut(&str) + Send>;
+
 impl FirmataSource {
-    /// Open the port, check the firmware, set up the MPU6050 and start reading at `rate_hz`.
-    pub fn connect(path: &std::path::Path, rate_hz: f64) -> Result<Self> {
+    /// Open the port, check the firmware, set up the MPU6050 and start reading at `rate_hz`;
+    /// what it notices on the way goes to `notice`.
+    pub fn connect(path: &std::path::Path, rate_hz: f64, mut notice: Notice) -> Result<Self> {
+        let (client, config, interval_ms) = Self::open(path, rate_hz, &mut notice)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            notice,
+            client,
+            config,
+            interval_ms,
+            n: 0,
+            pending_gap: 0,
+        })
+    }
+
+    fn open(
+        path: &std::path::Path,
+        rate_hz: f64,
+        notice: &mut Notice,
+    ) -> Result<(FirmataClient<serialport::TTYPort>, mpu6050::Config, u16)> {
         let port = open_port(path)?;
         let mut client = FirmataClient::new(port);
         let (major, minor, name) = client
             .handshake(Duration::from_millis(4000))
             .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         if !name.starts_with("StandardFirmata") {
-            eprintln!(
+            notice(&format!(
                 "{}: firmware `{name}` {major}.{minor} is not StandardFirmata; trying anyway",
                 path.display()
-            );
+            ));
         }
         if (major, minor) < (2, 5) && rate_hz > 100.0 {
-            eprintln!(
+            notice(&format!(
                 "{}: StandardFirmata {major}.{minor} reads at most 100 times a second",
                 path.display()
-            );
+            ));
         }
         client.i2c_config()?;
         let config = mpu6050::Config::default();
@@ -64,37 +87,31 @@ impl FirmataSource {
             })?
         };
         if !id.genuine {
-            eprintln!("WHO_AM_I answered 0x{:02X}, not 0x68: a clone or a related chip (MPU6500/9250?); continuing", id.who_am_i);
+            notice(&format!("WHO_AM_I answered 0x{:02X}, not 0x68: a clone or a related chip (MPU6500/9250?); continuing", id.who_am_i));
         }
         let interval_ms = (1000.0 / rate_hz).round().clamp(1.0, 16383.0) as u16;
         client.sampling_interval(interval_ms)?;
         client.i2c_read_continuous(0x68, 0x3B, 14)?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            client,
-            config,
-            interval_ms,
-            n: 0,
-            pending_gap: 0,
-        })
+        Ok((client, config, interval_ms))
     }
 
     fn reconnect(&mut self, stop: &AtomicBool) -> Result<bool> {
         let mut wait = Duration::from_millis(500);
         while !stop.load(Ordering::Relaxed) {
             std::thread::sleep(wait);
-            match FirmataSource::connect(&self.path, 1000.0 / f64::from(self.interval_ms)) {
-                Ok(fresh) => {
-                    eprintln!("{}: reconnected", self.path.display());
-                    self.client = fresh.client;
+            let rate_hz = 1000.0 / f64::from(self.interval_ms);
+            match Self::open(&self.path, rate_hz, &mut self.notice) {
+                Ok((client, _, _)) => {
+                    (self.notice)(&format!("{}: reconnected", self.path.display()));
+                    self.client = client;
                     return Ok(true);
                 }
                 Err(e) => {
-                    eprintln!(
+                    (self.notice)(&format!(
                         "{}: reconnect failed ({e:#}); retrying in {:.1} s",
                         self.path.display(),
                         wait.as_secs_f64()
-                    );
+                    ));
                     wait = (wait * 2).min(Duration::from_secs(5));
                 }
             }
@@ -143,13 +160,13 @@ impl Source for FirmataSource {
                         line: None,
                     }));
                 }
-                Ok(Some(Message::Text(t))) => eprintln!("board says: {t}"),
+                Ok(Some(Message::Text(t))) => (self.notice)(&format!("board says: {t}")),
                 Ok(_) => {}
                 Err(e) => {
-                    eprintln!(
+                    (self.notice)(&format!(
                         "{}: connection lost ({e}); reconnecting with back-off",
                         self.path.display()
-                    );
+                    ));
                     let lost_at = Instant::now();
                     if !self.reconnect(stop)? {
                         return Ok(None);

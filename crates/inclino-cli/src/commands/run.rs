@@ -147,7 +147,11 @@ fn source(args: &RunArgs) -> Result<Box<dyn Source>> {
         bail!("--rate must be a positive number of Hz, got {}", args.rate);
     }
     if let Some(p) = &args.port {
-        return Ok(Box::new(FirmataSource::connect(p, args.rate)?));
+        return Ok(Box::new(FirmataSource::connect(
+            p,
+            args.rate,
+            Box::new(|m| eprintln!("{m}")),
+        )?));
     }
     if let Some(dev) = &args.i2c {
         #[cfg(target_os = "linux")]
@@ -596,7 +600,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             // The GNSS receiver's newest fix where there is one; else the source's speed unless
             // --no-speed, else a constant --speed-m-s.
             let speed = match gnss.as_mut() {
-                Some((g, path)) => gnss_fix(g, path),
+                Some((g, path)) => gnss_fix(g, path, &mut |m| eprintln!("{m}")),
                 None if mode.ignore_speed_column => mode.speed_m_s,
                 None => r.speed_m_s.or(mode.speed_m_s),
             };
