@@ -61,7 +61,6 @@ pub struct Cab {
     peaks: PeakHold,
     zero_deg: (f64, f64),
     last_raw_deg: (f64, f64),
-    was_on: bool,
     levelled: Option<(f64, f64)>,
 }
 
@@ -86,7 +85,6 @@ impl Cab {
             peaks: PeakHold::default(),
             zero_deg: (0.0, 0.0),
             last_raw_deg: (0.0, 0.0),
-            was_on: false,
             levelled: None,
         })
     }
@@ -142,27 +140,25 @@ impl Cab {
         gaps: u64,
         source: &str,
     ) -> CabFrame {
-        if let Some(w) = &self.web {
-            for c in w.take_commands() {
-                match c {
-                    WebCommand::LevelHere => {
-                        self.last_raw_deg = (roll_deg, pitch_deg);
-                        self.level_here();
-                    }
-                    WebCommand::ResetPeaks => self.reset_peaks(),
-                }
+        self.last_raw_deg = (roll_deg, pitch_deg);
+        let commands = self.web.as_ref().map(WebDisplay::take_commands);
+        for c in commands.into_iter().flatten() {
+            match c {
+                WebCommand::LevelHere => self.level_here(),
+                WebCommand::ResetPeaks => self.reset_peaks(),
             }
         }
-        self.last_raw_deg = (roll_deg, pitch_deg);
         let (roll, pitch) = (roll_deg - self.zero_deg.0, pitch_deg - self.zero_deg.1);
-        let sigma = |s: f64| s.to_degrees();
-        let (rs, ps) = (sigma(status.roll_sigma_rad), sigma(status.pitch_sigma_rad));
+        let (rs, ps) = (
+            status.roll_sigma_rad.to_degrees(),
+            status.pitch_sigma_rad.to_degrees(),
+        );
         if !status.initialising {
             self.peaks.update(roll, pitch);
         }
+        let was_on = self.alarm.active();
         let on = self.alarm.update(roll, pitch, rs, ps, dt_s);
-        let changed = on != self.was_on;
-        self.was_on = on;
+        let changed = on != was_on;
         if self.web.is_some() || !self.outputs.is_empty() {
             let finite = |v: f64| v.is_finite().then_some(v);
             let snap = LiveSnapshot {

@@ -11,4 +11,5 @@
 pub mod cab;
 pub mod live_output;
 pub mod snapshot;
+pub mod stamp_interval;
 pub mod web_display;

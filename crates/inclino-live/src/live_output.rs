@@ -12,6 +12,7 @@ use std::time::Duration;
 use anyhow::{bail, Context, Result};
 
 use crate::snapshot::LiveSnapshot;
+use crate::stamp_interval::StampInterval;
 
 /// What an output sends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,8 +33,7 @@ pub struct LiveOutput {
     name: String,
     format: OutputFormat,
     sink: Sink,
-    interval_s: f64,
-    last_t_s: Option<f64>,
+    interval: StampInterval,
     sent: u64,
     errors: u64,
     last_error: Option<String>,
@@ -84,8 +84,7 @@ impl LiveOutput {
             name: target.to_string(),
             format,
             sink,
-            interval_s: 1.0 / rate_hz,
-            last_t_s: None,
+            interval: StampInterval::new(1.0 / rate_hz),
             sent: 0,
             errors: 0,
             last_error: None,
@@ -95,13 +94,9 @@ impl LiveOutput {
     /// Send `snap` if the output's interval has passed since the last one sent (by the
     /// snapshot's time stamp; a stamp that went back restarts the interval).
     pub fn send(&mut self, snap: &LiveSnapshot) {
-        if let Some(last) = self.last_t_s {
-            let since = snap.t_s - last;
-            if (0.0..self.interval_s - 1e-9).contains(&since) {
-                return;
-            }
+        if !self.interval.take(snap.t_s) {
+            return;
         }
-        self.last_t_s = Some(snap.t_s);
         let text = match self.format {
             OutputFormat::JsonLines => snap.json_line(),
             OutputFormat::NmeaXdr => inclino_io::nmea::xdr_attitude(snap.pitch_deg, snap.roll_deg),

@@ -24,6 +24,7 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 
 use crate::snapshot::LiveSnapshot;
+use crate::stamp_interval::StampInterval;
 
 /// The page.
 pub const PAGE_HTML: &str = include_str!("cab_page.html");
@@ -62,9 +63,8 @@ pub struct WebDisplay {
     addr: SocketAddr,
     commands: Receiver<WebCommand>,
     seq: u64,
-    interval_s: f64,
-    last_t_s: Option<f64>,
-    last_history_t_s: Option<f64>,
+    updates: StampInterval,
+    history: StampInterval,
     accept: Option<thread::JoinHandle<()>>,
 }
 
@@ -112,9 +112,8 @@ impl WebDisplay {
             addr,
             commands: rx,
             seq: 0,
-            interval_s: 1.0 / update_hz,
-            last_t_s: None,
-            last_history_t_s: None,
+            updates: StampInterval::new(1.0 / update_hz),
+            history: StampInterval::new(1.0 / HISTORY_HZ),
             accept: Some(accept),
         })
     }
@@ -137,11 +136,7 @@ impl WebDisplay {
     /// Offer the instrument's state: kept for the clients if the update interval has passed (by
     /// the snapshot's time stamp), and every 0.1 s into the history.
     pub fn publish(&mut self, snap: &LiveSnapshot) {
-        let due = |last: Option<f64>, interval: f64| {
-            last.is_none_or(|l| !(0.0..interval - 1e-9).contains(&(snap.t_s - l)))
-        };
-        if due(self.last_history_t_s, 1.0 / HISTORY_HZ) {
-            self.last_history_t_s = Some(snap.t_s);
+        if self.history.take(snap.t_s) {
             if let Ok(mut h) = self.shared.history.lock() {
                 h.push_back([snap.t_s, snap.roll_deg, snap.pitch_deg]);
                 while h.len() > (HISTORY_S * HISTORY_HZ) as usize {
@@ -149,10 +144,9 @@ impl WebDisplay {
                 }
             }
         }
-        if !due(self.last_t_s, self.interval_s) {
+        if !self.updates.take(snap.t_s) {
             return;
         }
-        self.last_t_s = Some(snap.t_s);
         self.seq += 1;
         let json = serde_json::to_string(snap).unwrap_or_else(|_| "{}".into());
         if let Ok(mut l) = self.shared.latest.lock() {
@@ -188,7 +182,7 @@ fn accept_loop(listener: TcpListener, shared: Arc<Shared>) {
                 let spawned = thread::Builder::new()
                     .name("web-client".into())
                     .spawn(move || {
-                        let _count = ClientCount(&s.connections);
+                        let _count = Counted(&s.connections);
                         let _ = serve(stream, &s);
                     });
                 if spawned.is_err() {
@@ -285,8 +279,9 @@ fn serve(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
     }
 }
 
-struct ClientCount<'a>(&'a AtomicUsize);
-impl Drop for ClientCount<'_> {
+/// Takes one off a count when it goes (a connection or a stream client ending, however it ends).
+struct Counted<'a>(&'a AtomicUsize);
+impl Drop for Counted<'_> {
     fn drop(&mut self) {
         self.0.fetch_sub(1, Ordering::Relaxed);
     }
@@ -294,7 +289,7 @@ impl Drop for ClientCount<'_> {
 
 fn stream_events(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
     shared.clients.fetch_add(1, Ordering::Relaxed);
-    let _count = ClientCount(&shared.clients);
+    let _count = Counted(&shared.clients);
     stream.write_all(
         b"HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\nConnection: keep-alive\r\n\r\n",
     )?;
