@@ -223,16 +223,15 @@ impl SampleFeed {
         } else {
             self.calibration.apply_at(gyro, accel, temp_c)
         };
-        // (A log's speed column goes to the filters that take one; `compare` runs every filter
-        // on the same log.)
-        if let (Some(v), Some(f)) = (speed_m_s, self.filter.speed_aided_mut()) {
-            f.set_speed(v);
-        }
-        // The temperature goes to the filters whose gyro bias follows it.
-        if let (Some(t), Some(f)) = (temp_c, self.filter.bias_estimating_mut()) {
-            f.set_temperature_c(t);
-        }
-        let outcome = self.filter.update(&sample, dt_s);
+        // (A log's speed column goes to the filters that take one, its temperature to those
+        // whose bias follows it; `compare` runs every filter on the same log.)
+        let outcome = inclino_core::filters::update_with_inputs(
+            self.filter.as_mut(),
+            &sample,
+            dt_s,
+            speed_m_s,
+            temp_c,
+        );
         self.summary.count(outcome, line);
         Some(dt_s)
     }

@@ -338,13 +338,7 @@ fn run_filter(
                     .filter(|v| v.is_finite()),
             };
             if let Some(dt) = dt {
-                if let (Some(v), Some(s)) = (v, f.speed_aided_mut()) {
-                    s.set_speed(v);
-                }
-                if let (Some(t), Some(b)) = (s.temp_c, f.bias_estimating_mut()) {
-                    b.set_temperature_c(t);
-                }
-                f.update(x, dt);
+                inclino_core::filters::update_with_inputs(f, x, dt, v, s.temp_c);
             }
             let st = f.status();
             (f.attitude(), (st.roll_sigma_rad, st.pitch_sigma_rad))

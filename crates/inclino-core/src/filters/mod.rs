@@ -165,6 +165,25 @@ pub trait TimeReversible {
     fn set_time_reversed(&mut self, reversed: bool);
 }
 
+/// Feed `f` one sample with what comes beside it: the vehicle's speed (m/s) to a filter that
+/// takes one ([`SpeedAided`]), the die temperature (°C) to one whose gyro bias follows it
+/// ([`BiasEstimating`]); the others ignore them. Then the update.
+pub fn update_with_inputs(
+    f: &mut dyn Filter,
+    sample: &ImuSample,
+    dt_s: f64,
+    speed_m_s: Option<f64>,
+    temp_c: Option<f64>,
+) -> UpdateOutcome {
+    if let (Some(v), Some(s)) = (speed_m_s, f.speed_aided_mut()) {
+        s.set_speed(v);
+    }
+    if let (Some(t), Some(b)) = (temp_c, f.bias_estimating_mut()) {
+        b.set_temperature_c(t);
+    }
+    f.update(sample, dt_s)
+}
+
 /// True when an accelerometer axis is at or beyond the sensor's full scale `full_scale_m_s2`
 /// (infinite: unknown, never): the sample was clipped, so its direction is wrong, and every
 /// filter then skips its accelerometer correction for that sample (flagged `accel_rejected`).

@@ -10,7 +10,7 @@
 //! the heading of the result is the forward pass's.
 use nalgebra::{UnitQuaternion, Vector3};
 
-use crate::filters::Filter;
+use crate::filters::{update_with_inputs, Filter};
 use crate::metrics::up_in_body_from_quaternion;
 use crate::sample::ImuSample;
 
@@ -49,10 +49,8 @@ pub fn forward_backward(
         .min(forward_weight.len());
     let speed = |i: usize| speed_m_s.get(i).copied().filter(|v| v.is_finite());
     for i in 0..n {
-        if let (Some(v), Some(f)) = (speed(i), forward.speed_aided_mut()) {
-            f.set_speed(v);
-        }
-        forward.update(&samples[i], if i == 0 { 0.0 } else { dt_s[i] });
+        let dt = if i == 0 { 0.0 } else { dt_s[i] };
+        update_with_inputs(forward, &samples[i], dt, speed(i), None);
         out[i] = forward.attitude();
         let st = forward.status();
         forward_weight[i] = if st.initialising {
@@ -76,10 +74,7 @@ pub fn forward_backward(
             (samples[i].gyro_rad_s, 0.0)
         };
         let s = ImuSample::new(-gyro, samples[i].accel_m_s2);
-        if let (Some(v), Some(b)) = (speed(i), backward.speed_aided_mut()) {
-            b.set_speed(v);
-        }
-        backward.update(&s, dt);
+        update_with_inputs(backward, &s, dt, speed(i), None);
         let st = backward.status();
         let wb = if st.initialising {
             0.0
