@@ -274,6 +274,7 @@ struct StepCoefficients {
     k_confidence: f64,
     k_rest: f64,
     alignment_keep: f64,
+    thermal_walk_rad_s_rt_c: f64,
 }
 
 impl StepCoefficients {
@@ -286,6 +287,7 @@ impl StepCoefficients {
             k_confidence: 0.0,
             k_rest: 0.0,
             alignment_keep: 1.0,
+            thermal_walk_rad_s_rt_c: 0.0,
         }
     }
 
@@ -305,6 +307,7 @@ impl StepCoefficients {
                 k_confidence: (dt_s / p.tau_acc_s).min(1.0),
                 k_rest: 1.0 - libm::exp(-dt_s / p.rest_bias_tau_s.max(1e-3)),
                 alignment_keep: libm::exp(-2.0 * dt_s / p.tau_acc_s),
+                thermal_walk_rad_s_rt_c: p.bias_thermal_walk_deg_s_rt_c.to_radians(),
             };
         }
         self
@@ -386,10 +389,10 @@ impl Filter for InertialTilt {
         let raw = sample.gyro_rad_s + (sample.gyro_rad_s - prev) * co.lead;
         let st = &mut self.state;
         st.time_s += dt_s;
-        st.bias_var += Vector3::repeat(
-            st.thermal_walk
-                .step(dt_s, p.bias_thermal_walk_deg_s_rt_c.to_radians()),
-        );
+        let thermal = st.thermal_walk.step(dt_s, co.thermal_walk_rad_s_rt_c);
+        if thermal > 0.0 {
+            st.bias_var += Vector3::repeat(thermal);
+        }
         let w = raw - st.bias_rad_s;
         let dq = quaternion_from_rotation_vector(&(w * dt_s));
         st.q_gyr = product_unit(&st.q_gyr, &dq);
