@@ -1,7 +1,7 @@
 //! The vehicle filter on a long drive without a stop or a speed input: the pitch axis's gyro bias
 //! is then seen only through the speed, and a filter that lets a pitch error hide in it drifts off
-//! with the speed until it diverges (this drive once ended at 49° of inclination RMSE, the speed
-//! estimate through zero and the roll upside down).
+//! with the speed until it diverges (with `pitch_bias_walk_deg_s_rt_s` = 0.006 this drive ends at
+//! 49° of inclination RMSE, the speed estimate through zero and the roll upside down).
 use inclino_core::filters::vehicle_tilt::VehicleTilt;
 use inclino_core::metrics::inclination_error_rad;
 use inclino_core::{Filter, ImuSample};
