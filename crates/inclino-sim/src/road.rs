@@ -190,14 +190,26 @@ impl RoadDrive {
     /// Generate the drive.
     pub fn new(params: RoadParams, seed: u64) -> Self {
         let rng = ChaCha8Rng::seed_from_u64(seed ^ 0x524f_4144_5f44_5256);
+        // A log that begins while driving begins wherever the road is: on its grade and bank
+        // (drawn apart from the plan, which stays the same drive). A drive from rest starts level.
+        let (grade, bank) = if params.start_speed_m_s != 0.0 {
+            let mut start = ChaCha8Rng::seed_from_u64(seed ^ 0x5354_4152_545f_5244);
+            let (g, b) = Self::grade_bank_deg(&params.variant);
+            (
+                start.gen_range(-g..g).to_radians(),
+                start.gen_range(-b..b).to_radians(),
+            )
+        } else {
+            (0.0, 0.0)
+        };
         let mut plan = Plan {
             rng,
             t: 0.0,
             route: Route {
                 speed: Channel::new(params.start_speed_m_s),
                 heading: Channel::new(0.0),
-                grade: Channel::new(0.0),
-                bank: Channel::new(0.0),
+                grade: Channel::new(grade),
+                bank: Channel::new(bank),
                 dive: Vec::new(),
                 sway: Vec::new(),
             },
@@ -216,6 +228,15 @@ impl RoadDrive {
         }
     }
 
+    /// The largest grade and bank of a variant's roads, degrees.
+    fn grade_bank_deg(variant: &str) -> (f64, f64) {
+        if variant == "highway" {
+            (3.0, 2.0)
+        } else {
+            (6.0, 2.5)
+        }
+    }
+
     /// Town: blocks with a corner at each end, stops at lights and junctions (some long, engine
     /// running), parking manoeuvres and three-point turns that reverse.
     fn plan_town(p: &mut Plan, params: &RoadParams) {
@@ -225,8 +246,9 @@ impl RoadDrive {
         }
         let mut block = 0usize;
         while p.t < end - 40.0 {
-            let g = p.rng.gen_range(-6.0..6.0f64).to_radians();
-            let b = p.rng.gen_range(-2.5..2.5f64).to_radians();
+            let (g, b) = Self::grade_bank_deg("town");
+            let g = p.rng.gen_range(-g..g).to_radians();
+            let b = p.rng.gen_range(-b..b).to_radians();
             let road_s = p.rng.gen_range(4.0..8.0);
             // Every third block ends in a manoeuvre: parking or a three-point turn.
             let kind = match block % 3 {
@@ -296,8 +318,9 @@ impl RoadDrive {
     fn plan_highway(p: &mut Plan, params: &RoadParams) {
         let end = params.duration_s;
         while p.t < end - 30.0 {
-            let g = p.rng.gen_range(-3.0..3.0f64).to_radians();
-            let b = p.rng.gen_range(-2.0..2.0f64).to_radians();
+            let (g, b) = Self::grade_bank_deg("highway");
+            let g = p.rng.gen_range(-g..g).to_radians();
+            let b = p.rng.gen_range(-b..b).to_radians();
             let x0 = p.rng.gen_range(8.0..20.0);
             p.road(g, b, x0);
             match p.rng.gen_range(0..3) {
@@ -522,5 +545,34 @@ mod tests {
             t += 0.05;
         }
         assert!(seen);
+    }
+
+    #[test]
+    fn a_drive_switched_on_at_speed_starts_on_the_roads_grade_and_bank_and_one_from_rest_level() {
+        let mut grades = Vec::new();
+        for seed in 1..=10 {
+            let e = |d: &RoadDrive| EulerZyx::from_dcm(&d.state(0.0).c_level_from_body);
+            let highway = RoadDrive::new(RoadParams::variant("highway").unwrap(), seed);
+            let start = e(&highway);
+            assert!(start.pitch_rad.abs() <= 3f64.to_radians() + 1e-9);
+            assert!(start.roll_rad.abs() <= 2f64.to_radians() + 1e-9);
+            grades.push(start.pitch_rad);
+            let from_rest = RoadDrive::new(RoadParams::variant("town").unwrap(), seed);
+            let level = e(&from_rest);
+            assert!(level.pitch_rad.abs() < 1e-9 && level.roll_rad.abs() < 1e-9);
+            let at_speed = RoadDrive::new(
+                RoadParams {
+                    start_speed_m_s: 8.0,
+                    ..RoadParams::variant("town").unwrap()
+                },
+                seed,
+            );
+            assert!(e(&at_speed).pitch_rad.abs() <= 6f64.to_radians() + 1e-9);
+        }
+        let spread = grades.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+        assert!(
+            spread > 1f64.to_radians(),
+            "every start nearly level: {spread}"
+        );
     }
 }

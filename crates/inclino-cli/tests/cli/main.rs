@@ -51,6 +51,7 @@ mod cab;
 mod calibrate;
 mod coning;
 mod demo;
+mod docs;
 mod evaluate;
 mod experiment;
 mod level;

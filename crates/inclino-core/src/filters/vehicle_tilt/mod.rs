@@ -33,7 +33,9 @@
 //! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂ − L̂ ω̇_z`
 //!   (`a_x` the longitudinal acceleration: a misaligned mount sees part of it sideways), with
 //!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z]` and noise `lateral_noise_m_s2` (side slip,
-//!   vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough ground;
+//!   vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough ground,
+//!   and, while the speed is unknown, by the side slip's rate times the speed
+//!   (`unknown_speed_slip_rate_deg_s`);
 //!   and every [`VERTICAL_STEP_S`] the band-passed vertical residual, `H[δv] = −ω_y` (band);
 //! * at rest: `v = 0` at every sample; gravity `f − g û` (3 measurements) and the bias `ω − b̂ = 0`
 //!   from the means of 0.5 s windows, each used one window late ([`REST_WINDOW_S`]);
@@ -196,6 +198,8 @@ pub struct VehicleTiltCoefficients {
     pub bias_thermal_walk_rad_s_rt_c: f64,
     /// The rest's gyro exit threshold, squared, (rad/s)².
     pub rest_exit_gyro_sq: f64,
+    /// 1σ of the side slip's rate while the speed is unknown, rad/s.
+    pub unknown_speed_slip_rate_rad_s: f64,
 }
 
 impl VehicleTiltCoefficients {
@@ -207,6 +211,7 @@ impl VehicleTiltCoefficients {
             pitch_bias_walk_rad_s_rt_s: p.pitch_bias_walk_deg_s_rt_s.to_radians(),
             bias_thermal_walk_rad_s_rt_c: p.bias_thermal_walk_deg_s_rt_c.to_radians(),
             rest_exit_gyro_sq: sq(p.rest_exit_gyro_deg_s.to_radians()),
+            unknown_speed_slip_rate_rad_s: p.unknown_speed_slip_rate_deg_s.to_radians(),
         }
     }
 }
@@ -527,6 +532,9 @@ impl Filter for VehicleTilt {
             // The model error is what the residuals show, where they show more than the setting
             // (rough ground: bounce and body roll).
             let mut var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
+            if !self.state.speed_known {
+                var += sq(self.coefficients.unknown_speed_slip_rate_rad_s * v);
+            }
             if p.lateral_adapt_s > 0.0 {
                 let k = (dt_s / p.lateral_adapt_s).min(1.0);
                 self.state.lateral_residual_mean_square +=

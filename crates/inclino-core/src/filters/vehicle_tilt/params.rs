@@ -33,6 +33,13 @@ pub struct VehicleTiltParams {
     /// Time over which the lateral residuals' mean square is taken as the model error where it
     /// exceeds `lateral_noise_m_s2²`, s (default 5; 0: a fixed `lateral_noise_m_s2`).
     pub lateral_adapt_s: f64,
+    /// 1σ of the rate of the side-slip angle `β̇`, °/s, taken as lateral model error while the
+    /// speed is unknown (default 3; 0: not used). With slip the lateral specific force is
+    /// `v (ω_z + β̇)`: the no-slip model is off by `v β̇`, which grows with the speed. Until the
+    /// speed is known (`initialising`) the lateral channel is its one measurement, and a gentle
+    /// curve of a switched-on-at-speed highway drive (`v ω_z` of 0.2 m/s²) would commit the
+    /// speed — and through it the pitch — to whatever slip the car had then.
+    pub unknown_speed_slip_rate_deg_s: f64,
     /// Accelerometer noise at rest, 1σ per axis, m/s² (default 0.05).
     pub rest_accel_noise_m_s2: f64,
     /// 1σ of a speed input, m/s (default 0.05).
@@ -160,6 +167,7 @@ impl Default for VehicleTiltParams {
             longitudinal_noise_m_s2_rt_hz: 0.05,
             lateral_noise_m_s2: 0.3,
             lateral_adapt_s: 5.0,
+            unknown_speed_slip_rate_deg_s: 3.0,
             rest_accel_noise_m_s2: 0.05,
             speed_noise_m_s: 0.05,
             speed_delay_s: 0.0,
@@ -188,6 +196,7 @@ impl Default for VehicleTiltParams {
 crate::param_table!(VehicleTiltParams {
     lateral_noise_m_s2 => Param::new("lateral_noise_m_s2", "lateral model error (side slip, lever arm, vibration), 1σ, m/s²: the least assumed");
     lateral_adapt_s => Param::new("lateral_adapt_s", "the residuals' mean square over this time is the lateral model error where larger, s (0: fixed)");
+    unknown_speed_slip_rate_deg_s => Param::new("unknown_speed_slip_rate_deg_s", "side slip's rate, 1σ, °/s: v times it is lateral model error while the speed is unknown (0: not used)");
     longitudinal_noise_m_s2_rt_hz => Param::new("longitudinal_noise_m_s2_rt_hz", "longitudinal acceleration noise, m/s²/√Hz");
     gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density, °/s/√Hz");
     bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk about body X and Z, °/s/√s");

@@ -121,6 +121,61 @@ fn switched_on_at_speed_it_finds_the_speed_in_the_turns_and_says_so_until_then()
     );
 }
 
+/// Switched on at 20 m/s on a highway: a gentle curve (`v ω_z` up to 0.2 m/s²) during which the
+/// car slips sideways (`v β̇` of 0.1 m/s² for 4 s). Taken as a pure no-slip turn, the curve
+/// commits the unknown speed, and the pitch with it, to the slip; with the slip's rate as model
+/// error while the speed is unknown, the next curve (without slip) corrects the speed, which is
+/// still held as unknown, and the pitch with it. A drive that starts at rest knows its speed
+/// within its first rest: there the setting changes nothing that shows.
+#[test]
+fn while_the_speed_is_unknown_a_curves_side_slip_does_not_commit_it() {
+    let curve = |t: f64| {
+        let (a, da) = pulse(t, 5.0, 8.0, 0.01);
+        let (b, db) = pulse(t, 18.0, 8.0, -0.01);
+        (a + b, da + db)
+    };
+    let slip = |t: f64| if (7.0..11.0).contains(&t) { 0.1 } else { 0.0 };
+    let worst_pitch_error = |slip_rate_deg_s: f64| {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            unknown_speed_slip_rate_deg_s: slip_rate_deg_s,
+            ..VehicleTiltParams::default()
+        });
+        let mut worst = 0.0f64;
+        for (t, mut s, c, _) in road_drive(4000, (0.0, 0.0), 0.0, |_| (20.0, 0.0), curve) {
+            s.accel_m_s2.y += slip(t);
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if t > 12.0 {
+                let truth = EulerZyx::from_dcm(&c).pitch_rad;
+                let est = EulerZyx::from_quaternion(&f.attitude()).pitch_rad;
+                worst = worst.max((est - truth).abs().to_degrees());
+            }
+        }
+        worst
+    };
+    let (without, with) = (worst_pitch_error(0.0), worst_pitch_error(3.0));
+    assert!(
+        with < 0.5 * without,
+        "pitch error after the curve: {with}° with the slip's rate, {without}° without"
+    );
+
+    // From rest the speed is known at once: identical estimates.
+    let run = |slip_rate_deg_s: f64| {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            unknown_speed_slip_rate_deg_s: slip_rate_deg_s,
+            ..VehicleTiltParams::default()
+        });
+        drive(Vector3::zeros(), (0.02, -0.01))
+            .map(|(_, s, _, _)| {
+                f.update(&s, DT);
+                f.attitude()
+            })
+            .last()
+    };
+    let (a, b) = (run(0.0).unwrap(), run(3.0).unwrap());
+    let d = inclination_error_rad(&a, &b).to_degrees();
+    assert!(d < 1e-6, "from rest the estimates differ by {d}°");
+}
+
 #[test]
 fn braking_steadily_to_a_stop_is_not_taken_for_a_rest_on_a_slope() {
     // 10 m/s, then 2 m/s² of steady braking from 20 s to a standstill at 25 s (smooth, no
