@@ -2,6 +2,7 @@
 //! (`inclino-runner`'s filter registry, time policy and scorer; `inclino-core`'s metric). Arrays
 //! are numpy, `float64`, C-contiguous; units SI (rad/s, m/s², s); the attitude is the body →
 //! level quaternion `[w, x, y, z]`, level frame Z up.
+use std::borrow::Cow;
 use std::path::PathBuf;
 
 use inclino_core::metrics::inclination_error_rad;
@@ -97,6 +98,54 @@ fn triads(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
         .into_iter()
         .map(|r| Vector3::new(r[0], r[1], r[2]))
         .collect())
+}
+
+/// An `(N, 3)` float64 array argument, checked, still in numpy's memory.
+fn triad_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<PyReadonlyArray2<'py, f64>> {
+    let a: PyReadonlyArray2<'py, f64> =
+        obj.extract().map_err(|_| not_floats(obj, what, "(N, 3)"))?;
+    if a.as_array().ncols() != 3 {
+        return Err(value_error(format!(
+            "{what} must have shape (N, 3), got {:?}",
+            a.as_array().shape()
+        )));
+    }
+    Ok(a)
+}
+
+/// An array's elements in row-major order: read in place where it is C-contiguous, copied
+/// otherwise (a transposed or strided view).
+fn row_major<'a, D: numpy::ndarray::Dimension>(
+    a: &'a numpy::PyReadonlyArray<'_, f64, D>,
+) -> Cow<'a, [f64]> {
+    // (ndarray's `to_slice` is of the standard layout only; numpy's `as_slice` would also take a
+    // Fortran-ordered array, whose memory is column by column.)
+    let view = a.as_array();
+    match view.to_slice() {
+        Some(s) => Cow::Borrowed(s),
+        None => Cow::Owned(view.iter().copied().collect()),
+    }
+}
+
+/// An optional `(N,)` column in row-major order, checked against the number of samples.
+fn column_of<'a>(
+    a: &'a Option<PyReadonlyArray1<'_, f64>>,
+    n: usize,
+    what: &str,
+) -> PyResult<Option<Cow<'a, [f64]>>> {
+    match a {
+        None => Ok(None),
+        Some(a) => {
+            let v = row_major(a);
+            if v.len() != n {
+                return Err(value_error(format!(
+                    "{what} must have {n} entries (one per sample), got {}",
+                    v.len()
+                )));
+            }
+            Ok(Some(v))
+        }
+    }
 }
 
 fn column(
@@ -325,33 +374,39 @@ impl PyFilter {
         speed: Option<&Bound<'py, PyAny>>,
         temp_c: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let g = triads(gyr, "gyr")?;
-        let a = triads(acc, "acc")?;
+        let (g, a) = (triad_array(gyr, "gyr")?, triad_array(acc, "acc")?);
         let (t, speed) = (floats_1d(t, "t")?, floats_1d(speed, "speed")?);
         let temp_c = floats_1d(temp_c, "temp_c")?;
+        let (g, a) = (row_major(&g), row_major(&a));
         if g.len() != a.len() {
             return Err(value_error(format!(
                 "gyr and acc must have the same number of rows, got {} and {}",
-                g.len(),
-                a.len()
+                g.len() / 3,
+                a.len() / 3
             )));
         }
-        let n = g.len();
-        let t = column(t, n, "t")?;
-        let t = match t {
-            Some(t) => t,
-            None => {
-                // Continuing a stream: one step after the last sample.
-                let start = match (self.rows, self.rate_hz) {
-                    (0, _) | (_, None) => 0.0,
-                    (_, Some(r)) => self.t_s + 1.0 / r,
-                };
-                let t = stamps(None, self.rate_hz, n)?;
-                t.into_iter().map(|x| x + start).collect()
+        let n = g.len() / 3;
+        let t = column_of(&t, n, "t")?;
+        // Without stamps, a stream continues one step after the last sample.
+        let (start_s, step_hz) = match (&t, self.rate_hz) {
+            (Some(_), _) => (0.0, 1.0),
+            (None, Some(r)) if r.is_finite() && r > 0.0 => match self.rows {
+                0 => (0.0, r),
+                _ => (self.t_s + 1.0 / r, r),
+            },
+            (None, Some(r)) => {
+                return Err(value_error(format!(
+                    "rate_hz must be a positive number, got {r}"
+                )))
+            }
+            (None, None) => {
+                return Err(value_error(
+                    "give the time stamps t (s) or the filter's rate_hz",
+                ))
             }
         };
-        let speed = column(speed, n, "speed")?;
-        let temp_c = column(temp_c, n, "temp_c")?;
+        let speed = column_of(&speed, n, "speed")?;
+        let temp_c = column_of(&temp_c, n, "temp_c")?;
         no_speed_input(
             &self.spec.name,
             self.feed.filter().speed_aided().is_some(),
@@ -359,19 +414,28 @@ impl PyFilter {
         )?;
         let feed = &mut self.feed;
         let first_row = self.rows;
+        let (g, a, t, speed, temp_c) =
+            (&*g, &*a, t.as_deref(), speed.as_deref(), temp_c.as_deref());
+        let stamp = |i: usize| match t {
+            Some(t) => t[i],
+            None => i as f64 / step_hz + start_s,
+        };
         let out = py.allow_threads(|| {
             let mut out = Outputs::with_capacity(n);
             for i in 0..n {
-                let v = speed.as_ref().map(|s| s[i]).filter(|v| !v.is_nan());
-                let c = temp_c.as_ref().map(|c| c[i]).filter(|c| !c.is_nan());
-                feed.feed_at(t[i], &g[i], &a[i], c, v, first_row + i as u64 + 1);
+                let v = speed.map(|s| s[i]).filter(|v| !v.is_nan());
+                let c = temp_c.map(|c| c[i]).filter(|c| !c.is_nan());
+                let gyro = Vector3::new(g[3 * i], g[3 * i + 1], g[3 * i + 2]);
+                let accel = Vector3::new(a[3 * i], a[3 * i + 1], a[3 * i + 2]);
+                feed.feed_at(stamp(i), &gyro, &accel, c, v, first_row + i as u64 + 1);
                 let f = feed.filter();
                 out.push(&f.attitude(), &f.status());
             }
             out
         });
+        let last_t = n.checked_sub(1).map(stamp);
         self.rows += n as u64;
-        if let Some(&last) = t.last() {
+        if let Some(last) = last_t {
             self.t_s = last;
         }
         out.into_dict(py)

@@ -126,9 +126,18 @@ def test_bad_input_raises_a_clear_exception_and_nan_rows_are_skipped():
     out = f.update_batch(gyr[:, ::1], acc[::1])
     assert np.isfinite(out["quat"]).all()
     assert "NaN/infinite" in f.report() and "beyond any MEMS IMU" in f.report()
-    # A strided (non-contiguous) view is read as it is.
-    strided = inclino.Filter("default", rate_hz=50.0).update_batch(gyr[::2], acc[::2])
-    assert strided["quat"].shape == (250, 4)
+    # A strided or Fortran-ordered view is read as it is: the same arrays as a contiguous copy.
+    log = inclino.read_log(TRIALS[0])
+    g, a, t = log["gyr"][:4000], log["acc"][:4000], log["t"][:4000]
+    want = inclino.Filter("default").update_batch(g[::2].copy(), a[::2].copy(), t=t[::2].copy())
+    strided = inclino.Filter("default").update_batch(g[::2], a[::2], t=t[::2])
+    fortran = inclino.Filter("default").update_batch(
+        np.asfortranarray(g[::2]), np.asfortranarray(a[::2]), t=t[::2].copy()
+    )
+    assert not g[::2].flags.c_contiguous and not np.asfortranarray(g[::2]).flags.c_contiguous
+    for out in (strided, fortran):
+        for k in want:
+            np.testing.assert_array_equal(out[k], want[k])
 
 
 def test_the_metric_is_the_clis():
