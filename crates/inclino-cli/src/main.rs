@@ -3,7 +3,7 @@
 mod commands;
 mod filter_choice;
 mod live_view;
-mod number_arg;
+use inclino_runner::number_arg;
 mod progress;
 
 use clap::{Parser, Subcommand};

@@ -239,36 +239,78 @@ impl MotionProfile {
 }
 
 /// What a front end asks for: a filter, its motion profile and parameters, a configuration file,
-/// how to run it (the names are those of the CLI's options).
+/// how to run it. With the `clap` feature these are the command line's options of the same names
+/// (`replay`, `evaluate`, `run` flatten them).
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct FilterChoice {
     /// Attitude filter: default (the project's), vehicle (the project's, for a sensor fixed in a
     /// wheeled vehicle), complementary (the seed's), madgwick, mahony, kalman, accel-only,
     /// gyro-only. Default: `default`, or the `--filter-config` file's `filter`.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "NAME"))]
     pub filter: Option<String>,
     /// What the sensor is fixed to, for `default`: general (any motion) or vehicle (fixed in a
     /// wheeled vehicle, X forward; = `--filter vehicle`). Default: general.
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "PROFILE", value_parser = motion_profile_arg())
+    )]
     pub motion_profile: Option<MotionProfile>,
     /// A filter parameter, `NAME=VALUE` (repeatable; `inclino filters` lists them).
+    #[cfg_attr(feature = "clap", arg(long = "param", value_name = "NAME=VALUE"))]
     pub params: Vec<String>,
     /// Filter and parameters from a TOML file (`filter = "NAME"`, `[params]`); flags override it.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "FILE.toml"))]
     pub filter_config: Option<PathBuf>,
     /// Complementary gain per step (= --param k=K).
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            value_parser = crate::number_arg::finite,
+            long,
+            value_name = "K",
+            conflicts_with = "tau",
+            allow_negative_numbers = true
+        )
+    )]
     pub k: Option<f64>,
     /// Complementary time constant, s (= --param tau_s=S).
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "SECONDS", allow_negative_numbers = true, value_parser = crate::number_arg::finite)
+    )]
     pub tau: Option<f64>,
     /// Madgwick gain β, rad/s (= --param beta=B).
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "RAD_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)
+    )]
     pub beta: Option<f64>,
     /// Poisson integrator of the complementary filter (and gyro-only, accel-only): rectangle,
     /// trapezoid or exponential (default).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "NAME"))]
     pub integrator: Option<String>,
     /// Acausal forward–backward smoothing of the whole log (logs only).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub offline: bool,
     /// Constant speed along body X, m/s, where the log has no `speed_m_s` column (vehicle
     /// logs: removes the longitudinal and centripetal accelerations; `default` and `vehicle`).
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, value_name = "M_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)
+    )]
     pub speed_m_s: Option<f64>,
     /// Ignore a `speed_m_s` column in the log.
+    #[cfg_attr(feature = "clap", arg(long))]
     pub no_speed: bool,
+}
+
+/// `--motion-profile`: `general` or `vehicle` (listed in the help).
+#[cfg(feature = "clap")]
+fn motion_profile_arg() -> impl clap::builder::TypedValueParser<Value = MotionProfile> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(MotionProfile::ALL.map(MotionProfile::name))
+        .map(|name| MotionProfile::from_name(&name).unwrap_or(MotionProfile::General))
 }
 
 #[derive(Deserialize)]

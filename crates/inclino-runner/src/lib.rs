@@ -11,11 +11,16 @@
 //! * [`loaded`]: logs held in memory for the commands that run many filters over them;
 //! * [`tune`]: the parameter search of `inclino tune`;
 //! * [`drift_fit`]: the drift of an angle over a static test, with its interval under correlated
-//!   noise.
+//!   noise;
+//! * [`number_arg`]: the parser of a numeric option (a finite number, or an error that says so).
+//!
+//! With the `clap` feature, [`FilterChoice`] is also the command line's filter options
+//! (`--filter`, `--param`, …), declared once for every command that takes them.
 pub mod drift_fit;
 pub mod filter_choice;
 pub mod loaded;
 pub mod log_run;
+pub mod number_arg;
 pub mod scoring;
 pub mod tune;
 

@@ -9,7 +9,7 @@ use inclino_io::{LogReader, Sidecar};
 use serde_json::json;
 
 use super::CalibrationOption;
-use crate::filter_choice::{FilterChoice, FilterOptions};
+use crate::filter_choice::FilterChoice;
 use inclino_runner::log_run::{run_log, RunMode, Summary};
 use inclino_runner::scoring::{FileScore, Scorer};
 
@@ -21,7 +21,7 @@ pub struct EvaluateArgs {
     #[arg(required = true)]
     pub inputs: Vec<PathBuf>,
     #[command(flatten)]
-    pub filter: FilterOptions,
+    pub filter: FilterChoice,
     #[command(flatten)]
     pub calibration: CalibrationOption,
     /// Print one JSON object instead of a table.
@@ -137,9 +137,9 @@ pub fn mean_rmse(scores: &[FileScore]) -> f64 {
 
 /// Run `inclino evaluate`.
 pub fn run(args: &EvaluateArgs) -> Result<()> {
-    args.filter.choice().build()?; // refuse bad settings before reading anything
+    args.filter.build()?; // refuse bad settings before reading anything
     let calibration = args.calibration.load()?;
-    let results = evaluate_files(&args.inputs, &args.filter.choice(), &calibration)?;
+    let results = evaluate_files(&args.inputs, &args.filter, &calibration)?;
     for (score, summary) in &results {
         eprint!("{}", summary.report(&score.file));
     }
@@ -147,13 +147,13 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     let mean = mean_rmse(&scores);
     if args.json {
         let out = json!({
-            "filter": args.filter.choice().describe(),
+            "filter": args.filter.describe(),
             "files": scores,
             "mean_inclination_rmse_deg": mean,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!("Filter: {}\n", args.filter.choice().label());
+        println!("Filter: {}\n", args.filter.label());
         print!("{}", table(&scores));
         println!(
             "\nMean inclination RMSE over {} files: {mean:.3}°",

@@ -9,7 +9,7 @@ use inclino_io::output_file::{refuse_if_input, PendingOutput};
 use inclino_io::{LogReader, LogUnits};
 
 use super::CalibrationOption;
-use crate::filter_choice::FilterOptions;
+use crate::filter_choice::FilterChoice;
 use inclino_runner::log_run::run_log;
 
 /// Arguments of `inclino replay`.
@@ -21,7 +21,7 @@ pub struct ReplayArgs {
     #[arg(short = 'o', long = "output", value_name = "OUT.csv")]
     pub output: PathBuf,
     #[command(flatten)]
-    pub filter: FilterOptions,
+    pub filter: FilterChoice,
     #[command(flatten)]
     pub calibration: CalibrationOption,
     /// Append the filter's health flags and 1σ confidence after the fixed columns.
@@ -41,7 +41,7 @@ pub const STATUS_COLUMNS: [&str; 6] = [
 
 /// Run `inclino replay`.
 pub fn run(args: &ReplayArgs) -> Result<()> {
-    let spec = args.filter.choice().spec()?;
+    let spec = args.filter.spec()?;
     let calibration = args.calibration.load()?;
     // The output has no use for the truth columns.
     let reader = LogReader::open(&args.input)?.without_truth();
@@ -81,7 +81,7 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         inclino_runner::log_run::RunMode {
             // Only `--with-status` writes it.
             status: args.with_status,
-            ..inclino_runner::RunMode::for_choice(&args.filter.choice())
+            ..inclino_runner::RunMode::for_choice(&args.filter)
         },
         |step| {
             let q = step.attitude;

@@ -28,7 +28,7 @@ use inclino_instrument::source::{ServoOut, Source};
 use inclino_instrument::truth_score::TruthScore;
 
 use super::CalibrationOption;
-use crate::filter_choice::FilterOptions;
+use crate::filter_choice::FilterChoice;
 use crate::live_view::ViewAction;
 use inclino_core::tilt_alarm::TiltAlarmParams;
 use inclino_live::cab::{Cab, CabOptions};
@@ -137,7 +137,7 @@ pub struct RunArgs {
     #[command(flatten)]
     pub dial: super::dial_face::DialOptions,
     #[command(flatten)]
-    pub filter: FilterOptions,
+    pub filter: FilterChoice,
     #[command(flatten)]
     pub calibration: CalibrationOption,
 }
@@ -526,7 +526,7 @@ impl Tally {
 /// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
     check_args(args)?;
-    let mut spec = args.filter.choice().spec()?;
+    let mut spec = args.filter.spec()?;
     let calibration = args.calibration.load()?;
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -545,7 +545,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     let mut gnss = open_gnss(args, &spec)?;
     let mut feed = SampleFeed::new(spec.build(), &calibration);
-    let mode = inclino_runner::RunMode::for_choice(&args.filter.choice());
+    let mode = inclino_runner::RunMode::for_choice(&args.filter);
     let dial_params = args.dial.params()?;
     let pitch_params = args.dial.params_for(super::dial_face::Axis::Pitch)?;
     let roll_params = args.dial.params_for(super::dial_face::Axis::Roll)?;
