@@ -203,3 +203,9 @@ def test_the_die_temperature_reaches_the_filter_as_in_the_cli(tmp_path):
     for i in range(len(log["t"])):
         f.update(log["gyr"][i], log["acc"][i], t=log["t"][i], temp_c=log["temp_c"][i])
     assert np.array_equal(f.quat(), told["quat"][-1])
+    # The smoother's two passes are told it too, as `replay --offline` tells them.
+    _, want = cli_replay(warm, "--filter", "kalman", "--offline")
+    smooth = inclino.offline(log["gyr"], log["acc"], t=log["t"], filter="kalman", temp_c=log["temp_c"])
+    np.testing.assert_allclose(smooth["quat"], want[:, 1:5], rtol=0, atol=6e-11)
+    untold = inclino.offline(log["gyr"], log["acc"], t=log["t"], filter="kalman")
+    assert not np.array_equal(untold["quat"], smooth["quat"])

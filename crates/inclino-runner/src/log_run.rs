@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use anyhow::Result;
-use inclino_core::filters::offline::forward_backward;
+use inclino_core::filters::offline::{forward_backward, SideInputs};
 use inclino_core::nalgebra::{UnitQuaternion, Vector3};
 use inclino_core::sample_clock::{SampleClock, TimeStep};
 use inclino_core::{Calibration, Filter, FilterStatus, ImuSample, UpdateOutcome};
@@ -352,13 +352,20 @@ fn run_offline(
             .iter()
             .map(|x| speed_of(&records[x.0], &mode).unwrap_or(f64::NAN))
             .collect();
+        let temps: Vec<f64> = seg
+            .iter()
+            .map(|x| records[x.0].temp_c.unwrap_or(f64::NAN))
+            .collect();
         let mut out = vec![UnitQuaternion::identity(); seg.len()];
         let mut w = vec![0.0; seg.len()];
         let (mut fwd, mut bwd) = (spec.build(), spec.build());
         forward_backward(
             &samples,
             &dts,
-            &speeds,
+            SideInputs {
+                speed_m_s: &speeds,
+                temp_c: &temps,
+            },
             fwd.as_mut(),
             bwd.as_mut(),
             &mut out,

@@ -28,15 +28,26 @@ fn weight(sigma_roll: f64, sigma_pitch: f64) -> f64 {
     }
 }
 
+/// What a segment's samples come with besides the IMU, one value per sample in each slice (NaN,
+/// or a slice shorter than the samples: none), given to both passes.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SideInputs<'a> {
+    /// Speed along body X, m/s (see [`SpeedAided::set_speed`](crate::filters::SpeedAided::set_speed);
+    /// a filter negates it when played backwards).
+    pub speed_m_s: &'a [f64],
+    /// The die temperature, °C (see
+    /// [`BiasEstimating::set_temperature_c`](crate::filters::BiasEstimating::set_temperature_c)).
+    pub temp_c: &'a [f64],
+}
+
 /// Smooth one continuous segment. `dt_s[i]` is the time from sample `i − 1` to sample `i`
-/// (`dt_s[0]` is ignored); `speed_m_s[i]` is the speed input of sample `i` (see
-/// [`SpeedAided::set_speed`](crate::filters::SpeedAided::set_speed); NaN, or a slice shorter than the samples: none), given to both
-/// passes (a filter negates it when played backwards). `forward` and `backward` must be fresh
-/// filters of the same kind and settings; `out` receives one attitude per sample (body → level).
+/// (`dt_s[0]` is ignored); `inputs` the speed and temperature of each sample. `forward` and
+/// `backward` must be fresh filters of the same kind and settings; `out` receives one attitude
+/// per sample (body → level).
 pub fn forward_backward(
     samples: &[ImuSample],
     dt_s: &[f64],
-    speed_m_s: &[f64],
+    inputs: SideInputs<'_>,
     forward: &mut dyn Filter,
     backward: &mut dyn Filter,
     out: &mut [UnitQuaternion<f64>],
@@ -47,10 +58,12 @@ pub fn forward_backward(
         .min(dt_s.len())
         .min(out.len())
         .min(forward_weight.len());
-    let speed = |i: usize| speed_m_s.get(i).copied().filter(|v| v.is_finite());
+    let finite = |x: &[f64], i: usize| x.get(i).copied().filter(|v| v.is_finite());
+    let speed = |i: usize| finite(inputs.speed_m_s, i);
+    let temp_c = |i: usize| finite(inputs.temp_c, i);
     for i in 0..n {
         let dt = if i == 0 { 0.0 } else { dt_s[i] };
-        update_with_inputs(forward, &samples[i], dt, speed(i), None);
+        update_with_inputs(forward, &samples[i], dt, speed(i), temp_c(i));
         out[i] = forward.attitude();
         let st = forward.status();
         forward_weight[i] = if st.initialising {
@@ -74,7 +87,7 @@ pub fn forward_backward(
             (samples[i].gyro_rad_s, 0.0)
         };
         let s = ImuSample::new(-gyro, samples[i].accel_m_s2);
-        update_with_inputs(backward, &s, dt, speed(i), None);
+        update_with_inputs(backward, &s, dt, speed(i), temp_c(i));
         let st = backward.status();
         let wb = if st.initialising {
             0.0
@@ -138,7 +151,7 @@ mod tests {
         forward_backward(
             &samples,
             &dts,
-            &[],
+            SideInputs::default(),
             &mut InertialTilt::default(),
             &mut InertialTilt::default(),
             &mut out,

@@ -53,6 +53,7 @@ def offline(
     speed: Optional[Array] = None,
     filter: str = "default",
     motion_profile: Optional[str] = None,
+    temp_c: Optional[Array] = None,
     **params: float,
 ) -> dict[str, np.ndarray]: ...
 def inclination_error_deg(q_true: Array, q_est: Array) -> Array: ...
