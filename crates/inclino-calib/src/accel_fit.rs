@@ -4,7 +4,11 @@ use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 use serde::Serialize;
 
 use crate::matrix_report::{condition, rows};
+use crate::series::RawSeries;
+use crate::static_detect::{static_poses, Detection};
 use crate::CalibError;
+use inclino_core::calibration::Sensor;
+use inclino_core::SensorModel;
 
 /// The fitted accelerometer model and its quality.
 #[derive(Debug, Clone, Serialize)]
@@ -27,6 +31,44 @@ pub struct AccelFit {
     pub convention: String,
     /// What to be careful about.
     pub warnings: Vec<String>,
+}
+
+/// K and U_a0 from recordings of static poses: each recording's static intervals
+/// ([`static_poses`]) are the poses, known (`poses`, the up direction in body axes of each, in
+/// order) or unknown. Returns the fit and each recording's detection.
+pub fn fit_recordings(
+    recordings: &[RawSeries],
+    poses: Option<&[Vector3<f64>]>,
+) -> Result<(AccelFit, Vec<Detection>), CalibError> {
+    if recordings.is_empty() {
+        return Err(CalibError::Data(
+            "no accelerometer log given; record static poses (each axis up, then down) and pass the files".into(),
+        ));
+    }
+    let mut means = Vec::new();
+    let mut detections = Vec::new();
+    for r in recordings {
+        let d = static_poses(r)?;
+        means.extend(d.intervals.iter().map(|i| i.accel()));
+        detections.push(d);
+    }
+    let fit = match poses {
+        Some(p) => fit_known(&means, p)?,
+        None => fit_unknown(&means)?,
+    };
+    Ok((fit, detections))
+}
+
+impl AccelFit {
+    /// The accelerometer's model of eq. (1) with this K and U_a0.
+    pub fn model(&self) -> Result<SensorModel, CalibError> {
+        SensorModel::new(
+            Sensor::Accelerometer,
+            Matrix3::from_fn(|i, j| self.scale[i][j]),
+            Vector3::from(self.offset),
+        )
+        .map_err(|e| CalibError::Data(format!("the fitted K was refused: {e}")))
+    }
 }
 
 /// Refuse pose sets that cannot determine K and the offsets: each body axis must have been

@@ -7,6 +7,8 @@ use crate::matrix_report::{condition, rows};
 use crate::series::RawSeries;
 use crate::static_detect::{detect, summarise, DetectorSettings, Interval};
 use crate::CalibError;
+use inclino_core::calibration::Sensor;
+use inclino_core::SensorModel;
 
 /// The fitted gyro model and its quality.
 #[derive(Debug, Clone, Serialize)]
@@ -34,6 +36,18 @@ pub struct RunResidual {
     pub source: String,
     /// Residual norm.
     pub residual: f64,
+}
+
+impl GyroFit {
+    /// The gyroscope's model of eq. (2) with this R and U_ω0.
+    pub fn model(&self) -> Result<SensorModel, CalibError> {
+        SensorModel::new(
+            Sensor::Gyroscope,
+            Matrix3::from_fn(|i, j| self.scale[i][j]),
+            Vector3::from(self.offset),
+        )
+        .map_err(|e| CalibError::Data(format!("the fitted R was refused: {e}")))
+    }
 }
 
 /// One turntable run: a file, the body axis on the table (0, 1, 2) and the table rate, °/s.

@@ -126,6 +126,19 @@ pub fn summarise(s: &RawSeries, a: usize, b: usize) -> Interval {
     }
 }
 
+/// The static intervals of a recording of poses (the default detector), refused when there is
+/// none.
+pub fn static_poses(s: &RawSeries) -> Result<Detection, crate::CalibError> {
+    let d = detect(s, DetectorSettings::default());
+    if d.intervals.is_empty() {
+        return Err(crate::CalibError::Data(format!(
+            "{}: no static interval found; hold the device still for at least 2 s in each pose",
+            s.name
+        )));
+    }
+    Ok(d)
+}
+
 /// Find the steady intervals of a series.
 pub fn detect(s: &RawSeries, settings: DetectorSettings) -> Detection {
     let dt = s.dt_s();

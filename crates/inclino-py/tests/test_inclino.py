@@ -187,6 +187,56 @@ def test_a_calibration_profile_applies_the_seeds_model():
         inclino.Calibration.from_toml("no-such.toml")
 
 
+def test_the_calibration_estimators_give_the_clis_profile(tmp_path):
+    tomllib = pytest.importorskip("tomllib")
+
+    # Static poses of a simulated, miscalibrated MPU6050, unknown and known (the sidecar's poses).
+    pos = tmp_path / "pos.csv"
+    cli("simulate", "positions", "--seed", "3", "-o", pos)
+    log = inclino.read_log(pos)
+    assert log["units"] == "si"
+    want = json.loads(cli("calibrate", "accel", pos, "--poses", pos.with_suffix(".json"), "--json"))
+    side = json.loads(pos.with_suffix(".json").read_text())
+    poses = np.array([p["up_body"] for p in side["trajectory"]["poses"]])
+    got = inclino.calibrate_accel([log], poses=poses)
+    fit = want["report"]["accelerometer"]["fit"]
+    np.testing.assert_array_equal(got["scale"], np.array(fit["scale"]))
+    np.testing.assert_array_equal(got["offset"], np.array(fit["offset"]))
+    assert got["residual_rms_m_s2"] == fit["residual_rms_m_s2"] and got["poses"] == fit["poses"] == 6
+    assert got["static_intervals"] == [6]
+    assert tomllib.loads(got["calibration"].to_toml()) == want["profile"]
+    # Six poses are too few when they are not known: the command's refusal.
+    with pytest.raises(ValueError, match="at least 9 well-spread poses"):
+        inclino.calibrate_accel([log])
+    # Turntable runs about x, y and z, then the gyro on top of that accelerometer.
+    runs = []
+    for axis in "xyz":
+        path = tmp_path / f"tt_{axis}.csv"
+        cli("simulate", "turntable", "--seed", "3", "--axis", axis, "-o", path)
+        runs.append((path, axis))
+    want = json.loads(cli("calibrate", "gyro", *[a for p, x in runs for a in ("--turntable", f"{p}:{x}:90")], "--json"))
+    accel = got["calibration"]
+    got = inclino.calibrate_gyro(turntable=[(inclino.read_log(p), x, 90.0) for p, x in runs], accel=accel)
+    fit = want["report"]["gyroscope"]
+    np.testing.assert_array_equal(got["scale"], np.array(fit["scale"]))
+    np.testing.assert_array_equal(got["offset"], np.array(fit["offset"]))
+    profile = tomllib.loads(got["calibration"].to_toml())
+    assert profile["gyroscope"] == want["profile"]["gyroscope"]
+    assert profile["accelerometer"] == tomllib.loads(accel.to_toml())["accelerometer"]
+    # What cannot be fitted is refused with what to record.
+    still = {"t": np.arange(500) / 100.0, "gyr": np.zeros((500, 3)), "acc": np.tile([0.0, 0.0, 9.81], (500, 1))}
+    with pytest.raises(ValueError, match="no static interval found"):
+        inclino.calibrate_accel([still])
+    with pytest.raises(ValueError, match="`acc` is missing"):
+        inclino.calibrate_accel([{"t": still["t"], "gyr": still["gyr"]}])
+    with pytest.raises(ValueError, match="give turntable runs"):
+        inclino.calibrate_gyro()
+    with pytest.raises(ValueError, match="axis `w`"):
+        inclino.calibrate_gyro(turntable=[(still, "w", 90.0)])
+    with pytest.raises(TypeError, match="recording, axis, rate_deg_s"):
+        inclino.calibrate_gyro(turntable=[still])
+
+
 def test_the_die_temperature_reaches_the_filter_as_in_the_cli(tmp_path):
     warm = tmp_path / "warm.csv"
     cli("simulate", "static", "--duration", "120", "--temperature", "cold-start", "-o", warm)

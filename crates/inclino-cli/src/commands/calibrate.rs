@@ -4,20 +4,17 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use inclino_calib::accel_fit::{fit_known, fit_unknown, AccelFit};
+use inclino_calib::accel_fit::{fit_recordings, AccelFit};
 use inclino_calib::g_sensitivity_fit::{fit_g_sensitivity, GSensitivityFit};
 use inclino_calib::gyro_fit::{fit_rotations, fit_turntable, GyroFit, TurntableRun};
-use inclino_calib::static_detect::{detect, Detection, DetectorSettings};
+use inclino_calib::series::SeriesUnits;
+use inclino_calib::static_detect::static_poses;
 use inclino_calib::RawSeries;
 use inclino_core::calibration::Sensor;
 use inclino_core::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
-use inclino_core::sample::{PLAUSIBLE_ACCEL_M_S2, PLAUSIBLE_GYRO_RAD_S};
 use inclino_core::{Calibration, SensorModel};
 use inclino_io::profile::ProfileFile;
 use inclino_io::{LogReader, LogUnits};
-
-/// Ten times the range of a 16-bit sensor register: the largest raw value a sample may hold.
-const RAW_PLAUSIBLE: f64 = 10.0 * 32768.0;
 use serde_json::json;
 
 /// `inclino calibrate` subcommands.
@@ -175,35 +172,23 @@ pub struct AllArgs {
 
 fn load_series(path: &Path) -> Result<RawSeries> {
     let reader = LogReader::open(path)?;
-    // A sample beyond any sensor's range is no sample: SI columns against the MPU6050's ±2000 °/s
-    // and ±16 g with a margin of 10, raw ones against ten times a 16-bit register's range.
-    let (gyro_limit, accel_limit) = match reader.units() {
-        LogUnits::Si => (PLAUSIBLE_GYRO_RAD_S, PLAUSIBLE_ACCEL_M_S2),
-        LogUnits::Raw => (RAW_PLAUSIBLE, RAW_PLAUSIBLE),
+    let units = match reader.units() {
+        LogUnits::Si => SeriesUnits::Si,
+        LogUnits::Raw => SeriesUnits::Raw,
     };
-    let mut s = RawSeries {
-        name: path.display().to_string(),
-        ..Default::default()
-    };
-    let (mut skipped, mut first_skipped) = (0u64, None);
-    for row in reader {
-        let r = row?;
-        let usable = r.t_s.is_finite()
-            && r.gyro.iter().all(|v| v.abs() <= gyro_limit)
-            && r.accel.iter().all(|v| v.abs() <= accel_limit);
-        if usable {
-            s.t_s.push(r.t_s);
-            s.gyro.push(r.gyro);
-            s.accel.push(r.accel);
-        } else {
-            skipped += 1;
-            first_skipped.get_or_insert(r.line);
-        }
-    }
-    if let Some(line) = first_skipped {
+    // The rows are read first: a read error stops here, naming its line.
+    let rows: Vec<_> = reader.collect::<Result<_, _>>()?;
+    let (s, skipped) = RawSeries::from_rows(
+        path.display().to_string(),
+        rows.iter().map(|r| (r.t_s, r.gyro, r.accel)),
+        units,
+    );
+    if let Some(first) = skipped.first {
         eprintln!(
-            "inclino: warning: {}: {skipped} rows not finite or beyond the sensor's range skipped (the first on line {line})",
-            path.display()
+            "inclino: warning: {}: {} rows not finite or beyond the sensor's range skipped (the first on line {})",
+            path.display(),
+            skipped.count,
+            rows[first as usize].line
         );
     }
     if s.len() < 10 {
@@ -264,35 +249,22 @@ fn load_poses(path: &Path) -> Result<Vec<Vector3<f64>>> {
         .collect()
 }
 
-/// The static intervals of a pose log, refused when there is none.
-fn static_intervals(f: &Path) -> Result<Detection> {
-    let d = detect(&load_series(f)?, DetectorSettings::default());
-    if d.intervals.is_empty() {
-        bail!(
-            "{}: no static interval found; hold the device still for at least 2 s in each pose",
-            f.display()
-        );
-    }
-    Ok(d)
-}
-
 fn accel_fit(o: &AccelOptions) -> Result<(AccelFit, serde_json::Value)> {
-    if o.files.is_empty() {
-        bail!("no accelerometer log given; record static poses (each axis up, then down) and pass the files");
-    }
-    let mut means = Vec::new();
-    let mut detections = Vec::new();
-    for f in &o.files {
-        let d = static_intervals(f)?;
-        means.extend(d.intervals.iter().map(|i| i.accel()));
-        detections.push(json!({"file": f.display().to_string(), "static_intervals": d.intervals.len(),
+    let recordings: Vec<RawSeries> = o
+        .files
+        .iter()
+        .map(|f| load_series(f))
+        .collect::<Result<_>>()?;
+    let poses = o.poses.as_deref().map(load_poses).transpose()?;
+    let (fit, detections) = fit_recordings(&recordings, poses.as_deref())?;
+    let detections: Vec<_> = o
+        .files
+        .iter()
+        .zip(&detections)
+        .map(|(f, d)| json!({"file": f.display().to_string(), "static_intervals": d.intervals.len(),
             "gyro_variance_threshold": d.gyro_variance_threshold, "accel_variance_threshold": d.accel_variance_threshold,
-            "window_s": d.settings.window_s, "min_duration_s": d.settings.min_duration_s}));
-    }
-    let fit = match &o.poses {
-        Some(p) => fit_known(&means, &load_poses(p)?)?,
-        None => fit_unknown(&means)?,
-    };
+            "window_s": d.settings.window_s, "min_duration_s": d.settings.min_duration_s}))
+        .collect();
     Ok((fit, json!(detections)))
 }
 
@@ -335,10 +307,6 @@ fn gyro_fit(o: &GyroOptions, accel: &SensorModel) -> Result<GyroFit> {
         (true, true) => bail!("give turntable runs (--turntable FILE:AXIS:RATE_DEG_S, about x, y and z) or hand rotations (--rotations FILE)"),
         (false, false) => bail!("give either --turntable runs or --rotations logs, not both"),
     }
-}
-
-fn matrix(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
-    Matrix3::from_fn(|i, j| r[i][j])
 }
 
 fn base(out: &Output) -> Result<Calibration> {
@@ -418,20 +386,6 @@ fn finish(
     Ok(())
 }
 
-fn accel_model(f: &AccelFit) -> Result<SensorModel> {
-    SensorModel::new(
-        Sensor::Accelerometer,
-        matrix(&f.scale),
-        Vector3::from(f.offset),
-    )
-    .map_err(|e| anyhow::anyhow!("the fitted K was refused: {e}"))
-}
-
-fn gyro_model(f: &GyroFit) -> Result<SensorModel> {
-    SensorModel::new(Sensor::Gyroscope, matrix(&f.scale), Vector3::from(f.offset))
-        .map_err(|e| anyhow::anyhow!("the fitted R was refused: {e}"))
-}
-
 /// `inclino calibrate gsens`: the static poses' calibrated means (the base profile without any
 /// g-sensitivity or mount), the fit, and the profile with `S` and the offset moved by `R b`.
 fn gsens(a: &GSensArgs) -> Result<()> {
@@ -443,7 +397,7 @@ fn gsens(a: &GSensArgs) -> Result<()> {
     };
     let mut means = Vec::new();
     for f in &a.files {
-        for i in &static_intervals(f)?.intervals {
+        for i in &static_poses(&load_series(f)?)?.intervals {
             let m = plain.apply(&i.gyro(), &i.accel());
             means.push((m.gyro_rad_s, m.accel_m_s2));
         }
@@ -473,7 +427,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
         CalibrateCommand::Accel(a) => {
             let mut cal = base(&a.out)?;
             let (fit, det) = accel_fit(&a.accel)?;
-            cal.accelerometer = accel_model(&fit)?;
+            cal.accelerometer = fit.model()?;
             finish(cal, Some((&fit, det)), None, None, &a.out)
         }
         CalibrateCommand::Gyro(g) => {
@@ -483,7 +437,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
                 None => cal.accelerometer,
             };
             let fit = gyro_fit(&g.gyro, &accel)?;
-            cal.gyroscope = gyro_model(&fit)?;
+            cal.gyroscope = fit.model()?;
             finish(cal, None, Some(&fit), None, &g.out)
         }
         CalibrateCommand::Gsens(a) => gsens(a),
@@ -493,9 +447,9 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
                 files: a.accel_files.clone(),
                 poses: a.poses.clone(),
             })?;
-            cal.accelerometer = accel_model(&afit)?;
+            cal.accelerometer = afit.model()?;
             let gfit = gyro_fit(&a.gyro, &cal.accelerometer)?;
-            cal.gyroscope = gyro_model(&gfit)?;
+            cal.gyroscope = gfit.model()?;
             finish(cal, Some((&afit, det)), Some(&gfit), None, &a.out)
         }
     }

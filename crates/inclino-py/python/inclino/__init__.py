@@ -5,6 +5,8 @@ body → level as [w, x, y, z], level frame Z up). A thin layer over the Rust li
 from ._inclino import (
     Calibration,
     Filter,
+    calibrate_accel,
+    calibrate_gyro,
     describe_filters,
     evaluate,
     filters,
@@ -17,6 +19,8 @@ from ._inclino import (
 __all__ = [
     "Calibration",
     "Filter",
+    "calibrate_accel",
+    "calibrate_gyro",
     "describe_filters",
     "evaluate",
     "filters",

@@ -1,6 +1,6 @@
 """Type stubs of inclino (the filters, the offline smoother and the metric on numpy arrays)."""
 from os import PathLike
-from typing import Optional, Union
+from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -76,6 +76,16 @@ class Calibration:
     @staticmethod
     def identity() -> "Calibration": ...
     def apply(self, gyr_raw: Array, acc_raw: Array) -> tuple[Array, Array]: ...
+    def to_toml(self) -> str: ...
+
+def calibrate_accel(
+    recordings: Sequence[Mapping[str, Any]], poses: Optional[Array] = None
+) -> dict[str, Any]: ...
+def calibrate_gyro(
+    turntable: Optional[Sequence[tuple[Mapping[str, Any], str, float]]] = None,
+    rotations: Optional[Sequence[Mapping[str, Any]]] = None,
+    accel: Optional[Calibration] = None,
+) -> dict[str, Any]: ...
 
 def simulate(
     scenario: str,
