@@ -1,0 +1,104 @@
+//! Which filter settings the experiments compare, with their labels: the baselines, the seed's
+//! setting, the project's `default` with each motion profile (a drive is a vehicle: `vehicle` is
+//! the profile a user would choose; `general` shows what the platform knowledge is worth), every
+//! other filter at its defaults, and the rows fed a speed.
+use inclino_runner::filter_choice::filter_names;
+use inclino_runner::{FilterChoice, MotionProfile};
+
+/// Whether a row of the moving-vehicle experiment is given the drive's speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpeedInput {
+    /// No speed input.
+    None,
+    /// The drive's exact, signed speed at every sample.
+    Drive,
+}
+
+/// What the moving-vehicle experiment compares, with labels: the baselines, the seed's setting,
+/// the project's `default` with each motion profile (the drive is a vehicle: `vehicle` is the
+/// profile a user would choose; `general` shows what the platform knowledge is worth) and every
+/// other filter at its defaults; then both profiles again with the drive's speed as input.
+pub fn vehicle_experiment_filters() -> Vec<(String, FilterChoice, SpeedInput)> {
+    let none = SpeedInput::None;
+    let mut v: Vec<(String, FilterChoice, SpeedInput)> = vec![
+        ("accel-only".into(), FilterChoice::named("accel-only"), none),
+        ("gyro-only".into(), FilterChoice::named("gyro-only"), none),
+        (
+            "seed complementary, k = 0.05".into(),
+            FilterChoice::seed(),
+            none,
+        ),
+    ];
+    let profiles = [MotionProfile::Vehicle, MotionProfile::General];
+    for p in profiles {
+        let o = FilterChoice::project_default_for(p);
+        v.push((o.label(), o, none));
+    }
+    for name in filter_names() {
+        if ![
+            "accel-only",
+            "gyro-only",
+            "complementary",
+            "default",
+            "vehicle",
+        ]
+        .contains(&name)
+        {
+            v.push((name.to_string(), FilterChoice::named(name), none));
+        }
+    }
+    for p in profiles {
+        let o = FilterChoice::project_default_for(p);
+        v.push((format!("{} + speed input", o.label()), o, SpeedInput::Drive));
+    }
+    v
+}
+
+/// The moving-vehicle experiment's rows fed by each speed source (name, model): the vehicle
+/// profile told the source's age (`speed_delay_s`).
+pub fn speed_source_experiment_filters(
+    sources: &[(&str, inclino_sim::speed_sensor::SpeedSensor)],
+) -> Vec<(String, FilterChoice)> {
+    let vehicle = FilterChoice::project_default_for(MotionProfile::Vehicle);
+    sources
+        .iter()
+        .map(|(name, src)| {
+            let sign = if src.unsigned { "unsigned" } else { "signed" };
+            let gaps = match src.dropout_s {
+                Some((every, length)) => format!(", silent {length} s every {every} s"),
+                None => String::new(),
+            };
+            (
+                format!(
+                    "{} + {name} speed ({} Hz, {} s late, {sign}{gaps})",
+                    vehicle.label(),
+                    src.rate_hz,
+                    src.delay_s
+                ),
+                FilterChoice {
+                    params: vec![format!("speed_delay_s={}", src.delay_s)],
+                    ..vehicle.clone()
+                },
+            )
+        })
+        .collect()
+}
+
+/// The moving-vehicle experiment's rows fed by a GNSS receiver's speed fixes (`gnss`) beside
+/// [`speed_source_experiment_filters`]' (which tell the vehicle profile their age): the vehicle
+/// profile not told, and the general profile (which takes each fix as the speed of now and
+/// holds it until the next).
+pub fn gnss_experiment_filters(
+    gnss: &inclino_sim::speed_sensor::SpeedSensor,
+) -> Vec<(String, FilterChoice)> {
+    let source = format!("GNSS speed ({} Hz, {} s late)", gnss.rate_hz, gnss.delay_s);
+    let vehicle = FilterChoice::project_default_for(MotionProfile::Vehicle);
+    let general = FilterChoice::project_default_for(MotionProfile::General);
+    vec![
+        (
+            format!("{} + {source}, taken as current", vehicle.label()),
+            vehicle,
+        ),
+        (format!("{} + {source}", general.label()), general),
+    ]
+}
