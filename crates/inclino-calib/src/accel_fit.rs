@@ -62,12 +62,7 @@ pub fn fit_recordings(
 impl AccelFit {
     /// The accelerometer's model of eq. (1) with this K and U_a0.
     pub fn model(&self) -> Result<SensorModel, CalibError> {
-        SensorModel::new(
-            Sensor::Accelerometer,
-            Matrix3::from_fn(|i, j| self.scale[i][j]),
-            Vector3::from(self.offset),
-        )
-        .map_err(|e| CalibError::Data(format!("the fitted K was refused: {e}")))
+        crate::matrix_report::model_of(Sensor::Accelerometer, &self.scale, &self.offset, "K")
     }
 }
 

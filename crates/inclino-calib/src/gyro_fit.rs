@@ -41,12 +41,7 @@ pub struct RunResidual {
 impl GyroFit {
     /// The gyroscope's model of eq. (2) with this R and U_ω0.
     pub fn model(&self) -> Result<SensorModel, CalibError> {
-        SensorModel::new(
-            Sensor::Gyroscope,
-            Matrix3::from_fn(|i, j| self.scale[i][j]),
-            Vector3::from(self.offset),
-        )
-        .map_err(|e| CalibError::Data(format!("the fitted R was refused: {e}")))
+        crate::matrix_report::model_of(Sensor::Gyroscope, &self.scale, &self.offset, "R")
     }
 }
 

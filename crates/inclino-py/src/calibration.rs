@@ -136,6 +136,22 @@ pub(crate) fn recordings(list: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Ra
     Ok(out)
 }
 
+/// A fit's dict: the profile with it, the matrix and offset and their 1σ.
+fn fit_dict<'py>(
+    py: Python<'py>,
+    calibration: Calibration,
+    (scale, offset): (&[[f64; 3]; 3], &[f64; 3]),
+    (scale_sigma, offset_sigma): (&[[f64; 3]; 3], &[f64; 3]),
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("calibration", PyCalibration { calibration })?;
+    d.set_item("scale", matrix_array(py, scale)?)?;
+    d.set_item("offset", offset.to_vec().into_pyarray(py))?;
+    d.set_item("scale_sigma", matrix_array(py, scale_sigma)?)?;
+    d.set_item("offset_sigma", offset_sigma.to_vec().into_pyarray(py))?;
+    Ok(d)
+}
+
 pub(crate) fn matrix_array<'py>(py: Python<'py>, m: &[[f64; 3]; 3]) -> PyResult<Bound<'py, PyAny>> {
     let v: Vec<f64> = m.iter().flatten().copied().collect();
     Ok(numpy::ndarray::Array2::from_shape_vec((3, 3), v)
@@ -181,12 +197,12 @@ pub(crate) fn calibrate_accel<'py>(
         accelerometer: fit.model().map_err(value_error)?,
         ..Calibration::default()
     };
-    let d = PyDict::new(py);
-    d.set_item("calibration", PyCalibration { calibration })?;
-    d.set_item("scale", matrix_array(py, &fit.scale)?)?;
-    d.set_item("offset", fit.offset.to_vec().into_pyarray(py))?;
-    d.set_item("scale_sigma", matrix_array(py, &fit.scale_sigma)?)?;
-    d.set_item("offset_sigma", fit.offset_sigma.to_vec().into_pyarray(py))?;
+    let d = fit_dict(
+        py,
+        calibration,
+        (&fit.scale, &fit.offset),
+        (&fit.scale_sigma, &fit.offset_sigma),
+    )?;
     d.set_item("residual_rms_m_s2", fit.residual_rms_m_s2)?;
     d.set_item("condition_number", fit.condition_number)?;
     d.set_item("poses", fit.poses)?;
@@ -268,12 +284,12 @@ pub(crate) fn calibrate_gyro<'py>(
         gyroscope: fit.model().map_err(value_error)?,
         ..base
     };
-    let d = PyDict::new(py);
-    d.set_item("calibration", PyCalibration { calibration })?;
-    d.set_item("scale", matrix_array(py, &fit.scale)?)?;
-    d.set_item("offset", fit.offset.to_vec().into_pyarray(py))?;
-    d.set_item("scale_sigma", matrix_array(py, &fit.scale_sigma)?)?;
-    d.set_item("offset_sigma", fit.offset_sigma.to_vec().into_pyarray(py))?;
+    let d = fit_dict(
+        py,
+        calibration,
+        (&fit.scale, &fit.offset),
+        (&fit.scale_sigma, &fit.offset_sigma),
+    )?;
     d.set_item("condition_number", fit.condition_number)?;
     let residuals: Vec<(String, f64)> = fit
         .residuals
