@@ -1,9 +1,9 @@
 //! The seed's experiments, on the simulator and reproducible from a seed, for every front end
 //! (`inclino experiment` prints them; a notebook could run them):
 //!
-//! * [`static_test`]: the 10-minute static test — the drift of pitch and roll on a tilted table,
+//! * [`static_drift`]: the 10-minute static test — the drift of pitch and roll on a tilted table,
 //!   with its 95 % interval under the sensor's correlated noise;
-//! * [`vehicle_test`]: the moving-vehicle test — every filter on simulated drives (off-road,
+//! * [`moving_vehicle`]: the moving-vehicle test — every filter on simulated drives (off-road,
 //!   town, highway; a start in motion, a mount not square to the car, a warming cab), fed no
 //!   speed, the exact speed or a speed source as it really comes;
 //! * [`rows`]: which filter settings each experiment compares, with their labels;
@@ -16,9 +16,9 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod moving_vehicle;
 pub mod rows;
 pub mod simulated;
-pub mod static_test;
-pub mod vehicle_test;
+pub mod static_drift;
 
 pub use simulated::{Run, SimSettings};

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use inclino_core::angles::EulerZyx;
-use inclino_experiment::static_test::{AngleTrace, StaticReport, StaticTest};
-use inclino_experiment::vehicle_test::VehicleTest;
+use inclino_experiment::moving_vehicle::MovingVehicleTest;
+use inclino_experiment::static_drift::{AngleTrace, StaticDriftReport, StaticDriftTest};
 use inclino_experiment::{Run, SimSettings};
 use inclino_plot::{LineChart, Series};
 use inclino_runner::scoring::SETTLE_S;
@@ -259,7 +259,7 @@ fn run_static(a: &StaticArgs) -> Result<()> {
         Some(p) => inclino_io::load_profile(p)?,
         None => inclino_core::Calibration::default(),
     };
-    let test = StaticTest {
+    let test = StaticDriftTest {
         duration_s: a.duration,
         roll_deg: a.roll_deg,
         pitch_deg: a.pitch_deg,
@@ -271,7 +271,7 @@ fn run_static(a: &StaticArgs) -> Result<()> {
             .and_then(TemperatureProfile::from_name),
         extra: c.extra_settings()?,
     };
-    let StaticReport { rows, traces, run } = test.run(&c.sim(), &mut progress_bar())?;
+    let StaticDriftReport { rows, traces, run } = test.run(&c.sim(), &mut progress_bar())?;
     let rows: Vec<serde_json::Value> = rows
         .iter()
         .map(serde_json::to_value)
@@ -382,7 +382,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         Some(t) => parse_seeds(t)?,
         None => vec![c.seed],
     };
-    let test = VehicleTest {
+    let test = MovingVehicleTest {
         variant: a.variant.clone(),
         duration_s: a.duration,
         seeds: seeds.clone(),

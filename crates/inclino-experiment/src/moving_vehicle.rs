@@ -23,10 +23,10 @@ use crate::simulated::{
     compensate, run_filter, simulate_run, warm_up_thermal_calibration, Progress, Run, SimSettings,
     SpeedFeed,
 };
-use crate::static_test::AngleTrace;
+use crate::static_drift::AngleTrace;
 
 /// The test: which drives, and the extra rows.
-pub struct VehicleTest {
+pub struct MovingVehicleTest {
     /// Drive: `vehicle`, `vehicle-gentle`, `vehicle-rough` (off-road), `town`, `highway`.
     pub variant: String,
     /// Length of each drive, s (`None`: the scenario's).
@@ -73,7 +73,7 @@ pub struct VehicleRow {
 }
 
 /// What the test measured.
-pub struct VehicleReport {
+pub struct MovingVehicleReport {
     /// One row per filter setting.
     pub rows: Vec<VehicleRow>,
     /// The drives start in motion.
@@ -127,9 +127,9 @@ fn settle_after_first_turn(run: &Run, incl_deg: &[f64]) -> Option<f64> {
     run.samples.last().map(|s| s.t_s - turn)
 }
 
-impl VehicleTest {
+impl MovingVehicleTest {
     /// Simulate every drive and run every row over it.
-    pub fn run(&self, sim: &SimSettings, progress: Progress<'_>) -> Result<VehicleReport> {
+    pub fn run(&self, sim: &SimSettings, progress: Progress<'_>) -> Result<MovingVehicleReport> {
         let road = ROAD_VARIANTS.contains(&self.variant.as_str());
         if !(VEHICLE_VARIANTS.contains(&self.variant.as_str()) || road) {
             bail!(
@@ -314,7 +314,7 @@ impl VehicleTest {
                 }
             })
             .collect();
-        Ok(VehicleReport {
+        Ok(MovingVehicleReport {
             rows,
             starts_in_motion,
             last,

@@ -18,7 +18,7 @@ use crate::simulated::{
 };
 
 /// The test: the table, the sensor's calibration, the temperature and the extra rows.
-pub struct StaticTest {
+pub struct StaticDriftTest {
     /// Length, s (at least 30).
     pub duration_s: f64,
     /// Table roll, degrees.
@@ -76,7 +76,7 @@ pub struct StaticRow {
 pub type AngleTrace = (String, Vec<(f64, f64, f64)>);
 
 /// What the test measured.
-pub struct StaticReport {
+pub struct StaticDriftReport {
     /// One row per filter setting.
     pub rows: Vec<StaticRow>,
     /// Each row's angles from the settling time on.
@@ -85,9 +85,9 @@ pub struct StaticReport {
     pub run: Run,
 }
 
-impl StaticTest {
+impl StaticDriftTest {
     /// Simulate the test and run every row over it.
-    pub fn run(&self, sim: &SimSettings, progress: Progress<'_>) -> Result<StaticReport> {
+    pub fn run(&self, sim: &SimSettings, progress: Progress<'_>) -> Result<StaticDriftReport> {
         if !(self.duration_s.is_finite() && self.duration_s >= 30.0) {
             bail!("--duration must be at least 30 s, got {}", self.duration_s);
         }
@@ -195,6 +195,6 @@ impl StaticTest {
                     .collect::<Vec<_>>(),
             ));
         }
-        Ok(StaticReport { rows, traces, run })
+        Ok(StaticDriftReport { rows, traces, run })
     }
 }
