@@ -4,7 +4,7 @@
 //! * [`static_drift`]: the 10-minute static test — the drift of pitch and roll on a tilted table,
 //!   with its 95 % interval under the sensor's correlated noise;
 //! * [`moving_vehicle`]: the moving-vehicle test — every filter on simulated drives (off-road,
-//!   town, highway; a start in motion, a mount not square to the car, a warming cab), fed no
+//!   town, hills, highway; a start in motion, a mount not square to the car, a warming cab), fed no
 //!   speed, the exact speed or a speed source as it really comes;
 //! * [`rows`]: which filter settings each experiment compares, with their labels;
 //! * [`simulated`]: a scenario through the sensor model, the filters over it under the logs'

@@ -27,7 +27,7 @@ use crate::static_drift::AngleTrace;
 
 /// The test: which drives, and the extra rows.
 pub struct MovingVehicleTest {
-    /// Drive: `vehicle`, `vehicle-gentle`, `vehicle-rough` (off-road), `town`, `highway`.
+    /// Drive: `vehicle`, `vehicle-gentle`, `vehicle-rough` (off-road), `town`, `hills`, `highway`.
     pub variant: String,
     /// Length of each drive, s (`None`: the scenario's).
     pub duration_s: Option<f64>,
@@ -141,7 +141,7 @@ impl MovingVehicleTest {
         }
         if !road && (self.start_speed_m_s.is_some() || self.mount_deg.is_some()) {
             bail!(
-                "--start-speed-m-s and --mount-deg are options of the road drives (town, highway)"
+                "--start-speed-m-s and --mount-deg are options of the road drives (town, hills, highway)"
             );
         }
         // The speed sources, and the rows: the baselines, the profiles with the exact speed, the

@@ -39,7 +39,7 @@ use crate::shapes::{bump, Channel};
 use crate::trajectory::{Trajectory, TrueState};
 
 /// Names of the road drives.
-pub const ROAD_VARIANTS: [&str; 2] = ["town", "highway"];
+pub const ROAD_VARIANTS: [&str; 3] = ["town", "hills", "highway"];
 
 /// How a car and its installation behave.
 #[derive(Debug, Clone, Serialize)]
@@ -88,7 +88,8 @@ impl RoadParams {
             road_shake_m_s2: 0.4,
         };
         Some(match name {
-            "town" => base,
+            // Town's plan on steep roads (grades to ±12°, banks to ±4°: see `grade_bank_deg`).
+            "town" | "hills" => base,
             "highway" => Self {
                 start_speed_m_s: 22.0,
                 ..base
@@ -230,10 +231,10 @@ impl RoadDrive {
 
     /// The largest grade and bank of a variant's roads, degrees.
     fn grade_bank_deg(variant: &str) -> (f64, f64) {
-        if variant == "highway" {
-            (3.0, 2.0)
-        } else {
-            (6.0, 2.5)
+        match variant {
+            "highway" => (3.0, 2.0),
+            "hills" => (12.0, 4.0),
+            _ => (6.0, 2.5),
         }
     }
 
@@ -246,7 +247,7 @@ impl RoadDrive {
         }
         let mut block = 0usize;
         while p.t < end - 40.0 {
-            let (g, b) = Self::grade_bank_deg("town");
+            let (g, b) = Self::grade_bank_deg(&params.variant);
             let g = p.rng.gen_range(-g..g).to_radians();
             let b = p.rng.gen_range(-b..b).to_radians();
             let road_s = p.rng.gen_range(4.0..8.0);
@@ -574,5 +575,25 @@ mod tests {
             spread > 1f64.to_radians(),
             "every start nearly level: {spread}"
         );
+    }
+
+    #[test]
+    fn hills_is_the_town_drive_on_steeper_roads() {
+        let steepest = |variant: &str| {
+            let d = RoadDrive::new(RoadParams::variant(variant).unwrap(), 4);
+            let mut worst = 0.0f64;
+            let mut t = 0.0;
+            while t < d.duration_s() {
+                worst = worst.max(d.route.grade.eval(t).0.abs());
+                t += 0.5;
+            }
+            (worst.to_degrees(), d.route.speed.eval(100.0).0)
+        };
+        let ((town, v_town), (hills, v_hills)) = (steepest("town"), steepest("hills"));
+        assert!(
+            town <= 6.0 && hills > 6.0 && hills <= 12.0,
+            "{town}° {hills}°"
+        );
+        assert_eq!(v_town, v_hills, "the same plan of speeds");
     }
 }

@@ -12,12 +12,13 @@ use crate::trajectory::{
 };
 
 /// Every scenario name.
-pub const SCENARIO_NAMES: [&str; 9] = [
+pub const SCENARIO_NAMES: [&str; 10] = [
     "static",
     "vehicle",
     "vehicle-gentle",
     "vehicle-rough",
     "town",
+    "hills",
     "highway",
     "turntable",
     "positions",
@@ -318,6 +319,7 @@ mod tests {
             ("vehicle", None),
             ("vehicle-rough", None),
             ("town", Some(90.0)),
+            ("hills", Some(90.0)),
             ("highway", Some(60.0)),
         ] {
             let o = ScenarioOptions {

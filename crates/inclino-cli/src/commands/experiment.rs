@@ -153,8 +153,9 @@ pub struct StaticArgs {
 /// Arguments of `inclino experiment vehicle`.
 #[derive(Debug, Args)]
 pub struct VehicleArgs {
-    /// Drive: vehicle, vehicle-gentle, vehicle-rough (off-road), town, highway (roads: stops,
-    /// reversing, side slip, the sensor ahead of the rear axle; highway starts at speed).
+    /// Drive: vehicle, vehicle-gentle, vehicle-rough (off-road), town, hills, highway (roads:
+    /// stops, reversing, side slip, the sensor ahead of the rear axle; hills is town on grades to
+    /// ±12°; highway starts at speed).
     #[arg(long, default_value = "vehicle", value_name = "NAME")]
     pub variant: String,
     /// Length of the drive, s (default 300).

@@ -30,7 +30,7 @@ pub enum Axis {
 /// Arguments of `inclino simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Scenario: static, vehicle, vehicle-gentle, vehicle-rough, town, highway, turntable,
+    /// Scenario: static, vehicle, vehicle-gentle, vehicle-rough, town, hills, highway, turntable,
     /// positions, coning.
     pub scenario: String,
     /// Output log (`.csv` or `.csv.gz`); a sidecar `.json` is written beside it.
@@ -113,8 +113,8 @@ pub struct SimOptions {
     /// vehicle's attitude. Default: a `[mount]` in --calibration-truth, else square.
     #[arg(long, value_name = "R,P[,Y]", allow_negative_numbers = true)]
     pub mount_deg: Option<String>,
-    /// Road drives (town, highway): the speed at the start, m/s (0: the log starts at rest;
-    /// default: town 0, highway 22).
+    /// Road drives (town, hills, highway): the speed at the start, m/s (0: the log starts at
+    /// rest; default: town and hills 0, highway 22).
     #[arg(long, value_name = "M_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub start_speed_m_s: Option<f64>,
     /// The die's temperature through the recording: constant (25 °C), cold-start (10 → 40 °C,
