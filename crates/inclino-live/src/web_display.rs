@@ -8,16 +8,17 @@
 //! `POST /api/reset-peaks?token=T`, which need the token [`WebDisplay::token`] that `run` prints
 //! at start (403 without it).
 //!
-//! Every client has its own thread and reads the latest snapshot when it is ready for one; the
-//! instrument only replaces that snapshot (a lock held for a copy), so a slow or vanished client
-//! never delays the filter or the servos: it misses updates, and a client that takes no bytes
-//! for 2 s is dropped.
+//! Every client has its own thread, woken when the instrument publishes, and reads the latest
+//! snapshot when it is ready for one (at most one per 0.8 update interval of wall time); the
+//! instrument only replaces that snapshot (a lock held for a copy) and wakes them, so a slow or
+//! vanished client never delays the filter or the servos: it misses updates, and a client that
+//! takes no bytes for 2 s is dropped.
 use std::collections::VecDeque;
 use std::io::{BufRead, BufReader, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::thread;
 use std::time::{Duration, Instant};
 
@@ -47,7 +48,10 @@ pub enum WebCommand {
 }
 
 struct Shared {
-    latest: Mutex<(u64, String)>,
+    /// The newest update and its number (serialised by each reader, not by the instrument).
+    latest: Mutex<(u64, Option<LiveSnapshot>)>,
+    /// Wakes the stream clients when `latest` changes.
+    published: Condvar,
     history: Mutex<VecDeque<[f64; 3]>>,
     stop: AtomicBool,
     clients: AtomicUsize,
@@ -94,7 +98,8 @@ impl WebDisplay {
         listener.set_nonblocking(true)?;
         let (tx, rx) = channel();
         let shared = Arc::new(Shared {
-            latest: Mutex::new((0, String::from("{}"))),
+            latest: Mutex::new((0, None)),
+            published: Condvar::new(),
             history: Mutex::new(VecDeque::new()),
             stop: AtomicBool::new(false),
             clients: AtomicUsize::new(0),
@@ -148,10 +153,10 @@ impl WebDisplay {
             return;
         }
         self.seq += 1;
-        let json = serde_json::to_string(snap).unwrap_or_else(|_| "{}".into());
         if let Ok(mut l) = self.shared.latest.lock() {
-            *l = (self.seq, json);
+            *l = (self.seq, Some(snap.clone()));
         }
+        self.shared.published.notify_all();
     }
 
     /// What the page asked for since the last call.
@@ -163,6 +168,7 @@ impl WebDisplay {
 impl Drop for WebDisplay {
     fn drop(&mut self) {
         self.shared.stop.store(true, Ordering::Relaxed);
+        self.shared.published.notify_all();
         if let Some(a) = self.accept.take() {
             let _ = a.join();
         }
@@ -248,12 +254,13 @@ fn serve(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
             PAGE_HTML.as_bytes(),
         ),
         ("GET", "/api/state") => {
-            let body = shared
-                .latest
-                .lock()
-                .map(|l| l.1.clone())
-                .unwrap_or_default();
-            respond(&mut stream, "200 OK", "application/json", body.as_bytes())
+            let latest = shared.latest.lock().map(|l| l.1.clone()).unwrap_or(None);
+            respond(
+                &mut stream,
+                "200 OK",
+                "application/json",
+                json_of(latest.as_ref()).as_bytes(),
+            )
         }
         ("GET", "/events") => stream_events(stream, shared),
         ("POST", "/api/level") | ("POST", "/api/reset-peaks") => {
@@ -279,6 +286,12 @@ fn serve(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
     }
 }
 
+/// An update as JSON (`{}` before the first).
+fn json_of(snap: Option<&LiveSnapshot>) -> String {
+    snap.and_then(|s| serde_json::to_string(s).ok())
+        .unwrap_or_else(|| "{}".into())
+}
+
 /// Takes one off a count when it goes (a connection or a stream client ending, however it ends).
 struct Counted<'a>(&'a AtomicUsize);
 impl Drop for Counted<'_> {
@@ -301,23 +314,39 @@ fn stream_events(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> 
     write!(stream, "event: history\ndata: {history}\n\n")?;
     stream.flush()?;
     let mut seen = 0;
-    let mut last_write = Instant::now();
+    // At most one update per 0.8 interval of wall time: a log replayed faster than real time
+    // publishes faster, while in real time every update goes out as it is published.
+    let spacing = shared.interval.mul_f64(0.8);
+    let mut next_allowed = Instant::now();
     while !shared.stop.load(Ordering::Relaxed) {
-        let (seq, json) = match shared.latest.lock() {
-            Ok(l) if l.0 != seen => (l.0, l.1.clone()),
-            _ => (seen, String::new()),
+        // Woken by the next update, or after 5 s of none, when a comment keeps proxies and the
+        // phone's browser from closing an idle stream.
+        let woken = match shared.latest.lock() {
+            Ok(l) => shared
+                .published
+                .wait_timeout_while(l, Duration::from_secs(5), |l| {
+                    l.0 == seen && !shared.stop.load(Ordering::Relaxed)
+                })
+                .map(|(l, _)| l.0 != seen)
+                .unwrap_or(false),
+            Err(_) => return Ok(()),
         };
-        if seq != seen {
-            seen = seq;
-            write!(stream, "data: {json}\n\n")?;
-            stream.flush()?;
-            last_write = Instant::now();
-        } else if last_write.elapsed() > Duration::from_secs(5) {
-            // A comment keeps proxies and the phone's browser from closing an idle stream.
+        if !woken {
             stream.write_all(b": idle\n\n")?;
-            last_write = Instant::now();
+            stream.flush()?;
+            continue;
         }
-        thread::sleep(shared.interval);
+        if let Some(early) = next_allowed.checked_duration_since(Instant::now()) {
+            thread::sleep(early);
+        }
+        // The newest update by now.
+        let Ok((seq, snap)) = shared.latest.lock().map(|l| (l.0, l.1.clone())) else {
+            return Ok(());
+        };
+        seen = seq;
+        write!(stream, "data: {}\n\n", json_of(snap.as_ref()))?;
+        stream.flush()?;
+        next_allowed = Instant::now() + spacing;
     }
     Ok(())
 }
@@ -462,5 +491,52 @@ mod tests {
             std::thread::sleep(Duration::from_millis(100));
         }
         assert!(state.contains("\"roll_deg\":2.0"), "{state}");
+    }
+
+    #[test]
+    fn a_thousand_connections_opened_and_dropped_leave_it_answering() {
+        let mut w = WebDisplay::start("127.0.0.1:0", 25.0).unwrap();
+        let addr = w.local_addr();
+        w.publish(&LiveSnapshot {
+            t_s: 1.0,
+            roll_deg: 3.0,
+            ..Default::default()
+        });
+        for i in 0..1000 {
+            let mut s = TcpStream::connect(addr).unwrap();
+            // Some say half a request, some a whole stream request, some nothing, then go.
+            match i % 3 {
+                0 => drop(s.write_all(b"GET /eve")),
+                1 => drop(s.write_all(b"GET /events HTTP/1.1\r\n\r\n")),
+                _ => {}
+            }
+        }
+        let mut state = String::new();
+        for _ in 0..100 {
+            state = get(addr, "GET /api/state HTTP/1.1\r\n\r\n");
+            if state.contains("\"roll_deg\":3.0") {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        assert!(state.contains("\"roll_deg\":3.0"), "{state}");
+        // And the stream goes on to whoever reads it.
+        let mut s = TcpStream::connect(addr).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        s.write_all(b"GET /events HTTP/1.1\r\n\r\n").unwrap();
+        let mut r = BufReader::new(s);
+        w.publish(&LiveSnapshot {
+            t_s: 2.0,
+            roll_deg: -1.5,
+            ..Default::default()
+        });
+        let mut l = String::new();
+        while !l.starts_with("data: {") {
+            l.clear();
+            if r.read_line(&mut l).unwrap() == 0 {
+                break;
+            }
+        }
+        assert!(l.contains("\"roll_deg\":-1.5"), "{l}");
     }
 }
