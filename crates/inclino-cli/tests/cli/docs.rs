@@ -1,6 +1,6 @@
-//! The pages a user reads: every relative link in the README, `docs/`, the data folders' READMEs
-//! and the changelog leads to a file that exists, and a `#anchor` to a heading of that page (as
-//! GitHub makes anchors from headings).
+//! The pages a user reads: every relative link and picture in the README, `docs/`, the data
+//! folders' READMEs and the changelog leads to a file that exists, and a `#anchor` to a heading
+//! of that page (as GitHub makes anchors from headings).
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -82,6 +82,14 @@ fn link_targets(text: &str) -> Vec<(usize, String)> {
         while let Some(p) = rest.find("](") {
             let after = &rest[p + 2..];
             let Some(end) = after.find(')') else { break };
+            out.push((i + 1, after[..end].to_string()));
+            rest = &after[end..];
+        }
+        // And the pictures of `<img src="…">`.
+        let mut rest = plain.as_str();
+        while let Some(p) = rest.find("src=\"") {
+            let after = &rest[p + 5..];
+            let Some(end) = after.find('"') else { break };
             out.push((i + 1, after[..end].to_string()));
             rest = &after[end..];
         }
