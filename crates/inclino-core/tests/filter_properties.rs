@@ -1,7 +1,7 @@
 //! Properties every filter keeps under random rates and tilts: a unit quaternion, no NaN, and
 //! a finite status, whatever the input (including NaN samples and long steps).
 use inclino_core::angles::EulerZyx;
-use inclino_core::filters::inertial_tilt::InertialTilt;
+use inclino_core::filters::default_tilt::DefaultTilt;
 use inclino_core::filters::kalman::Kalman;
 use inclino_core::filters::madgwick::Madgwick;
 use inclino_core::filters::mahony::Mahony;
@@ -15,7 +15,7 @@ use proptest::prelude::*;
 
 fn filters() -> Vec<Box<dyn Filter>> {
     vec![
-        Box::new(InertialTilt::default()),
+        Box::new(DefaultTilt::default()),
         Box::new(Complementary::default()),
         Box::new(Madgwick::new(Default::default())),
         Box::new(Mahony::new(Default::default())),
@@ -60,7 +60,7 @@ proptest! {
 /// (a shock that saturates two axes, pointing 45° away from the vertical) is flagged and not used.
 #[test]
 fn saturated_samples_are_flagged_and_not_used() {
-    use inclino_core::filters::inertial_tilt::InertialTiltParams;
+    use inclino_core::filters::default_tilt::DefaultTiltParams;
     use inclino_core::filters::kalman::KalmanParams;
     use inclino_core::filters::madgwick::MadgwickParams;
     use inclino_core::filters::mahony::MahonyParams;
@@ -68,7 +68,7 @@ fn saturated_samples_are_flagged_and_not_used() {
     use inclino_core::ComplementaryParams;
     let fs = 19.6;
     let filters: Vec<Box<dyn Filter>> = vec![
-        Box::new(InertialTilt::new(InertialTiltParams {
+        Box::new(DefaultTilt::new(DefaultTiltParams {
             accel_saturation_m_s2: fs,
             ..Default::default()
         })),
@@ -203,7 +203,7 @@ fn capabilities_are_what_the_filters_do() {
         v.speed_aided().and_then(|s| s.speed_estimate_m_s()),
         Some(0.0)
     );
-    let d = InertialTilt::default();
+    let d = DefaultTilt::default();
     assert_eq!(d.speed_aided().and_then(|s| s.speed_estimate_m_s()), None);
 }
 
@@ -302,7 +302,7 @@ fn resumes_bit_for_bit<F: Filter + Restorable>(make: impl Fn() -> F, cut: usize)
 fn every_filter_resumes_from_a_saved_state_bit_for_bit() {
     // During the alignment, at rest, and in motion.
     for cut in [20, 400, 1700] {
-        resumes_bit_for_bit(InertialTilt::default, cut);
+        resumes_bit_for_bit(DefaultTilt::default, cut);
         resumes_bit_for_bit(Complementary::default, cut);
         resumes_bit_for_bit(|| Madgwick::new(Default::default()), cut);
         resumes_bit_for_bit(|| Mahony::new(Default::default()), cut);
@@ -340,7 +340,7 @@ fn run_told(
 
 #[test]
 fn a_moving_temperature_makes_the_bias_less_known_and_a_steady_one_changes_nothing() {
-    use inclino_core::filters::inertial_tilt::InertialTiltParams;
+    use inclino_core::filters::default_tilt::DefaultTiltParams;
     use inclino_core::filters::kalman::KalmanParams;
     let warming = eventful_log();
     // The same log at a steady 25 °C (the reading's noise only).
@@ -352,7 +352,7 @@ fn a_moving_temperature_makes_the_bias_less_known_and_a_steady_one_changes_nothi
     type WithWalk = fn(f64) -> Box<dyn Filter>;
     let makers: [(&str, WithWalk); 3] = [
         ("default", |w| {
-            Box::new(InertialTilt::new(InertialTiltParams {
+            Box::new(DefaultTilt::new(DefaultTiltParams {
                 bias_thermal_walk_deg_s_rt_c: w,
                 ..Default::default()
             }))

@@ -2,7 +2,7 @@
 //! type's `Default`, a value out of its range is refused with the parameter's name, an unknown name
 //! is refused, and infinity is taken only where the doc says what it means.
 use inclino_core::filters::complementary::GYRO_ONLY_PARAMS;
-use inclino_core::filters::inertial_tilt::InertialTiltParams;
+use inclino_core::filters::default_tilt::DefaultTiltParams;
 use inclino_core::filters::kalman::KalmanParams;
 use inclino_core::filters::madgwick::MadgwickParams;
 use inclino_core::filters::mahony::MahonyParams;
@@ -56,7 +56,7 @@ fn check_table<P: ParamTable + PartialEq + core::fmt::Debug>() {
 
 #[test]
 fn every_table_is_consistent() {
-    check_table::<InertialTiltParams>();
+    check_table::<DefaultTiltParams>();
     check_table::<VehicleTiltParams>();
     check_table::<ComplementaryParams>();
     check_table::<MadgwickParams>();

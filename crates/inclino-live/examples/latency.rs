@@ -16,7 +16,7 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 use inclino_core::angles::EulerZyx;
-use inclino_core::filters::inertial_tilt::InertialTilt;
+use inclino_core::filters::default_tilt::DefaultTilt;
 use inclino_core::nalgebra::Vector3;
 use inclino_core::{Filter, ImuSample};
 use inclino_live::cab::{Cab, CabOptions};
@@ -177,7 +177,7 @@ fn loop_cost(display: bool, clients: usize, n: u64) -> f64 {
         None => Vec::new(),
     };
     thread::sleep(Duration::from_millis(300));
-    let mut f = InertialTilt::default();
+    let mut f = DefaultTilt::default();
     let start = Instant::now();
     let mut alarm = 0u64;
     for i in 0..n {

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use inclino_core::filters::complementary::GYRO_ONLY_PARAMS;
-use inclino_core::filters::inertial_tilt::{InertialTilt, InertialTiltParams};
+use inclino_core::filters::default_tilt::{DefaultTilt, DefaultTiltParams};
 use inclino_core::filters::kalman::{Kalman, KalmanParams};
 use inclino_core::filters::madgwick::{Madgwick, MadgwickParams};
 use inclino_core::filters::mahony::{Mahony, MahonyParams};
@@ -51,8 +51,8 @@ pub const FILTERS: &[FilterEntry] = &[
     FilterEntry {
         name: "default",
         what: "the project's filter (general motion profile): accelerometer low-passed in an almost-inertial frame, gyro bias at rest and in motion",
-        params: InertialTiltParams::PARAMS,
-        default_of: InertialTiltParams::default_of,
+        params: DefaultTiltParams::PARAMS,
+        default_of: DefaultTiltParams::default_of,
     },
     FilterEntry {
         name: "vehicle",
@@ -587,7 +587,7 @@ impl FilterSpec {
     /// The filter.
     pub fn build(&self) -> Box<dyn Filter + Send> {
         match self.name.as_str() {
-            "default" => Box::new(InertialTilt::new(self.params_of())),
+            "default" => Box::new(DefaultTilt::new(self.params_of())),
             "vehicle" => Box::new(VehicleTilt::new(self.params_of())),
             "madgwick" => Box::new(Madgwick::new(self.params_of())),
             "mahony" => Box::new(Mahony::new(self.params_of())),

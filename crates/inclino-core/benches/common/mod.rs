@@ -1,5 +1,5 @@
 //! The workload both benches run: the same samples for every filter and for the peer.
-use inclino_core::filters::inertial_tilt::InertialTilt;
+use inclino_core::filters::default_tilt::DefaultTilt;
 use inclino_core::filters::kalman::Kalman;
 use inclino_core::filters::madgwick::Madgwick;
 use inclino_core::filters::mahony::Mahony;
@@ -82,7 +82,7 @@ pub fn filters() -> Vec<(&'static str, Pass)> {
                 ..Default::default()
             })),
         ),
-        ("default", pass(InertialTilt::default())),
+        ("default", pass(DefaultTilt::default())),
         ("madgwick", pass(Madgwick::new(Default::default()))),
         ("mahony", pass(Mahony::new(Default::default()))),
         ("vehicle", pass(VehicleTilt::default())),

@@ -2,7 +2,7 @@
 //! trait [`Filter`] and the capabilities only some have ([`SpeedAided`], [`BiasEstimating`],
 //! [`TimeReversible`]), and [`Restorable`] for a saved state.
 pub mod complementary;
-pub mod inertial_tilt;
+pub mod default_tilt;
 pub mod kalman;
 pub mod madgwick;
 pub mod mahony;

@@ -114,7 +114,7 @@ mod tests {
     extern crate std;
     use super::*;
     use crate::angles::EulerZyx;
-    use crate::filters::inertial_tilt::InertialTilt;
+    use crate::filters::default_tilt::DefaultTilt;
     use crate::metrics::inclination_error_rad;
     use crate::rotation::{dcm_from_rotation_vector, quaternion_from_dcm, up_in_body};
     use crate::sq;
@@ -152,12 +152,12 @@ mod tests {
             &samples,
             &dts,
             SideInputs::default(),
-            &mut InertialTilt::default(),
-            &mut InertialTilt::default(),
+            &mut DefaultTilt::default(),
+            &mut DefaultTilt::default(),
             &mut out,
             &mut w,
         );
-        let mut causal = InertialTilt::default();
+        let mut causal = DefaultTilt::default();
         let (mut e_causal, mut e_smooth) = (0.0, 0.0);
         for i in 0..n {
             causal.update(&samples[i], if i == 0 { 0.0 } else { dt });

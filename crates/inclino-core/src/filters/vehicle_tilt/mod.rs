@@ -7,7 +7,7 @@
 //! `f = [v̇, v ω_z, −v ω_y] + g u`, `u` the up direction in body axes (`v̇` longitudinal, `v ω_z`
 //! centripetal in a turn). A free-platform filter reads a sustained turn (`v ω_z` of 0.3 g for
 //! seconds) or a braking (`v̇`) as tilt; no low-pass can tell them apart, because they last as long
-//! as the tilts do. Knowing `v` removes both — the speed input of [`InertialTilt`]. Without it,
+//! as the tilts do. Knowing `v` removes both — the speed input of [`DefaultTilt`]. Without it,
 //! the constraint itself makes `v` observable:
 //! * longitudinally, `v̇ = f_x − g u_x`: the accelerometer's X integrates to the speed, given the
 //!   pitch (an error `δθ` in pitch makes the speed drift by `g δθ` per second);
@@ -49,7 +49,7 @@
 //! saturated sample (the speed then coasts and its variance grows). The 1σ roll and pitch are the
 //! covariance's plus the model's own error (see [`MODEL_ERROR_TAU_S`]).
 //!
-//! [`InertialTilt`]: crate::filters::inertial_tilt::InertialTilt
+//! [`DefaultTilt`]: crate::filters::default_tilt::DefaultTilt
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::alignment::Alignment;

@@ -1,4 +1,4 @@
-//! `InertialTilt`, the project's default filter: tilt from the accelerometer low-passed in an
+//! `DefaultTilt`, the project's default filter: tilt from the accelerometer low-passed in an
 //! almost-inertial frame, with gyro-bias estimation at rest and in motion.
 //!
 //! ## The physics
@@ -44,7 +44,7 @@ use crate::STANDARD_GRAVITY_M_S2;
 
 /// Settings, in human units, with the defaults tuned once on the BROAD development trials.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InertialTiltParams {
+pub struct DefaultTiltParams {
     /// Time constant of the inertial-frame accelerometer low-pass, s (default 2.5).
     pub tau_acc_s: f64,
     /// Time constant of the bias estimate at rest, s (default 3).
@@ -72,7 +72,7 @@ pub struct InertialTiltParams {
     pub gyro_noise_deg_s_rt_hz: f64,
     /// Accelerometer bias floor used for the confidence, m/s² (default 0.02).
     pub accel_bias_floor_m_s2: f64,
-    /// Speed along body X, m/s, when the caller provides it (see [`InertialTilt::set_speed`]).
+    /// Speed along body X, m/s, when the caller provides it (see [`DefaultTilt::set_speed`]).
     pub use_speed: bool,
     /// Group delay of the gyro relative to the accelerometer and the true motion, s: the rate
     /// used for a step is extrapolated by this much, `ω + d (ω − ω_prev)/h` (default 2 ms,
@@ -80,7 +80,7 @@ pub struct InertialTiltParams {
     pub gyro_delay_s: f64,
 }
 
-impl Default for InertialTiltParams {
+impl Default for DefaultTiltParams {
     fn default() -> Self {
         Self {
             tau_acc_s: 2.5,
@@ -103,7 +103,7 @@ impl Default for InertialTiltParams {
 
 /// Everything that evolves, inspectable.
 #[derive(Debug, Clone, Copy)]
-pub struct InertialTiltState {
+pub struct DefaultTiltState {
     /// Strapdown attitude, body → almost-inertial frame I.
     pub q_gyr: UnitQuaternion<f64>,
     /// Inclination correction, I → level.
@@ -144,21 +144,21 @@ pub struct InertialTiltState {
 
 /// The default filter.
 #[derive(Debug, Clone)]
-pub struct InertialTilt {
-    params: InertialTiltParams,
+pub struct DefaultTilt {
+    params: DefaultTiltParams,
     /// Derived from the settings and the sample time.
     coefficients: StepCoefficients,
-    state: InertialTiltState,
+    state: DefaultTiltState,
 }
 
 const INIT_BIAS_SIGMA_RAD_S: f64 = 0.5 * core::f64::consts::PI / 180.0;
 
-impl InertialTilt {
+impl DefaultTilt {
     /// A filter with the given settings.
-    pub fn new(params: InertialTiltParams) -> Self {
+    pub fn new(params: DefaultTiltParams) -> Self {
         Self {
             params,
-            state: InertialTiltState {
+            state: DefaultTiltState {
                 q_gyr: UnitQuaternion::identity(),
                 q_inc: UnitQuaternion::identity(),
                 bias_rad_s: Vector3::zeros(),
@@ -187,7 +187,7 @@ impl InertialTilt {
     }
 
     /// The settings.
-    pub fn params(&self) -> &InertialTiltParams {
+    pub fn params(&self) -> &DefaultTiltParams {
         &self.params
     }
 
@@ -218,9 +218,9 @@ impl InertialTilt {
     }
 }
 
-impl Default for InertialTilt {
+impl Default for DefaultTilt {
     fn default() -> Self {
-        Self::new(InertialTiltParams::default())
+        Self::new(DefaultTiltParams::default())
     }
 }
 
@@ -292,7 +292,7 @@ impl StepCoefficients {
     }
 
     #[inline]
-    fn for_dt(&mut self, dt_s: f64, p: &InertialTiltParams, time_sign: f64) -> &Self {
+    fn for_dt(&mut self, dt_s: f64, p: &DefaultTiltParams, time_sign: f64) -> &Self {
         if !crate::lowpass::same_step(dt_s, self.dt_s) {
             let inv_dt = if dt_s > 0.0 { 1.0 / dt_s } else { 0.0 };
             *self = Self {
@@ -317,7 +317,7 @@ impl StepCoefficients {
 /// Motion-bias updates are applied once per this many samples (see `update`).
 const BIAS_DECIMATION: u32 = 4;
 
-impl InertialTilt {
+impl DefaultTilt {
     /// The confidence ingredients (square roots are taken when the status is asked for) and the
     /// health flags, at the end of every update.
     #[inline(always)]
@@ -346,7 +346,7 @@ impl InertialTilt {
     }
 }
 
-impl Filter for InertialTilt {
+impl Filter for DefaultTilt {
     fn name(&self) -> &'static str {
         "default"
     }
@@ -500,19 +500,19 @@ impl Filter for InertialTilt {
     crate::filters::capabilities!(SpeedAided, BiasEstimating, TimeReversible);
 }
 
-impl Restorable for InertialTilt {
-    type State = InertialTiltState;
-    fn state(&self) -> &InertialTiltState {
+impl Restorable for DefaultTilt {
+    type State = DefaultTiltState;
+    fn state(&self) -> &DefaultTiltState {
         &self.state
     }
-    fn restore(&mut self, state: InertialTiltState) {
+    fn restore(&mut self, state: DefaultTiltState) {
         self.state = state;
     }
 }
 
-impl SpeedAided for InertialTilt {
+impl SpeedAided for DefaultTilt {
     fn set_speed(&mut self, speed_m_s: f64) {
-        InertialTilt::set_speed(self, speed_m_s);
+        DefaultTilt::set_speed(self, speed_m_s);
     }
 
     fn speed_estimate_m_s(&self) -> Option<f64> {
@@ -520,7 +520,7 @@ impl SpeedAided for InertialTilt {
     }
 }
 
-impl BiasEstimating for InertialTilt {
+impl BiasEstimating for DefaultTilt {
     fn gyro_bias(&self) -> Vector3<f64> {
         self.state.bias_rad_s
     }
@@ -534,13 +534,13 @@ impl BiasEstimating for InertialTilt {
     }
 }
 
-impl TimeReversible for InertialTilt {
+impl TimeReversible for DefaultTilt {
     fn set_time_reversed(&mut self, reversed: bool) {
         self.state.time_sign = if reversed { -1.0 } else { 1.0 };
     }
 }
 
-crate::param_table!(InertialTiltParams {
+crate::param_table!(DefaultTiltParams {
     tau_acc_s => Param::new("tau_acc_s", "time constant of the inertial-frame accelerometer low-pass, s");
     rest_bias_tau_s => Param::new("rest_bias_tau_s", "time constant of the bias estimate at rest, s");
     motion_bias_tau_s => Param::new("motion_bias_tau_s", "time constant of the bias estimate in motion, s (0: off)");
@@ -566,7 +566,7 @@ mod tests {
         // 20 minutes at 285 Hz of rocking motion: the decaying alignment term once stuck at a
         // subnormal value, where every arithmetic operation takes the processor's slow path.
         let dt = 0.0035;
-        let mut f = InertialTilt::default();
+        let mut f = DefaultTilt::default();
         for i in 0..340_000 {
             let t = i as f64 * dt;
             let roll = 0.35 * libm::sin(0.8 * t);
@@ -595,7 +595,7 @@ mod tests {
         let truth = EulerZyx::new(0.1, -0.2, 0.0).to_dcm();
         let bias = Vector3::new(0.01, -0.005, 0.007);
         let s = ImuSample::new(bias, up_in_body(&truth) * 9.81);
-        let mut f = InertialTilt::default();
+        let mut f = DefaultTilt::default();
         for i in 0..3000 {
             f.update(&s, if i == 0 { 0.0 } else { 0.01 });
         }
@@ -614,7 +614,7 @@ mod tests {
         // A slow rotation about the vertical with a wobble keeps the filter out of rest; the
         // horizontal bias components must still be found.
         let bias = Vector3::new(0.005, -0.004, 0.0);
-        let mut f = InertialTilt::new(InertialTiltParams {
+        let mut f = DefaultTilt::new(DefaultTiltParams {
             rest_gyro_deg_s: 0.0,
             ..Default::default()
         });
@@ -644,7 +644,7 @@ mod tests {
 
     #[test]
     fn nan_and_gaps_never_make_the_state_nan() {
-        let mut f = InertialTilt::default();
+        let mut f = DefaultTilt::default();
         let good = ImuSample::new(Vector3::new(0.1, 0.2, -0.1), Vector3::new(0.3, 0.1, 9.7));
         for i in 0..500 {
             f.update(&good, if i == 0 { 0.0 } else { 0.01 });
