@@ -49,6 +49,22 @@ fn snapshot(i: u64) -> LiveSnapshot {
     }
 }
 
+/// 100 samples a second of real time for `seconds` (sample i at start + i × 10 ms), each given
+/// to `publish` and its moment noted.
+fn in_real_time(seconds: u64, published: &Published, mut publish: impl FnMut(&LiveSnapshot)) {
+    let start = Instant::now();
+    for i in 0..seconds * 100 {
+        let due = start + Duration::from_millis(i * 10);
+        if let Some(wait) = due.checked_duration_since(Instant::now()) {
+            thread::sleep(wait);
+        }
+        if let Ok(mut m) = published.lock() {
+            m.insert(i * 10, Instant::now());
+        }
+        publish(&snapshot(i));
+    }
+}
+
 /// A stream reader that records each update's latency until the stream ends.
 fn reader(addr: std::net::SocketAddr, published: Published) -> thread::JoinHandle<Vec<f64>> {
     thread::spawn(move || {
@@ -85,18 +101,7 @@ fn web_latency(clients: usize, seconds: u64) {
         .map(|_| reader(w.local_addr(), published.clone()))
         .collect();
     thread::sleep(Duration::from_millis(300));
-    let start = Instant::now();
-    for i in 0..seconds * 100 {
-        // Real time: sample i at start + i × 10 ms.
-        let due = start + Duration::from_millis(i * 10);
-        if let Some(wait) = due.checked_duration_since(Instant::now()) {
-            thread::sleep(wait);
-        }
-        if let Ok(mut m) = published.lock() {
-            m.insert(i * 10, Instant::now());
-        }
-        w.publish(&snapshot(i));
-    }
+    in_real_time(seconds, &published, |s| w.publish(s));
     drop(w);
     let mut all: Vec<f64> = readers
         .into_iter()
@@ -140,17 +145,7 @@ fn udp_latency(seconds: u64) {
     ) else {
         return;
     };
-    let start = Instant::now();
-    for i in 0..seconds * 100 {
-        let due = start + Duration::from_millis(i * 10);
-        if let Some(wait) = due.checked_duration_since(Instant::now()) {
-            thread::sleep(wait);
-        }
-        if let Ok(mut m) = published.lock() {
-            m.insert(i * 10, Instant::now());
-        }
-        out.send(&snapshot(i));
-    }
+    in_real_time(seconds, &published, |s| out.send(s));
     let mut lat = receiver.join().unwrap_or_default();
     println!(
         "UDP JSON lines, 1 receiver: {:5} messages, latency median {:.3} ms, p99 {:.3} ms",
