@@ -24,7 +24,7 @@ use inclino_instrument::i2c_source::LinuxI2cSource;
 use inclino_instrument::pacer::Pacer;
 use inclino_instrument::played::{ReplaySource, SimSource};
 use inclino_instrument::pwm_servos::PwmServos;
-use inclino_instrument::source::{ServoOut, Source};
+use inclino_instrument::source::{Reading, ServoOut, Source};
 use inclino_instrument::truth_score::TruthScore;
 
 use super::CalibrationOption;
@@ -523,6 +523,253 @@ impl Tally {
     }
 }
 
+/// Whether the run goes on after a sample.
+enum Flow {
+    Go,
+    Stop,
+}
+
+/// What a run holds while it runs: the filter, the outputs, the views and the tallies.
+struct Instrument<'a> {
+    args: &'a RunArgs,
+    calibration: inclino_core::Calibration,
+    feed: SampleFeed,
+    mode: inclino_runner::RunMode,
+    gnss: Option<(GnssSpeedReader, &'a std::path::Path)>,
+    dial_params: inclino_core::servo_dial::DialParams,
+    pitch_dial: Dial,
+    roll_dial: Dial,
+    pwm: Option<PwmServos>,
+    cab: Cab,
+    alarm_gpio: AlarmGpio,
+    view: Option<crate::live_view::LiveView>,
+    lines: bool,
+    rate_window: std::collections::VecDeque<f64>,
+    log: Option<LogWriter>,
+    src_name: String,
+    last_flush: Instant,
+    tally: Tally,
+    bell_at_s: f64,
+}
+
+impl Instrument<'_> {
+    /// One reading of `src`: the filter, the cab, the dials, the log and the views.
+    fn sample(&mut self, src: &mut dyn Source, r: Reading) -> Result<Flow> {
+        let line = r.line.unwrap_or(self.feed.summary().rows + 1);
+        // The GNSS receiver's newest fix where there is one; else the source's speed unless
+        // --no-speed, else a constant --speed-m-s.
+        let speed = match self.gnss.as_mut() {
+            Some((g, path)) => gnss_fix(g, path, &mut |m| eprintln!("{m}")),
+            None if self.mode.ignore_speed_column => self.mode.speed_m_s,
+            None => r.speed_m_s.or(self.mode.speed_m_s),
+        };
+        // The one time policy (skips, gaps, resumptions), the calibration and the filter.
+        let Some(dt) = self
+            .feed
+            .feed_at(r.t_s, &r.gyro, &r.accel, r.temp_c, speed, line)
+        else {
+            return Ok(Flow::Go);
+        };
+        if r.gap > 0 {
+            self.tally.gaps += 1;
+            self.tally.gap_samples += r.gap;
+        }
+        let filter = self.feed.filter();
+        let q = filter.attitude();
+        let e = EulerZyx::from_quaternion(&q);
+        let st = filter.status();
+        let speed_estimate_m_s = filter.speed_aided().and_then(|s| s.speed_estimate_m_s());
+        self.rate_window.push_back(r.t_s);
+        while self.rate_window.front().is_some_and(|&t0| r.t_s - t0 > 1.0) {
+            self.rate_window.pop_front();
+        }
+        let span = self.rate_window.back().copied().unwrap_or(0.0)
+            - self.rate_window.front().copied().unwrap_or(0.0);
+        let rate_hz = if span > 0.0 {
+            (self.rate_window.len() - 1) as f64 / span
+        } else {
+            0.0
+        };
+        // The cab: the "level here" zero, the peaks, the alarm and the live outputs.
+        let shown = self.cab.update(
+            r.t_s,
+            dt,
+            e.roll_rad.to_degrees(),
+            e.pitch_rad.to_degrees(),
+            &st,
+            rate_hz,
+            self.tally.gaps,
+            &self.src_name,
+        );
+        if shown.alarm_changed {
+            if let (Some(pin), Some(out)) = (self.args.alarm_pin, src.digital_out()) {
+                out.write_pin(pin, shown.alarm)?;
+            }
+            self.alarm_gpio.set(shown.alarm);
+        }
+        if shown.alarm && (shown.alarm_changed || r.t_s - self.bell_at_s >= 2.0) {
+            // The terminal bell, every 2 s while the alarm sounds.
+            eprint!("\x07");
+            self.bell_at_s = r.t_s;
+        }
+        let (pp, pm) = self.pitch_dial.update(shown.pitch_deg.to_radians(), dt);
+        let (rp, rm) = self.roll_dial.update(shown.roll_deg.to_radians(), dt);
+        if let Some(servos) = servo_out(&mut self.pwm, &mut *src) {
+            if pm {
+                servos.write_us(
+                    self.args.pitch_pin,
+                    self.dial_params.pulse_us(pp).round() as u16,
+                )?;
+            }
+            if rm {
+                servos.write_us(
+                    self.args.roll_pin,
+                    self.dial_params.pulse_us(rp).round() as u16,
+                )?;
+            }
+            if pm || rm {
+                self.tally
+                    .latencies
+                    .push(r.arrived.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+        self.tally.n += 1;
+        let t0 = *self.tally.t_first.get_or_insert(r.t_s);
+        self.tally.t_last = r.t_s;
+        if let Some(truth) = &r.truth {
+            self.tally.score.add(r.t_s - t0, truth, &q);
+        }
+        self.write_log(&r, speed, &e, &st)?;
+        if let Flow::Stop = self.show(r.t_s, &shown, (pp, rp), rate_hz, &st, speed_estimate_m_s)? {
+            return Ok(Flow::Stop);
+        }
+        if let (Some((roll0, pitch0)), Some(path)) =
+            (self.cab.take_levelled(), &self.args.save_level)
+        {
+            save_level(path, &self.calibration, roll0, pitch0);
+        }
+        if let Some(d) = self.args.duration {
+            if r.t_s - self.tally.t_first.unwrap_or(r.t_s) >= d {
+                return Ok(Flow::Stop);
+            }
+        }
+        Ok(Flow::Go)
+    }
+
+    /// The live view's frame (and its keys) or the text line of this reading.
+    fn show(
+        &mut self,
+        t_s: f64,
+        shown: &inclino_live::cab::CabFrame,
+        (pp, rp): (f64, f64),
+        rate_hz: f64,
+        st: &inclino_core::FilterStatus,
+        speed_estimate_m_s: Option<f64>,
+    ) -> Result<Flow> {
+        if let Some(v) = self.view.as_mut() {
+            let peaks = self.cab.peaks();
+            let state = crate::live_view::ViewState {
+                source: &self.src_name,
+                pitch_deg: shown.pitch_deg,
+                roll_deg: shown.roll_deg,
+                pitch_pointer: pp,
+                roll_pointer: rp,
+                rate_hz,
+                alarm: shown.alarm,
+                peaks_deg: (peaks.roll_deg, peaks.pitch_deg),
+                initialising: st.initialising,
+                at_rest: st.at_rest,
+                accel_rejected: st.accel_rejected,
+                sigma_deg: (
+                    st.pitch_sigma_rad.to_degrees(),
+                    st.roll_sigma_rad.to_degrees(),
+                ),
+                t_s,
+                speed_estimate_m_s,
+            };
+            match v.frame(&state)? {
+                ViewAction::Quit => return Ok(Flow::Stop),
+                ViewAction::LevelHere => self.cab.level_here(),
+                ViewAction::ResetPeaks => self.cab.reset_peaks(),
+                ViewAction::None => {}
+            }
+        }
+        if self.lines {
+            use std::io::Write as _;
+            // A reader that goes away (`| head`) ends the run as Ctrl-C does: the log is
+            // closed, not cut.
+            let written = writeln!(
+                std::io::stdout(),
+                "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}{}{}",
+                t_s,
+                shown.roll_deg,
+                shown.pitch_deg,
+                pp,
+                rp,
+                if shown.alarm { " ALARM" } else { "" },
+                if st.at_rest { " rest" } else { "" },
+                if st.accel_rejected {
+                    " acc-rejected"
+                } else {
+                    ""
+                },
+                speed_estimate_m_s
+                    .map(|v| format!(" speed≈{v:.1}m/s"))
+                    .unwrap_or_default()
+            );
+            if written.is_err() {
+                return Ok(Flow::Stop);
+            }
+        }
+        Ok(Flow::Go)
+    }
+
+    /// The live log's row of this reading: the canonical columns, then what the instrument
+    /// showed (flushed every 0.5 s).
+    fn write_log(
+        &mut self,
+        r: &Reading,
+        speed: Option<f64>,
+        e: &EulerZyx,
+        st: &inclino_core::FilterStatus,
+    ) -> Result<()> {
+        let Some(w) = self.log.as_mut() else {
+            return Ok(());
+        };
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        let truth = r.truth.map(|t| [t.w, t.i, t.j, t.k]);
+        w.row(
+            r.t_s,
+            r.gyro.into(),
+            r.accel.into(),
+            truth,
+            &[
+                // With a receiver: its fix on the row where it arrived (NaN between).
+                if self.gnss.is_some() {
+                    speed
+                } else {
+                    r.speed_m_s
+                }
+                .unwrap_or(f64::NAN),
+                e.roll_rad.to_degrees(),
+                e.pitch_rad.to_degrees(),
+                flag(st.initialising),
+                flag(st.at_rest),
+                flag(st.accel_rejected),
+                st.roll_sigma_rad.to_degrees(),
+                st.pitch_sigma_rad.to_degrees(),
+                r.gap as f64,
+                r.temp_c.unwrap_or(f64::NAN),
+            ],
+        )?;
+        if self.last_flush.elapsed() >= Duration::from_millis(500) {
+            w.flush()?;
+            self.last_flush = Instant::now();
+        }
+        Ok(())
+    }
+}
+
 /// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
     check_args(args)?;
@@ -543,13 +790,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
             *v = fs;
         }
     }
-    let mut gnss = open_gnss(args, &spec)?;
-    let mut feed = SampleFeed::new(spec.build(), &calibration);
+    let gnss = open_gnss(args, &spec)?;
+    let feed = SampleFeed::new(spec.build(), &calibration);
     let mode = inclino_runner::RunMode::for_choice(&args.filter);
     let dial_params = args.dial.params()?;
     let pitch_params = args.dial.params_for(super::dial_face::Axis::Pitch)?;
     let roll_params = args.dial.params_for(super::dial_face::Axis::Roll)?;
-    let (mut pitch_dial, mut roll_dial) = (Dial::new(pitch_params), Dial::new(roll_params));
+    let (pitch_dial, roll_dial) = (Dial::new(pitch_params), Dial::new(roll_params));
     let mut pwm = match &args.pwm_chip {
         Some(chip) => Some(PwmServos::open(
             chip,
@@ -571,13 +818,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
             )?;
         }
     }
-    let mut cab = open_cab(args)?;
+    let cab = open_cab(args)?;
     let alarm_gpio = open_alarm_gpio(args)?;
     if let (Some(pin), Some(out)) = (args.alarm_pin, src.digital_out()) {
         out.attach_output(pin)?;
     }
     let lines = args.no_tui || !std::io::stdout().is_terminal();
-    let mut view = if lines {
+    let view = if lines {
         None
     } else {
         Some(crate::live_view::LiveView::start([
@@ -585,186 +832,50 @@ pub fn run(args: &RunArgs) -> Result<()> {
             roll_params,
         ]))
     };
-    let mut rate_window: std::collections::VecDeque<f64> = std::collections::VecDeque::new();
-    let mut log = open_log(args)?;
+    let log = open_log(args)?;
     let src_name = src.name();
-    let mut last_flush = Instant::now();
-    let mut tally = Tally::default();
-    let mut bell_at_s = f64::NEG_INFINITY;
+    let mut run = Instrument {
+        args,
+        calibration,
+        feed,
+        mode,
+        gnss,
+        dial_params,
+        pitch_dial,
+        roll_dial,
+        pwm,
+        cab,
+        alarm_gpio,
+        view,
+        lines,
+        rate_window: std::collections::VecDeque::new(),
+        log,
+        src_name,
+        last_flush: Instant::now(),
+        tally: Tally::default(),
+        bell_at_s: f64::NEG_INFINITY,
+    };
     let result = (|| -> Result<()> {
         while let Some(r) = src.next(&stop)? {
             if stop.load(Ordering::Relaxed) {
                 break;
             }
-            let line = r.line.unwrap_or(feed.summary().rows + 1);
-            // The GNSS receiver's newest fix where there is one; else the source's speed unless
-            // --no-speed, else a constant --speed-m-s.
-            let speed = match gnss.as_mut() {
-                Some((g, path)) => gnss_fix(g, path, &mut |m| eprintln!("{m}")),
-                None if mode.ignore_speed_column => mode.speed_m_s,
-                None => r.speed_m_s.or(mode.speed_m_s),
-            };
-            // The one time policy (skips, gaps, resumptions), the calibration and the filter.
-            let Some(dt) = feed.feed_at(r.t_s, &r.gyro, &r.accel, r.temp_c, speed, line) else {
-                continue;
-            };
-            if r.gap > 0 {
-                tally.gaps += 1;
-                tally.gap_samples += r.gap;
-            }
-            let filter = feed.filter();
-            let q = filter.attitude();
-            let e = EulerZyx::from_quaternion(&q);
-            let st = filter.status();
-            rate_window.push_back(r.t_s);
-            while rate_window.front().is_some_and(|&t0| r.t_s - t0 > 1.0) {
-                rate_window.pop_front();
-            }
-            let span = rate_window.back().copied().unwrap_or(0.0)
-                - rate_window.front().copied().unwrap_or(0.0);
-            let rate_hz = if span > 0.0 {
-                (rate_window.len() - 1) as f64 / span
-            } else {
-                0.0
-            };
-            // The cab: the "level here" zero, the peaks, the alarm and the live outputs.
-            let shown = cab.update(
-                r.t_s,
-                dt,
-                e.roll_rad.to_degrees(),
-                e.pitch_rad.to_degrees(),
-                &st,
-                rate_hz,
-                tally.gaps,
-                &src_name,
-            );
-            if shown.alarm_changed {
-                if let (Some(pin), Some(out)) = (args.alarm_pin, src.digital_out()) {
-                    out.write_pin(pin, shown.alarm)?;
-                }
-                alarm_gpio.set(shown.alarm);
-            }
-            if shown.alarm && (shown.alarm_changed || r.t_s - bell_at_s >= 2.0) {
-                // The terminal bell, every 2 s while the alarm sounds.
-                eprint!("\x07");
-                bell_at_s = r.t_s;
-            }
-            let (pp, pm) = pitch_dial.update(shown.pitch_deg.to_radians(), dt);
-            let (rp, rm) = roll_dial.update(shown.roll_deg.to_radians(), dt);
-            if let Some(servos) = servo_out(&mut pwm, src.as_mut()) {
-                if pm {
-                    servos.write_us(args.pitch_pin, dial_params.pulse_us(pp).round() as u16)?;
-                }
-                if rm {
-                    servos.write_us(args.roll_pin, dial_params.pulse_us(rp).round() as u16)?;
-                }
-                if pm || rm {
-                    tally
-                        .latencies
-                        .push(r.arrived.elapsed().as_secs_f64() * 1e3);
-                }
-            }
-            tally.n += 1;
-            let t0 = *tally.t_first.get_or_insert(r.t_s);
-            tally.t_last = r.t_s;
-            if let Some(truth) = &r.truth {
-                tally.score.add(r.t_s - t0, truth, &q);
-            }
-            if let Some(w) = log.as_mut() {
-                let flag = |b: bool| if b { 1.0 } else { 0.0 };
-                let truth = r.truth.map(|t| [t.w, t.i, t.j, t.k]);
-                w.row(
-                    r.t_s,
-                    r.gyro.into(),
-                    r.accel.into(),
-                    truth,
-                    &[
-                        // With a receiver: its fix on the row where it arrived (NaN between).
-                        if gnss.is_some() { speed } else { r.speed_m_s }.unwrap_or(f64::NAN),
-                        e.roll_rad.to_degrees(),
-                        e.pitch_rad.to_degrees(),
-                        flag(st.initialising),
-                        flag(st.at_rest),
-                        flag(st.accel_rejected),
-                        st.roll_sigma_rad.to_degrees(),
-                        st.pitch_sigma_rad.to_degrees(),
-                        r.gap as f64,
-                        r.temp_c.unwrap_or(f64::NAN),
-                    ],
-                )?;
-                if last_flush.elapsed() >= Duration::from_millis(500) {
-                    w.flush()?;
-                    last_flush = Instant::now();
-                }
-            }
-            if let Some(v) = view.as_mut() {
-                let peaks = cab.peaks();
-                let state = crate::live_view::ViewState {
-                    source: &src_name,
-                    pitch_deg: shown.pitch_deg,
-                    roll_deg: shown.roll_deg,
-                    pitch_pointer: pp,
-                    roll_pointer: rp,
-                    rate_hz,
-                    alarm: shown.alarm,
-                    peaks_deg: (peaks.roll_deg, peaks.pitch_deg),
-                    initialising: st.initialising,
-                    at_rest: st.at_rest,
-                    accel_rejected: st.accel_rejected,
-                    sigma_deg: (
-                        st.pitch_sigma_rad.to_degrees(),
-                        st.roll_sigma_rad.to_degrees(),
-                    ),
-                    t_s: r.t_s,
-                    speed_estimate_m_s: filter.speed_aided().and_then(|s| s.speed_estimate_m_s()),
-                };
-                match v.frame(&state)? {
-                    ViewAction::Quit => break,
-                    ViewAction::LevelHere => cab.level_here(),
-                    ViewAction::ResetPeaks => cab.reset_peaks(),
-                    ViewAction::None => {}
-                }
-            }
-            if lines {
-                use std::io::Write as _;
-                // A reader that goes away (`| head`) ends the run as Ctrl-C does: the log is
-                // closed, not cut.
-                let written = writeln!(
-                    std::io::stdout(),
-                    "t={:.3} roll={:+.2}° pitch={:+.2}° dials={:.1}°/{:.1}°{}{}{}{}",
-                    r.t_s,
-                    shown.roll_deg,
-                    shown.pitch_deg,
-                    pp,
-                    rp,
-                    if shown.alarm { " ALARM" } else { "" },
-                    if st.at_rest { " rest" } else { "" },
-                    if st.accel_rejected {
-                        " acc-rejected"
-                    } else {
-                        ""
-                    },
-                    filter
-                        .speed_aided()
-                        .and_then(|s| s.speed_estimate_m_s())
-                        .map(|v| format!(" speed≈{v:.1}m/s"))
-                        .unwrap_or_default()
-                );
-                if written.is_err() {
-                    break;
-                }
-            }
-            if let (Some((roll0, pitch0)), Some(path)) = (cab.take_levelled(), &args.save_level) {
-                save_level(path, &calibration, roll0, pitch0);
-            }
-            if let Some(d) = args.duration {
-                if r.t_s - tally.t_first.unwrap_or(r.t_s) >= d {
-                    break;
-                }
+            if let Flow::Stop = run.sample(src.as_mut(), r)? {
+                break;
             }
         }
         Ok(())
     })();
+    let Instrument {
+        mut view,
+        mut log,
+        feed,
+        src_name,
+        mut tally,
+        gnss,
+        cab,
+        ..
+    } = run;
     drop(view.take());
     if let Some(w) = log.take() {
         w.finish().context("cannot finish the log")?;
