@@ -58,10 +58,27 @@ pub struct MahonyState {
     pub status: FilterStatus,
 }
 
+/// What the filter derives once from its settings.
+#[derive(Debug, Clone, Copy)]
+pub struct MahonyCoefficients {
+    /// The integral term's limit, rad/s.
+    pub integral_limit_rad_s: f64,
+}
+
+impl MahonyCoefficients {
+    /// From the settings.
+    pub fn new(p: &MahonyParams) -> Self {
+        Self {
+            integral_limit_rad_s: p.integral_limit_deg_s.to_radians(),
+        }
+    }
+}
+
 /// The Mahony filter.
 #[derive(Debug, Clone)]
 pub struct Mahony {
     params: MahonyParams,
+    coefficients: MahonyCoefficients,
     state: MahonyState,
 }
 
@@ -70,6 +87,7 @@ impl Mahony {
     pub fn new(params: MahonyParams) -> Self {
         Self {
             params,
+            coefficients: MahonyCoefficients::new(&params),
             state: MahonyState {
                 q: UnitQuaternion::identity(),
                 integral_rad_s: Vector3::zeros(),
@@ -117,7 +135,7 @@ impl Filter for Mahony {
             let a = sample.accel_m_s2 / n;
             let v = up_in_body_from_quaternion(&self.state.q);
             e = a.cross(&v);
-            let lim = self.params.integral_limit_deg_s.to_radians();
+            let lim = self.coefficients.integral_limit_rad_s;
             self.state.integral_rad_s = (self.state.integral_rad_s + e * (self.params.ki * dt_s))
                 .map(|x| x.clamp(-lim, lim));
         }
