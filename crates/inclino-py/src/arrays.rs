@@ -37,24 +37,6 @@ pub(crate) fn floats_1d<'py>(
     }
 }
 
-/// An `(N, 3)` float64 array argument as rows.
-pub(crate) fn triads(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
-    let a: PyReadonlyArray2<'_, f64> =
-        obj.extract().map_err(|_| not_floats(obj, what, "(N, 3)"))?;
-    let view = a.as_array();
-    if view.ncols() != 3 {
-        return Err(value_error(format!(
-            "{what} must have shape (N, 3), got {:?}",
-            view.shape()
-        )));
-    }
-    Ok(view
-        .rows()
-        .into_iter()
-        .map(|r| Vector3::new(r[0], r[1], r[2]))
-        .collect())
-}
-
 /// An `(N, 3)` float64 array argument, checked, still in numpy's memory.
 pub(crate) fn triad_array<'py>(
     obj: &Bound<'py, PyAny>,
@@ -69,6 +51,16 @@ pub(crate) fn triad_array<'py>(
         )));
     }
     Ok(a)
+}
+
+/// An `(N, 3)` float64 array argument as rows.
+pub(crate) fn triads(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
+    Ok(triad_array(obj, what)?
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| Vector3::new(r[0], r[1], r[2]))
+        .collect())
 }
 
 /// An array's elements in row-major order: read in place where it is C-contiguous, copied
@@ -106,37 +98,48 @@ pub(crate) fn column_of<'a>(
     }
 }
 
+/// An optional `(N,)` column, copied, checked against the number of samples.
 pub(crate) fn column(
     a: Option<PyReadonlyArray1<'_, f64>>,
     n: usize,
     what: &str,
 ) -> PyResult<Option<Vec<f64>>> {
-    match a {
-        None => Ok(None),
-        Some(a) => {
-            let v = a.as_array().to_vec();
-            if v.len() != n {
-                return Err(value_error(format!(
-                    "{what} must have {n} entries (one per sample), got {}",
-                    v.len()
-                )));
-            }
-            Ok(Some(v))
-        }
-    }
+    Ok(column_of(&a, n, what)?.map(Cow::into_owned))
 }
 
-/// The time stamps: `t`, or `i / rate_hz`.
-pub(crate) fn stamps(t: Option<Vec<f64>>, rate_hz: Option<f64>, n: usize) -> PyResult<Vec<f64>> {
-    match (t, rate_hz) {
-        (Some(t), _) => Ok(t),
-        (None, Some(r)) if r.is_finite() && r > 0.0 => Ok((0..n).map(|i| i as f64 / r).collect()),
-        (None, Some(r)) => Err(value_error(format!(
-            "rate_hz must be a positive number, got {r}"
-        ))),
-        (None, None) => Err(value_error(
-            "give the time stamps t (s) or the filter's rate_hz",
-        )),
+/// The time stamps of a batch: given, or `start_s + i / rate_hz`.
+#[derive(Clone, Copy)]
+pub(crate) enum Stamps<'a> {
+    /// One per sample.
+    Given(&'a [f64]),
+    /// Regular, from `start_s`.
+    Regular { start_s: f64, rate_hz: f64 },
+}
+
+impl<'a> Stamps<'a> {
+    /// `t` where given, else regular at `rate_hz` from `start_s` (refused without either).
+    pub(crate) fn new(t: Option<&'a [f64]>, rate_hz: Option<f64>, start_s: f64) -> PyResult<Self> {
+        match (t, rate_hz) {
+            (Some(t), _) => Ok(Self::Given(t)),
+            (None, Some(r)) if r.is_finite() && r > 0.0 => Ok(Self::Regular {
+                start_s,
+                rate_hz: r,
+            }),
+            (None, Some(r)) => Err(value_error(format!(
+                "rate_hz must be a positive number, got {r}"
+            ))),
+            (None, None) => Err(value_error(
+                "give the time stamps t (s) or the filter's rate_hz",
+            )),
+        }
+    }
+
+    /// The stamp of sample `i`.
+    pub(crate) fn at(&self, i: usize) -> f64 {
+        match *self {
+            Self::Given(t) => t[i],
+            Self::Regular { start_s, rate_hz } => i as f64 / rate_hz + start_s,
+        }
     }
 }
 

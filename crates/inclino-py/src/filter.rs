@@ -9,7 +9,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{column_of, floats_1d, row_major, triad_array, value_error, Outputs};
+use crate::arrays::{column_of, floats_1d, row_major, triad_array, value_error, Outputs, Stamps};
 
 /// The filter a name, a motion profile and keyword parameters ask for, checked as the CLI
 /// checks `--filter NAME --param NAME=VALUE`.
@@ -194,23 +194,11 @@ impl PyFilter {
         let n = g.len() / 3;
         let t = column_of(&t, n, "t")?;
         // Without stamps, a stream continues one step after the last sample.
-        let (start_s, step_hz) = match (&t, self.rate_hz) {
-            (Some(_), _) => (0.0, 1.0),
-            (None, Some(r)) if r.is_finite() && r > 0.0 => match self.rows {
-                0 => (0.0, r),
-                _ => (self.t_s + 1.0 / r, r),
-            },
-            (None, Some(r)) => {
-                return Err(value_error(format!(
-                    "rate_hz must be a positive number, got {r}"
-                )))
-            }
-            (None, None) => {
-                return Err(value_error(
-                    "give the time stamps t (s) or the filter's rate_hz",
-                ))
-            }
+        let start_s = match (self.rows, self.rate_hz) {
+            (0, _) | (_, None) => 0.0,
+            (_, Some(r)) => self.t_s + 1.0 / r,
         };
+        let stamps = Stamps::new(t.as_deref(), self.rate_hz, start_s)?;
         let speed = column_of(&speed, n, "speed")?;
         let temp_c = column_of(&temp_c, n, "temp_c")?;
         no_speed_input(
@@ -220,12 +208,8 @@ impl PyFilter {
         )?;
         let feed = &mut self.feed;
         let first_row = self.rows;
-        let (g, a, t, speed, temp_c) =
-            (&*g, &*a, t.as_deref(), speed.as_deref(), temp_c.as_deref());
-        let stamp = |i: usize| match t {
-            Some(t) => t[i],
-            None => i as f64 / step_hz + start_s,
-        };
+        let (g, a, speed, temp_c) = (&*g, &*a, speed.as_deref(), temp_c.as_deref());
+        let stamp = |i: usize| stamps.at(i);
         let out = py.allow_threads(|| {
             let mut out = Outputs::with_capacity(n);
             for i in 0..n {

@@ -8,7 +8,7 @@ use inclino_runner::FilterChoice;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{column, floats_1d, stamps, triads, value_error, Outputs};
+use crate::arrays::{column, column_of, floats_1d, triads, value_error, Outputs, Stamps};
 use crate::filter::{choice, no_speed_input};
 
 /// Rows of a log as the runner takes them.
@@ -59,7 +59,9 @@ pub(crate) fn offline<'py>(
         return Err(value_error("gyr and acc must have the same number of rows"));
     }
     let n = g.len();
-    let t = stamps(column(t, n, "t")?, rate_hz, n)?;
+    let t = column_of(&t, n, "t")?;
+    let stamps = Stamps::new(t.as_deref(), rate_hz, 0.0)?;
+    let t: Vec<f64> = (0..n).map(|i| stamps.at(i)).collect();
     let speed = column(speed, n, "speed")?;
     let temp_c = column(temp_c, n, "temp_c")?;
     let c = FilterChoice {
