@@ -159,7 +159,10 @@ impl Cab {
         let was_on = self.alarm.active();
         let on = self.alarm.update(roll, pitch, rs, ps, dt_s);
         let changed = on != was_on;
-        if self.web.is_some() || !self.outputs.is_empty() {
+        // The state is built only for a stamp some output takes (most samples none does).
+        let wanted = self.web.as_ref().is_some_and(|w| w.wants(t_s))
+            || self.outputs.iter().any(|o| o.wants(t_s));
+        if wanted {
             let finite = |v: f64| v.is_finite().then_some(v);
             let snap = LiveSnapshot {
                 t_s,

@@ -91,6 +91,11 @@ impl LiveOutput {
         })
     }
 
+    /// Whether [`LiveOutput::send`] would send a state stamped `t_s`.
+    pub fn wants(&self, t_s: f64) -> bool {
+        self.interval.due(t_s)
+    }
+
     /// Send `snap` if the output's interval has passed since the last one sent (by the
     /// snapshot's time stamp; a stamp that went back restarts the interval).
     pub fn send(&mut self, snap: &LiveSnapshot) {

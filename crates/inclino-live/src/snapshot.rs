@@ -55,9 +55,14 @@ impl LiveSnapshot {
         self
     }
 
-    /// One JSON object on one line, ending in `\n` (non-finite numbers as `null`).
+    /// One JSON object (non-finite numbers as `null`).
+    pub fn json(&self) -> String {
+        serde_json::to_string(self).unwrap_or_else(|_| "{}".into())
+    }
+
+    /// [`LiveSnapshot::json`] on one line, ending in `\n`.
     pub fn json_line(&self) -> String {
-        let mut s = serde_json::to_string(self).unwrap_or_else(|_| "{}".into());
+        let mut s = self.json();
         s.push('\n');
         s
     }

@@ -18,15 +18,19 @@ impl StampInterval {
         }
     }
 
+    /// Whether `t_s` is due (nothing changes).
+    pub fn due(&self, t_s: f64) -> bool {
+        self.last_t_s
+            .is_none_or(|last| !(0.0..self.interval_s - 1e-9).contains(&(t_s - last)))
+    }
+
     /// Whether `t_s` is due; if it is, it becomes the last one let through.
     pub fn take(&mut self, t_s: f64) -> bool {
-        if let Some(last) = self.last_t_s {
-            if (0.0..self.interval_s - 1e-9).contains(&(t_s - last)) {
-                return false;
-            }
+        let due = self.due(t_s);
+        if due {
+            self.last_t_s = Some(t_s);
         }
-        self.last_t_s = Some(t_s);
-        true
+        due
     }
 }
 

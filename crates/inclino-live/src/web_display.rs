@@ -138,6 +138,12 @@ impl WebDisplay {
         self.shared.clients.load(Ordering::Relaxed)
     }
 
+    /// Whether [`WebDisplay::publish`] would keep a state stamped `t_s` (for the update or the
+    /// history): a front end builds the state only then.
+    pub fn wants(&self, t_s: f64) -> bool {
+        self.updates.due(t_s) || self.history.due(t_s)
+    }
+
     /// Offer the instrument's state: kept for the clients if the update interval has passed (by
     /// the snapshot's time stamp), and every 0.1 s into the history.
     pub fn publish(&mut self, snap: &LiveSnapshot) {
@@ -288,8 +294,7 @@ fn serve(mut stream: TcpStream, shared: &Shared) -> std::io::Result<()> {
 
 /// An update as JSON (`{}` before the first).
 fn json_of(snap: Option<&LiveSnapshot>) -> String {
-    snap.and_then(|s| serde_json::to_string(s).ok())
-        .unwrap_or_else(|| "{}".into())
+    snap.map_or_else(|| "{}".into(), LiveSnapshot::json)
 }
 
 /// Takes one off a count when it goes (a connection or a stream client ending, however it ends).
