@@ -78,20 +78,15 @@ fn link_targets(text: &str) -> Vec<(usize, String)> {
                 plain += part;
             }
         }
-        let mut rest = plain.as_str();
-        while let Some(p) = rest.find("](") {
-            let after = &rest[p + 2..];
-            let Some(end) = after.find(')') else { break };
-            out.push((i + 1, after[..end].to_string()));
-            rest = &after[end..];
-        }
-        // And the pictures of `<img src="…">`.
-        let mut rest = plain.as_str();
-        while let Some(p) = rest.find("src=\"") {
-            let after = &rest[p + 5..];
-            let Some(end) = after.find('"') else { break };
-            out.push((i + 1, after[..end].to_string()));
-            rest = &after[end..];
+        // `[text](target)`, and the pictures of `<img src="…">`.
+        for (open, close) in [("](", ')'), ("src=\"", '"')] {
+            let mut rest = plain.as_str();
+            while let Some(p) = rest.find(open) {
+                let after = &rest[p + open.len()..];
+                let Some(end) = after.find(close) else { break };
+                out.push((i + 1, after[..end].to_string()));
+                rest = &after[end..];
+            }
         }
     }
     out
