@@ -24,7 +24,7 @@ impl SeriesUnits {
     }
 }
 
-/// The rows a [`RawSeries`] left out: how many, and the first (its index among the rows given).
+/// The rows a [`RawSeries`] left out: how many, and the first (the id it was given with).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Skipped {
     /// Rows left out.
@@ -47,11 +47,12 @@ pub struct RawSeries {
 }
 
 impl RawSeries {
-    /// The usable rows `(t_s, gyro, accel)`: a finite time and triads a sensor can give
-    /// ([`SeriesUnits::limits`]); the others are left out and counted.
+    /// The usable rows `(id, t_s, gyro, accel)` (the id names a row in [`Skipped`]: its line, its
+    /// index): a finite time and triads a sensor can give ([`SeriesUnits::limits`]); the others
+    /// are left out and counted.
     pub fn from_rows(
         name: impl Into<String>,
-        rows: impl IntoIterator<Item = (f64, Vector3<f64>, Vector3<f64>)>,
+        rows: impl IntoIterator<Item = (u64, f64, Vector3<f64>, Vector3<f64>)>,
         units: SeriesUnits,
     ) -> (Self, Skipped) {
         let (gyro_limit, accel_limit) = units.limits();
@@ -60,7 +61,7 @@ impl RawSeries {
             ..Self::default()
         };
         let mut skipped = Skipped::default();
-        for (i, (t_s, gyro, accel)) in rows.into_iter().enumerate() {
+        for (id, t_s, gyro, accel) in rows {
             let usable = t_s.is_finite()
                 && gyro.iter().all(|v| v.abs() <= gyro_limit)
                 && accel.iter().all(|v| v.abs() <= accel_limit);
@@ -70,7 +71,7 @@ impl RawSeries {
                 s.accel.push(accel);
             } else {
                 skipped.count += 1;
-                skipped.first.get_or_insert(i as u64);
+                skipped.first.get_or_insert(id);
             }
         }
         (s, skipped)
@@ -103,11 +104,11 @@ mod tests {
     fn rows_no_sensor_can_give_are_left_out_and_counted() {
         let ok = (Vector3::zeros(), Vector3::new(0.0, 0.0, 9.81));
         let rows = vec![
-            (0.0, ok.0, ok.1),
-            (f64::NAN, ok.0, ok.1),
-            (0.02, Vector3::new(f64::NAN, 0.0, 0.0), ok.1),
-            (0.03, ok.0, Vector3::new(0.0, 0.0, 1e6)),
-            (0.04, ok.0, ok.1),
+            (0, 0.0, ok.0, ok.1),
+            (1, f64::NAN, ok.0, ok.1),
+            (2, 0.02, Vector3::new(f64::NAN, 0.0, 0.0), ok.1),
+            (3, 0.03, ok.0, Vector3::new(0.0, 0.0, 1e6)),
+            (4, 0.04, ok.0, ok.1),
         ];
         let (s, skipped) = RawSeries::from_rows("log", rows.clone(), SeriesUnits::Si);
         assert_eq!(s.t_s, vec![0.0, 0.04]);
@@ -121,7 +122,7 @@ mod tests {
         // In raw counts 1e6 is still beyond a 16-bit register's range tenfold; 1e5 is not.
         let (s, skipped) = RawSeries::from_rows(
             "raw",
-            [(0.0, ok.0, Vector3::new(0.0, 0.0, 1e5))],
+            [(0, 0.0, ok.0, Vector3::new(0.0, 0.0, 1e5))],
             SeriesUnits::Raw,
         );
         assert_eq!((s.len(), skipped.count), (1, 0));

@@ -117,7 +117,8 @@ pub(crate) fn recording(obj: &Bound<'_, PyAny>, name: String) -> PyResult<RawSer
     let rows = t
         .iter()
         .zip(g.iter().zip(&a))
-        .map(|(t, (g, a))| (*t, *g, *a));
+        .enumerate()
+        .map(|(i, (t, (g, a)))| (i as u64, *t, *g, *a));
     let (series, _) = RawSeries::from_rows(name.clone(), rows, units);
     if series.len() < 10 {
         return Err(value_error(format!(

@@ -176,19 +176,24 @@ fn load_series(path: &Path) -> Result<RawSeries> {
         LogUnits::Si => SeriesUnits::Si,
         LogUnits::Raw => SeriesUnits::Raw,
     };
-    // The rows are read first: a read error stops here, naming its line.
-    let rows: Vec<_> = reader.collect::<Result<_, _>>()?;
-    let (s, skipped) = RawSeries::from_rows(
-        path.display().to_string(),
-        rows.iter().map(|r| (r.t_s, r.gyro, r.accel)),
-        units,
-    );
-    if let Some(first) = skipped.first {
+    // A read error ends the rows and is the answer, naming its line.
+    let mut read_error = None;
+    let rows = reader.map_while(|r| match r {
+        Ok(r) => Some((r.line, r.t_s, r.gyro, r.accel)),
+        Err(e) => {
+            read_error = Some(e);
+            None
+        }
+    });
+    let (s, skipped) = RawSeries::from_rows(path.display().to_string(), rows, units);
+    if let Some(e) = read_error {
+        return Err(e.into());
+    }
+    if let Some(line) = skipped.first {
         eprintln!(
-            "inclino: warning: {}: {} rows not finite or beyond the sensor's range skipped (the first on line {})",
+            "inclino: warning: {}: {} rows not finite or beyond the sensor's range skipped (the first on line {line})",
             path.display(),
             skipped.count,
-            rows[first as usize].line
         );
     }
     if s.len() < 10 {
