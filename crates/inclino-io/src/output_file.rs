@@ -1,7 +1,8 @@
 //! Outputs that never destroy anything: a file is written beside its target under a temporary
 //! name and renamed into place only when it is complete (a run that fails leaves the old file as
 //! it was), and an output that is one of the command's inputs is refused before anything is
-//! opened for writing.
+//! opened for writing. A target that exists and is not a regular file (`/dev/null`, a terminal,
+//! a named pipe) is written in place: renaming over it would replace the device with a file.
 use std::fs::File;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -62,18 +63,44 @@ pub fn refuse_if_input<'a>(
 }
 
 /// A file being written under a temporary name beside its target; [`commit`](Self::commit)
-/// renames it into place, and dropping it without a commit removes it.
+/// renames it into place, and dropping it without a commit removes it. A target that exists and
+/// is not a regular file (a device, a pipe) is written directly instead, and a link to a file is
+/// followed (the file it names is replaced, the link stays).
 #[derive(Debug)]
 pub struct PendingOutput {
-    temporary: PathBuf,
+    /// `None` when the target is written in place.
+    temporary: Option<PathBuf>,
     target: PathBuf,
     armed: bool,
 }
 
 impl PendingOutput {
-    /// Create the temporary file for `target` (in the same folder, so the rename is atomic);
-    /// the returned file is written, closed, then [`commit`](Self::commit) is called.
+    /// Open `target` for writing: a temporary file in the same folder (so the rename is atomic),
+    /// or the target itself when it is a device or a pipe. The returned file is written, closed,
+    /// then [`commit`](Self::commit) is called.
     pub fn create(target: &Path) -> io::Result<(File, Self)> {
+        let target = match std::fs::metadata(target) {
+            Ok(m) if m.is_dir() => {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    "is a folder; name a file",
+                ))
+            }
+            Ok(m) if !m.is_file() => {
+                let file = std::fs::OpenOptions::new().write(true).open(target)?;
+                return Ok((
+                    file,
+                    Self {
+                        temporary: None,
+                        target: target.to_path_buf(),
+                        armed: false,
+                    },
+                ));
+            }
+            // A link to a file: replace the file it names, not the link.
+            Ok(_) => std::fs::canonicalize(target)?,
+            Err(_) => target.to_path_buf(),
+        };
         let name = target
             .file_name()
             .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "not a file name"))?;
@@ -85,35 +112,45 @@ impl PendingOutput {
         Ok((
             file,
             Self {
-                temporary,
-                target: target.to_path_buf(),
+                temporary: Some(temporary),
+                target,
                 armed: true,
             },
         ))
     }
 
-    /// The temporary file's path.
+    /// The file being written: the temporary file, or the target when it is written in place.
     pub fn temporary(&self) -> &Path {
-        &self.temporary
+        self.temporary.as_deref().unwrap_or(&self.target)
     }
 
-    /// Make the finished file durable and rename it over the target.
+    /// Whether the target is written in place (a device or a pipe, not a regular file).
+    pub fn in_place(&self) -> bool {
+        self.temporary.is_none()
+    }
+
+    /// Make the finished file durable and rename it over the target (nothing to do for a target
+    /// written in place).
     pub fn commit(mut self) -> io::Result<()> {
-        File::open(&self.temporary)?.sync_all()?;
-        std::fs::rename(&self.temporary, &self.target)?;
+        if let Some(temporary) = &self.temporary {
+            File::open(temporary)?.sync_all()?;
+            std::fs::rename(temporary, &self.target)?;
+        }
         self.armed = false;
         Ok(())
     }
-}
 
-impl PendingOutput {
     /// A run that failed part-way: keep what it wrote as `TARGET.partial` beside the target
-    /// (which stays as it was), and return that path.
+    /// (which stays as it was), and return that path (the target itself when it was written in
+    /// place).
     pub fn keep_as_partial(mut self) -> io::Result<PathBuf> {
+        let Some(temporary) = &self.temporary else {
+            return Ok(self.target.clone());
+        };
         let mut name = self.target.as_os_str().to_owned();
         name.push(".partial");
         let partial = PathBuf::from(name);
-        std::fs::rename(&self.temporary, &partial)?;
+        std::fs::rename(temporary, &partial)?;
         self.armed = false;
         Ok(partial)
     }
@@ -121,8 +158,8 @@ impl PendingOutput {
 
 impl Drop for PendingOutput {
     fn drop(&mut self) {
-        if self.armed {
-            let _ = std::fs::remove_file(&self.temporary);
+        if let (true, Some(temporary)) = (self.armed, &self.temporary) {
+            let _ = std::fs::remove_file(temporary);
         }
     }
 }
@@ -188,8 +225,57 @@ mod tests {
         let fresh = dir.path().join("sub/../fresh.csv");
         assert!(is_same_file(&fresh, &dir.path().join("fresh.csv")));
         assert!(!is_same_file(&fresh, &target));
+        #[cfg(unix)]
+        {
+            // A link to the output: the file it names is replaced, the link stays a link.
+            let link = dir.path().join("link.csv");
+            write_file(&link, "through the link").unwrap();
+            assert!(std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink());
+            assert_eq!(
+                std::fs::read_to_string(&target).unwrap(),
+                "through the link"
+            );
+        }
         let e = refuse_if_input(&other, [target.as_path()]).unwrap_err();
         assert!(e.to_string().contains("also an input"), "{e}");
         assert!(refuse_if_input(&fresh, [target.as_path()]).is_ok());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_device_or_a_pipe_is_written_in_place_never_replaced_by_a_file() {
+        use std::os::unix::fs::FileTypeExt;
+        // `/dev/null` stays the device (renaming over it, as root, would replace it by a file).
+        let null = Path::new("/dev/null");
+        if std::fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device()) {
+            write_file(null, "nothing").unwrap();
+            assert!(std::fs::metadata(null)
+                .unwrap()
+                .file_type()
+                .is_char_device());
+        }
+        // A named pipe gets the bytes, and stays a pipe.
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("fifo");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let reader = {
+                let fifo = fifo.clone();
+                std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+            };
+            let (mut f, pending) = PendingOutput::create(&fifo).unwrap();
+            assert!(pending.in_place());
+            f.write_all(b"through the pipe").unwrap();
+            drop(f);
+            pending.commit().unwrap();
+            assert_eq!(reader.join().unwrap(), "through the pipe");
+            assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        }
+        // A folder is refused.
+        assert!(PendingOutput::create(dir.path()).is_err());
     }
 }

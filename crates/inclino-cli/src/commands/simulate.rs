@@ -286,6 +286,8 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     )
     .with_context(|| format!("cannot write {}", args.output.display()))?;
     pb.finish_and_clear();
+    // A device or a pipe (`/dev/null`, `/dev/stdout`) has no folder of its own for a sidecar.
+    let sidecar_wanted = !pending.in_place();
     w.finish()
         .and_then(|()| pending.commit())
         .with_context(|| format!("cannot write {}", args.output.display()))?;
@@ -323,16 +325,20 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
             }
         }
     }
-    let side = Sidecar::path_for(&args.output);
-    inclino_io::output_file::write_file(&side, serde_json::to_string_pretty(&meta)?)
-        .with_context(|| format!("cannot write {}", side.display()))?;
+    let sidecar = if sidecar_wanted {
+        let side = Sidecar::path_for(&args.output);
+        inclino_io::output_file::write_file(&side, serde_json::to_string_pretty(&meta)?)
+            .with_context(|| format!("cannot write {}", side.display()))?;
+        format!("sidecar {}", side.display())
+    } else {
+        "no sidecar (the output is not a regular file)".to_string()
+    };
     eprintln!(
-        "{}: {n} samples at {} Hz ({} s of {}), sidecar {}",
+        "{}: {n} samples at {} Hz ({} s of {}), {sidecar}",
         args.output.display(),
         o.rate,
         scenario.duration_s(),
         args.scenario,
-        side.display()
     );
     Ok(())
 }

@@ -231,3 +231,59 @@ fn the_output_format_follows_the_name() {
     assert!(e.contains(".svg or .png"), "{e}");
     assert!(!pdf.exists());
 }
+
+/// `-o /dev/null` (or a named pipe) writes to the device: the output is never replaced by a
+/// regular file, which, run as root, would break every later program that reads `/dev/null`.
+#[cfg(unix)]
+#[test]
+fn a_device_or_a_pipe_as_output_stays_what_it_is() {
+    use std::os::unix::fs::FileTypeExt;
+    let null = std::path::Path::new("/dev/null");
+    if std::fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device()) {
+        let replay = inclino()
+            .arg("replay")
+            .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
+            .arg("-o")
+            .arg(null)
+            .assert();
+        replay.success();
+        assert!(std::fs::metadata(null)
+            .unwrap()
+            .file_type()
+            .is_char_device());
+        let simulate = inclino()
+            .args(["simulate", "static", "--duration", "2", "-o"])
+            .arg(null)
+            .assert();
+        simulate.success();
+        assert!(std::fs::metadata(null)
+            .unwrap()
+            .file_type()
+            .is_char_device());
+        assert!(!std::path::Path::new("/dev/null.json").exists());
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("attitude");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+        };
+        let input = write_tmp(&dir, "s.csv", &static_log(300, |_, _| None));
+        inclino()
+            .arg("replay")
+            .arg(&input)
+            .arg("-o")
+            .arg(&fifo)
+            .assert()
+            .success();
+        let text = reader.join().unwrap();
+        assert_eq!(
+            text.lines().count(),
+            301,
+            "header and 300 rows through the pipe"
+        );
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    }
+}
