@@ -80,7 +80,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
     assert!(
-        (got - 0.9310).abs() <= 0.01 * 0.9310,
+        (got - 0.9304).abs() <= 0.01 * 0.9304,
         "vehicle without speed: {got}"
     );
 }
@@ -177,7 +177,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.9744, 11.9696, 0.8627]),
+        ("vehicle", [0.9097, 34.5266, 0.9388]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

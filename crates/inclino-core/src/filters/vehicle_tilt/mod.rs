@@ -165,6 +165,12 @@ const MODEL_ERROR_SCALE_SQ: f64 = 4.0;
 /// Time constant of the yaw acceleration's differentiator, s.
 pub const YAW_RATE_TAU_S: f64 = 0.2;
 
+/// The lateral channel's information per time: the lateral model error (side slip, body roll,
+/// vibration) changes over seconds, not from one sample to the next, so a faster sensor does not
+/// measure it more often. Each sample's variance is the model error's times `LATERAL_STEP_S / dt`
+/// (1 at 100 Hz, 2 at 200 Hz), as if one independent measurement arrived every 0.01 s.
+pub const LATERAL_STEP_S: f64 = 0.01;
+
 impl VehicleTiltState {
     /// The yaw acceleration, rad/s².
     fn yaw_accel_rad_s2(&self) -> f64 {
@@ -541,7 +547,9 @@ impl Filter for VehicleTilt {
                     (r * r - self.state.lateral_residual_mean_square) * k;
                 var = var.max(self.state.lateral_residual_mean_square);
             }
-            self.measure(&mut dx, &h, r, var);
+            // The model error is correlated over far longer than a sample: the channel is worth
+            // one measurement of that variance per `LATERAL_STEP_S`, at any sample rate.
+            self.measure(&mut dx, &h, r, var * (LATERAL_STEP_S / dt_s.max(1e-6)));
             let me = &mut self.state.model_error;
             me.0 += (r - me.0) * (dt_s / MODEL_ERROR_TAU_S).min(1.0);
             me.1 += (me.0 * me.0 - me.1) * (dt_s / 10.0).min(1.0);

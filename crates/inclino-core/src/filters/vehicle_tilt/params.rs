@@ -28,7 +28,8 @@ pub struct VehicleTiltParams {
     /// m/s²/√Hz (default 0.05).
     pub longitudinal_noise_m_s2_rt_hz: f64,
     /// Lateral model error (side slip, lever arm, body roll vibration), 1σ, m/s² (default 0.3):
-    /// the least the filter assumes.
+    /// the least the filter assumes, as one measurement per 0.01 s whatever the sample rate
+    /// (see [`LATERAL_STEP_S`](super::LATERAL_STEP_S)).
     pub lateral_noise_m_s2: f64,
     /// Time over which the lateral residuals' mean square is taken as the model error where it
     /// exceeds `lateral_noise_m_s2²`, s (default 5; 0: a fixed `lateral_noise_m_s2`).

@@ -48,9 +48,21 @@ fn road_drive(
     v: impl Fn(f64) -> (f64, f64),
     r: impl Fn(f64) -> (f64, f64),
 ) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
+    road_drive_sampled(DT, n, tilt, lever_m, v, r)
+}
+
+/// [`road_drive`] sampled every `dt` s.
+fn road_drive_sampled(
+    dt: f64,
+    n: usize,
+    tilt: (f64, f64),
+    lever_m: f64,
+    v: impl Fn(f64) -> (f64, f64),
+    r: impl Fn(f64) -> (f64, f64),
+) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
     let mut c = EulerZyx::new(tilt.0, tilt.1, 0.0).to_dcm();
     (0..n).map(move |i| {
-        let t = i as f64 * DT;
+        let t = i as f64 * dt;
         let ((speed, accel), (yaw, yaw_dot)) = (v(t), r(t));
         let w = c.transpose() * Vector3::z() * yaw;
         let road =
@@ -61,7 +73,7 @@ fn road_drive(
             -speed * w.y,
         ) + up_in_body(&c) * (G + road);
         let out = (t, ImuSample::new(w, f), c, speed);
-        c *= dcm_from_rotation_vector(&(w * DT));
+        c *= dcm_from_rotation_vector(&(w * dt));
         out
     })
 }
@@ -570,4 +582,33 @@ fn a_speed_input_is_used_and_nan_or_saturation_never_breaks_the_state() {
     f.update(&ImuSample::new(Vector3::zeros(), up), 10.0);
     assert!(f.attitude().coords.iter().all(|x| x.is_finite()));
     assert!(f.status().pitch_sigma_rad.is_finite());
+}
+
+#[test]
+fn the_lateral_channel_is_worth_the_same_per_second_at_any_sample_rate() {
+    // Switched on at 10 m/s, one left turn: the speed it learns from the turn, and how sure it
+    // is, do not depend on how often the sensor is read (the lateral model error is correlated
+    // over seconds, so 200 samples a second do not measure it twice as often as 100).
+    let turn = |t: f64| pulse(t, 5.0, 8.0, 0.2);
+    let sigma_after_turn = |rate_hz: f64| {
+        let dt = 1.0 / rate_hz;
+        let n = (15.0 * rate_hz) as usize;
+        let mut f = VehicleTilt::default();
+        for (t, s, _, _) in road_drive_sampled(dt, n, (0.0, 0.0), 0.0, |_| (10.0, 0.0), turn) {
+            f.update(&s, if t == 0.0 { 0.0 } else { dt });
+        }
+        f.state().covariance[(DV, DV)].sqrt()
+    };
+    let (at_100, at_200, at_50) = (
+        sigma_after_turn(100.0),
+        sigma_after_turn(200.0),
+        sigma_after_turn(50.0),
+    );
+    assert!(at_100 < 5.0, "the turn told it the speed: 1σ {at_100} m/s");
+    for (rate, sigma) in [(200, at_200), (50, at_50)] {
+        assert!(
+            (sigma / at_100 - 1.0).abs() < 0.05,
+            "speed 1σ after the turn: {sigma} m/s at {rate} Hz, {at_100} m/s at 100 Hz"
+        );
+    }
 }
