@@ -40,7 +40,9 @@
 //! * at rest: `v = 0` at every sample; gravity `f − g û` (3 measurements) and the bias `ω − b̂ = 0`
 //!   from the means of 0.5 s windows, each used one window late ([`REST_WINDOW_S`]);
 //! * with a speed input (see [`SpeedAided::set_speed`]): `v` measured directly, against the estimate
-//!   of the input's own time where it is late, signed by the estimate where it is unsigned.
+//!   of the input's own time where it is late, signed by the estimate where it is unsigned; where
+//!   the estimate has no sign yet (a start in motion) both signs are run until the measurements
+//!   tell them apart ([`SPEED_SIGN_TEST_NATS`]).
 //!
 //! The filter does not assume it starts at rest: the speed starts unknown and `initialising`
 //! stays set until it has been known ([`SPEED_KNOWN_SIGMA_M_S`]). A rest is taken only where the
@@ -145,6 +147,14 @@ pub struct VehicleTiltState {
     rest_windows: RestWindows,
     /// Whether the speed has been known (1σ below [`SPEED_KNOWN_SIGMA_M_S`]) since the start.
     pub speed_known: bool,
+    /// The sign an unsigned speed input takes while the speed is unknown: +1 (forward), or −1
+    /// in the filter of the other sign that tests the guess.
+    pub speed_sign_guess: f64,
+    /// The measurements' log-likelihood since the sign test began, nats (the sum of
+    /// `−½ (ν²/S + ln S)` over the innovations `ν` of variance `S`).
+    pub log_likelihood: f64,
+    /// Time since the sign test began, s (infinite: no test running).
+    pub since_sign_test_s: f64,
     /// Recent speed estimates, for a late speed input (`speed_delay_s`).
     speed_history: SpeedHistory,
     /// +1 forward in time, −1 in the offline smoother's backward pass.
@@ -170,6 +180,26 @@ pub const YAW_RATE_TAU_S: f64 = 0.2;
 /// measure it more often. Each sample's variance is the model error's times `LATERAL_STEP_S / dt`
 /// (1 at 100 Hz, 2 at 200 Hz), as if one independent measurement arrived every 0.01 s.
 pub const LATERAL_STEP_S: f64 = 0.01;
+
+/// The evidence that decides an unsigned speed input's sign after a start in motion, nats. The
+/// input takes the forward sign, and a second filter the reverse one; each sums the
+/// log-likelihood of its measurements, and the first turn (where `v ω_z` has the one sign or the
+/// other) or change of speed (where the accelerometer's `v̇` has) decides: the filter behind by
+/// this much is dropped. A stop (the accelerometer then tells the
+/// direction), a signed input or [`SPEED_SIGN_TEST_S`] without a decision ends the test for the
+/// forward sign.
+pub const SPEED_SIGN_TEST_NATS: f64 = 25.0;
+
+/// The time over which the model errors of one channel are taken as correlated in the sign test,
+/// s: a lateral residual from slip or a mount lasts a second, and 100 samples of it are one
+/// piece of evidence, not 100.
+const SIGN_TEST_CORRELATION_S: f64 = 1.0;
+
+/// The most one measurement's normalised squared innovation counts in the sign test (3σ).
+const SIGN_TEST_Z2_MAX: f64 = 9.0;
+
+/// The longest a sign test runs, s.
+pub const SPEED_SIGN_TEST_S: f64 = 600.0;
 
 impl VehicleTiltState {
     /// The yaw acceleration, rad/s².
@@ -228,6 +258,9 @@ pub struct VehicleTilt {
     params: VehicleTiltParams,
     coefficients: VehicleTiltCoefficients,
     state: VehicleTiltState,
+    /// While an unsigned speed input's sign is a guess: the filter of the other sign (see
+    /// [`SPEED_SIGN_TEST_NATS`]).
+    reversed: Option<VehicleTiltState>,
 }
 
 impl VehicleTilt {
@@ -261,6 +294,9 @@ impl VehicleTilt {
                 exit_lp: (Vector3::zeros(), Vector3::zeros()),
                 rest_windows: RestWindows::default(),
                 speed_known: false,
+                speed_sign_guess: 1.0,
+                log_likelihood: 0.0,
+                since_sign_test_s: f64::INFINITY,
                 speed_input_m_s: None,
                 since_speed_input_s: f64::INFINITY,
                 speed_history: SpeedHistory::new(),
@@ -268,6 +304,7 @@ impl VehicleTilt {
                 thermal_walk: BiasThermalWalk::default(),
                 status: FilterStatus::default(),
             },
+            reversed: None,
         }
     }
 
@@ -295,6 +332,13 @@ impl VehicleTilt {
     /// One scalar measurement: residual `r`, sensitivity `h` to the error state, variance `var`.
     /// `dx` accumulates the correction of this step (the residual is taken against it).
     fn measure(&mut self, dx: &mut Row, h: &Row, r: f64, var: f64) {
+        self.measure_counted(dx, h, r, var, 0.0);
+    }
+
+    /// [`measure`](Self::measure), and while a sign test runs its log-likelihood summed with the
+    /// weight `independent` (the share of an independent measurement it is: its errors are
+    /// correlated over [`SIGN_TEST_CORRELATION_S`]; see [`VehicleTiltState::log_likelihood`]).
+    fn measure_counted(&mut self, dx: &mut Row, h: &Row, r: f64, var: f64, independent: f64) {
         let p = &mut self.state.covariance;
         let ph = *p * h;
         let s = h.dot(&ph) + var;
@@ -302,8 +346,14 @@ impl VehicleTilt {
             return;
         }
         let k = ph / s;
-        *dx += k * (r - h.dot(dx));
+        let innovation = r - h.dot(dx);
+        *dx += k * innovation;
         *p -= k * ph.transpose();
+        if self.state.since_sign_test_s.is_finite() {
+            // Robust: one measurement far off (a transient, an outlier) counts as 3σ.
+            let z2 = (innovation * innovation / s).min(SIGN_TEST_Z2_MAX);
+            self.state.log_likelihood -= 0.5 * independent * (z2 + libm::log(s));
+        }
     }
 
     fn propagate(
@@ -405,7 +455,8 @@ impl VehicleTilt {
         // `ω_y` larger than the path's turn rate: a scale error, so part of the model error is
         // proportional to the signal.
         let scale = VERTICAL_SCALE_ERROR * st.speed_m_s * band_w;
-        self.measure(dx, &h, r, sigma * sigma + scale * scale);
+        let independent = VERTICAL_STEP_S / SIGN_TEST_CORRELATION_S;
+        self.measure_counted(dx, &h, r, sigma * sigma + scale * scale, independent);
     }
 
     /// The prior that a vehicle stands or drives near level (`level_prior_sigma_deg`), once,
@@ -452,12 +503,62 @@ impl Default for VehicleTilt {
     }
 }
 
-impl Filter for VehicleTilt {
-    fn name(&self) -> &'static str {
-        "vehicle"
+impl VehicleTilt {
+    /// While the sign of an unsigned speed input is being tested: by how much the filter of the
+    /// other sign explains the measurements better, nats (see [`SPEED_SIGN_TEST_NATS`]).
+    pub fn speed_sign_test_nats(&self) -> Option<f64> {
+        self.reversed
+            .as_ref()
+            .map(|other| other.log_likelihood - self.state.log_likelihood)
     }
 
-    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
+    /// Whether the pending speed input will take its sign as a guess (see
+    /// [`SPEED_SIGN_TEST_NATS`]).
+    fn sign_is_a_guess(&self) -> bool {
+        let st = &self.state;
+        let Some(speed) = st.speed_input_m_s else {
+            return false;
+        };
+        let sigma_v = libm::sqrt(st.covariance[(DV, DV)].max(0.0));
+        st.aligned
+            && !self.params.speed_signed
+            && speed >= UNSIGNED_SPEED_FLOOR_M_S
+            && sigma_v > SPEED_KNOWN_SIGMA_M_S
+            && st.speed_m_s.abs() < sigma_v
+    }
+
+    /// The sign test: run the filter of the other sign beside this one, and keep the one whose
+    /// lateral channel explains the turns better.
+    fn test_sign(&mut self, sample: &ImuSample, dt_s: f64) {
+        let input = self.state.speed_input_m_s;
+        let signed_input = input.is_some_and(|v| self.params.speed_signed || v < 0.0);
+        let Some(mut other) = self.reversed.take() else {
+            return;
+        };
+        // The other filter takes the same sample and input.
+        other.speed_input_m_s = input;
+        core::mem::swap(&mut self.state, &mut other);
+        let _ = self.step(sample, dt_s);
+        core::mem::swap(&mut self.state, &mut other);
+        let lead = other.log_likelihood - self.state.log_likelihood;
+        let ended = signed_input
+            || self.state.status.at_rest
+            || self.state.since_sign_test_s > SPEED_SIGN_TEST_S;
+        if lead > SPEED_SIGN_TEST_NATS {
+            // The car drives the other way.
+            self.state = other;
+        } else if !(ended || lead < -SPEED_SIGN_TEST_NATS) {
+            self.reversed = Some(other);
+            return;
+        }
+        self.state.since_sign_test_s = f64::INFINITY;
+        self.state.speed_sign_guess = 1.0;
+    }
+}
+
+impl VehicleTilt {
+    /// One sample through the filter (see [`Filter::update`], which adds the sign test).
+    fn step(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
         if let Some(skip) = reject_sample(sample, dt_s) {
             return skip;
         }
@@ -549,7 +650,8 @@ impl Filter for VehicleTilt {
             }
             // The model error is correlated over far longer than a sample: the channel is worth
             // one measurement of that variance per `LATERAL_STEP_S`, at any sample rate.
-            self.measure(&mut dx, &h, r, var * (LATERAL_STEP_S / dt_s.max(1e-6)));
+            let var = var * (LATERAL_STEP_S / dt_s.max(1e-6));
+            self.measure_counted(&mut dx, &h, r, var, dt_s / SIGN_TEST_CORRELATION_S);
             let me = &mut self.state.model_error;
             me.0 += (r - me.0) * (dt_s / MODEL_ERROR_TAU_S).min(1.0);
             me.1 += (me.0 * me.0 - me.1) * (dt_s / 10.0).min(1.0);
@@ -557,6 +659,7 @@ impl Filter for VehicleTilt {
         }
         self.state.since_speed_input_s += dt_s;
         if let Some(speed) = self.state.speed_input_m_s.take() {
+            let independent = (self.state.since_speed_input_s / SIGN_TEST_CORRELATION_S).min(1.0);
             self.state.since_speed_input_s = 0.0;
             let mut h = Row::zeros();
             h[DV] = 1.0;
@@ -576,21 +679,53 @@ impl Filter for VehicleTilt {
             let unsigned = !(p.speed_signed || speed < 0.0);
             let (signed, var) = if unsigned && speed < UNSIGNED_SPEED_FLOOR_M_S {
                 (0.0, var.max(sq(UNSIGNED_SPEED_FLOOR_M_S) / 3.0))
-            } else if !unsigned || (sigma_v > SPEED_KNOWN_SIGMA_M_S && then.abs() < sigma_v) {
+            } else if !unsigned {
                 (self.state.time_sign * speed, var)
+            } else if sigma_v > SPEED_KNOWN_SIGMA_M_S && then.abs() < sigma_v {
+                // A guess, forward; the filter of the other sign tests it.
+                (
+                    self.state.time_sign * self.state.speed_sign_guess * speed,
+                    var,
+                )
             } else {
                 (libm::copysign(speed, then), var)
             };
             let r = signed - then;
             self.state.speed_residuals.0 += r * r;
             self.state.speed_residuals.1 += 1;
-            self.measure(&mut dx, &h, r, var);
+            self.measure_counted(&mut dx, &h, r, var, independent);
         }
         self.inject(&dx);
         if p.speed_delay_s > 0.0 {
             self.state.speed_history.push(dt_s, self.state.speed_m_s);
         }
         UpdateOutcome::Applied
+    }
+}
+
+impl Filter for VehicleTilt {
+    fn name(&self) -> &'static str {
+        "vehicle"
+    }
+
+    fn update(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
+        if self.reversed.is_none() && self.sign_is_a_guess() {
+            self.state.since_sign_test_s = 0.0;
+            self.state.log_likelihood = 0.0;
+            let mut other = self.state.clone();
+            other.speed_sign_guess = -1.0;
+            self.reversed = Some(other);
+        }
+        let input = self.state.speed_input_m_s;
+        let outcome = self.step(sample, dt_s);
+        if self.reversed.is_some() {
+            self.state.since_sign_test_s += dt_s;
+            // (`step` took the input; the other filter needs it too.)
+            self.state.speed_input_m_s = input;
+            self.test_sign(sample, dt_s);
+            self.state.speed_input_m_s = None;
+        }
+        outcome
     }
 
     fn attitude(&self) -> UnitQuaternion<f64> {
@@ -652,6 +787,8 @@ impl Restorable for VehicleTilt {
         &self.state
     }
     fn restore(&mut self, state: VehicleTiltState) {
+        // (A sign test in progress is not part of the state: the restored filter keeps its sign.)
+        self.reversed = None;
         self.state = state;
     }
 }

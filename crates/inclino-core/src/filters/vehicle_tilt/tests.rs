@@ -612,3 +612,50 @@ fn the_lateral_channel_is_worth_the_same_per_second_at_any_sample_rate() {
         );
     }
 }
+
+#[test]
+fn switched_on_at_speed_with_an_unsigned_speed_the_turns_and_speed_changes_tell_forward_from_reverse(
+) {
+    // Switched on while driving at 8–12 m/s (no rest), a GNSS-like unsigned speed at 5 Hz, a
+    // left and a right curve and a change of speed: forward, and the same drive in reverse
+    // (the speed negated). The input's sign is a guess at first; both drives end with the
+    // right sign and the tilt right.
+    let turns = |t: f64| {
+        let (a, da) = pulse(t, 10.0, 8.0, 0.12);
+        let (b, db) = pulse(t, 25.0, 8.0, -0.12);
+        (a + b, da + db)
+    };
+    for direction in [-1.0, 1.0] {
+        let speed = move |t: f64| {
+            let (dv, ddv) = pulse(t, 5.0, 20.0, 4.0);
+            (direction * (8.0 + dv), direction * ddv)
+        };
+        let mut f = VehicleTilt::default();
+        let (mut tested, mut worst_late) = (false, 0.0f64);
+        for (t, s, c, v) in road_drive(6000, (0.03, -0.02), 0.0, speed, turns) {
+            if (t * 5.0).fract() < 1e-6 {
+                f.set_speed(v.abs());
+            }
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            tested |= f.speed_sign_test_nats().is_some();
+            if t > 40.0 {
+                assert!(
+                    (f.state().speed_m_s - v).abs() < 1.0,
+                    "direction {direction}: speed {} at {t} s, truly {v}",
+                    f.state().speed_m_s
+                );
+                worst_late = worst_late.max(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+        }
+        assert!(tested, "the sign was tested");
+        assert!(f.speed_sign_test_nats().is_none(), "the test ended");
+        assert!(
+            worst_late.to_degrees() < 0.5,
+            "direction {direction}: tilt error {}°",
+            worst_late.to_degrees()
+        );
+    }
+}
