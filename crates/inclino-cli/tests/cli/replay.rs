@@ -240,26 +240,28 @@ fn a_device_or_a_pipe_as_output_stays_what_it_is() {
     use std::os::unix::fs::FileTypeExt;
     let null = std::path::Path::new("/dev/null");
     if std::fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device()) {
-        let replay = inclino()
-            .arg("replay")
-            .arg(data("01_undisturbed_slow_rotation_A.csv.gz"))
-            .arg("-o")
-            .arg(null)
-            .assert();
-        replay.success();
-        assert!(std::fs::metadata(null)
-            .unwrap()
-            .file_type()
-            .is_char_device());
-        let simulate = inclino()
-            .args(["simulate", "static", "--duration", "2", "-o"])
-            .arg(null)
-            .assert();
-        simulate.success();
-        assert!(std::fs::metadata(null)
-            .unwrap()
-            .file_type()
-            .is_char_device());
+        let replay: Vec<std::ffi::OsString> = vec![
+            "replay".into(),
+            data("01_undisturbed_slow_rotation_A.csv.gz").into(),
+        ];
+        let simulate: Vec<std::ffi::OsString> = ["simulate", "static", "--duration", "2"]
+            .map(Into::into)
+            .to_vec();
+        for command in [replay, simulate] {
+            inclino()
+                .args(&command)
+                .arg("-o")
+                .arg(null)
+                .assert()
+                .success();
+            assert!(
+                std::fs::metadata(null)
+                    .unwrap()
+                    .file_type()
+                    .is_char_device(),
+                "{command:?}"
+            );
+        }
         assert!(!std::path::Path::new("/dev/null.json").exists());
     }
     let dir = tempfile::tempdir().unwrap();
