@@ -87,7 +87,8 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
 
 /// The vehicle profile's 1σ is honest on the real drive: roll and pitch errors within the reported
 /// 2σ for at least 90 % of the scored samples (from 10 s), with and without the CAN speed; and
-/// without a speed, on a highway with hardly a turn, it says it is still initialising.
+/// without a speed, on a highway with hardly a turn, it says it is still initialising; with the
+/// CAN speed, only until the unsigned speed's sign is known.
 #[test]
 fn the_vehicle_profiles_sigma_is_honest_on_the_real_drive() {
     use inclino_core::angles::EulerZyx;
@@ -121,7 +122,7 @@ fn the_vehicle_profiles_sigma_is_honest_on_the_real_drive() {
         );
         let rows = csv_rows(&text);
         assert_eq!(rows.len(), truth.len());
-        let (mut within, mut scored, mut initialising) = (0, 0, 0);
+        let (mut within, mut scored, mut initialising, mut last_initialising_s) = (0, 0, 0, 0.0);
         for (row, rec) in rows.iter().zip(&truth) {
             if rec.t_s < 10.0 {
                 continue;
@@ -131,12 +132,20 @@ fn the_vehicle_profiles_sigma_is_honest_on_the_real_drive() {
             let dp = (row[pitch] - t.pitch_rad.to_degrees()).abs();
             scored += 1;
             within += usize::from(dr <= 2.0 * row[sr] && dp <= 2.0 * row[sp]);
-            initialising += usize::from(row[init] > 0.5);
+            if row[init] > 0.5 {
+                initialising += 1;
+                last_initialising_s = rec.t_s;
+            }
         }
         let share = within as f64 / scored as f64;
         assert!(share >= 0.9, "speed {speed}: {share} within 2σ");
         if speed {
-            assert_eq!(initialising, 0, "initialising with the CAN speed");
+            // With the CAN speed, initialising only while the unsigned speed's sign is tested
+            // (switched on at speed: the first change of speed decides it).
+            assert!(
+                last_initialising_s < 12.0,
+                "initialising with the CAN speed until {last_initialising_s} s"
+            );
         } else {
             assert_eq!(
                 initialising, scored,

@@ -724,6 +724,8 @@ impl Filter for VehicleTilt {
             self.state.speed_input_m_s = input;
             self.test_sign(sample, dt_s);
             self.state.speed_input_m_s = None;
+            // Until the sign is known, neither is the speed.
+            self.state.status.initialising |= self.reversed.is_some();
         }
         outcome
     }

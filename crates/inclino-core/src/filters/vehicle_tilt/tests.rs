@@ -637,7 +637,13 @@ fn switched_on_at_speed_with_an_unsigned_speed_the_turns_and_speed_changes_tell_
                 f.set_speed(v.abs());
             }
             f.update(&s, if t == 0.0 { 0.0 } else { DT });
-            tested |= f.speed_sign_test_nats().is_some();
+            if f.speed_sign_test_nats().is_some() {
+                tested = true;
+                assert!(
+                    f.status().initialising,
+                    "initialising while the sign is tested"
+                );
+            }
             if t > 40.0 {
                 assert!(
                     (f.state().speed_m_s - v).abs() < 1.0,
