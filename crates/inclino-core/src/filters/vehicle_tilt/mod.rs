@@ -185,9 +185,8 @@ pub const LATERAL_STEP_S: f64 = 0.01;
 /// input takes the forward sign, and a second filter the reverse one; each sums the
 /// log-likelihood of its measurements, and the first turn (where `v ω_z` has the one sign or the
 /// other) or change of speed (where the accelerometer's `v̇` has) decides: the filter behind by
-/// this much is dropped. A stop (the accelerometer then tells the
-/// direction), a signed input or [`SPEED_SIGN_TEST_S`] without a decision ends the test for the
-/// forward sign.
+/// this much is dropped. A stop (the accelerometer then tells the direction), a signed input or
+/// [`SPEED_SIGN_TEST_S`] without a decision ends the test for the forward sign.
 pub const SPEED_SIGN_TEST_NATS: f64 = 25.0;
 
 /// The time over which the model errors of one channel are taken as correlated in the sign test,
@@ -527,8 +526,8 @@ impl VehicleTilt {
             && st.speed_m_s.abs() < sigma_v
     }
 
-    /// The sign test: run the filter of the other sign beside this one, and keep the one whose
-    /// lateral channel explains the turns better.
+    /// The sign test: run the filter of the other sign beside this one on the same sample, and
+    /// keep the one whose measurements are the more likely once the evidence is clear.
     fn test_sign(&mut self, sample: &ImuSample, dt_s: f64) {
         let input = self.state.speed_input_m_s;
         let signed_input = input.is_some_and(|v| self.params.speed_signed || v < 0.0);
@@ -554,9 +553,7 @@ impl VehicleTilt {
         self.state.since_sign_test_s = f64::INFINITY;
         self.state.speed_sign_guess = 1.0;
     }
-}
 
-impl VehicleTilt {
     /// One sample through the filter (see [`Filter::update`], which adds the sign test).
     fn step(&mut self, sample: &ImuSample, dt_s: f64) -> UpdateOutcome {
         if let Some(skip) = reject_sample(sample, dt_s) {
