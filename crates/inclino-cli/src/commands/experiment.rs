@@ -23,7 +23,7 @@ use crate::progress;
 pub enum ExperimentCommand {
     /// The seed's 10-minute static test: drift of pitch and roll on a tilted table.
     Static(StaticArgs),
-    /// The moving-vehicle test: accelerometer-only tilt vs the filters on an off-road drive.
+    /// The moving-vehicle test: accelerometer-only tilt vs the filters on a simulated drive (off-road, town, hills, highway).
     Vehicle(VehicleArgs),
 }
 
