@@ -12,10 +12,12 @@
 //! * [`tune`]: the parameter search of `inclino tune`;
 //! * [`drift_fit`]: the drift of an angle over a static test, with its interval under correlated
 //!   noise;
-//! * [`number_arg`]: the parser of a numeric option (a finite number, or an error that says so).
+//! * [`number_arg`]: the parser of a numeric option (a finite number, or an error that says so);
+//! * [`bias_memory`]: the gyro bias kept from one run to the next.
 //!
 //! With the `clap` feature, [`FilterChoice`] is also the command line's filter options
 //! (`--filter`, `--param`, …), declared once for every command that takes them.
+pub mod bias_memory;
 pub mod drift_fit;
 pub mod filter_choice;
 pub mod loaded;

@@ -131,6 +131,11 @@ pub struct RunArgs {
     /// the same file), so the next run starts level.
     #[arg(long, value_name = "FILE.toml")]
     pub save_level: Option<PathBuf>,
+    /// Keep the filter's gyro bias in this file: read at the start (so that a run switched on
+    /// while driving starts from the bias of the last one), written every 30 s and at the end
+    /// once the filter knows it (after a rest).
+    #[arg(long, value_name = "FILE.toml")]
+    pub keep_bias: Option<PathBuf>,
     /// Messages a second on each `--out` and `--nmea-out`, Hz.
     #[arg(long, default_value_t = 10.0, value_name = "HZ")]
     pub out_rate: f64,
@@ -550,6 +555,8 @@ struct Instrument<'a> {
     last_flush: Instant,
     tally: Tally,
     bell_at_s: f64,
+    /// When the gyro bias was last kept (`--keep-bias`), device time, s.
+    bias_kept_at_s: Option<f64>,
 }
 
 impl Instrument<'_> {
@@ -647,6 +654,12 @@ impl Instrument<'_> {
             (self.cab.take_levelled(), &self.args.save_level)
         {
             save_level(path, &self.calibration, roll0, pitch0);
+        }
+        if let Some(path) = &self.args.keep_bias {
+            let since = self.bias_kept_at_s.map_or(f64::INFINITY, |t| r.t_s - t);
+            if since >= KEEP_BIAS_EVERY_S && keep_bias(path, self.feed.filter()).is_some() {
+                self.bias_kept_at_s = Some(r.t_s);
+            }
         }
         if let Some(d) = self.args.duration {
             if r.t_s - self.tally.t_first.unwrap_or(r.t_s) >= d {
@@ -771,6 +784,49 @@ impl Instrument<'_> {
 }
 
 /// Run `inclino run`.
+/// How often `--keep-bias` writes its file, s of device time.
+const KEEP_BIAS_EVERY_S: f64 = 30.0;
+
+/// Start the filter from the gyro bias kept by the last run (`--keep-bias`), if there is one.
+fn restore_kept_bias(path: &std::path::Path, feed: &mut SampleFeed, filter: &str) -> Result<()> {
+    let Some(kept) = inclino_runner::bias_memory::KeptBias::load(path)? else {
+        eprintln!(
+            "{}: no kept gyro bias yet (it is written after a rest)",
+            path.display()
+        );
+        return Ok(());
+    };
+    if kept.restore(feed.filter_mut()) {
+        let b = kept.gyro_bias_rad_s.map(f64::to_degrees);
+        eprintln!(
+            "{}: starting from the kept gyro bias ({:+.3}, {:+.3}, {:+.3}) °/s",
+            path.display(),
+            b[0],
+            b[1],
+            b[2]
+        );
+    } else {
+        eprintln!(
+            "warning: --keep-bias: the {filter} filter does not estimate a gyro bias; the file is \
+             not used"
+        );
+    }
+    Ok(())
+}
+
+/// Write the filter's gyro bias to `path` if it knows it: `None` if it does not, else whether it
+/// was written (a failed write is a warning: the instrument goes on, and tries again later).
+fn keep_bias(path: &std::path::Path, filter: &dyn inclino_core::Filter) -> Option<bool> {
+    let kept = inclino_runner::bias_memory::KeptBias::of(filter)?;
+    Some(match kept.save(path) {
+        Ok(()) => true,
+        Err(e) => {
+            eprintln!("warning: --keep-bias: {e:#}");
+            false
+        }
+    })
+}
+
 pub fn run(args: &RunArgs) -> Result<()> {
     check_args(args)?;
     let mut spec = args.filter.spec()?;
@@ -791,7 +847,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     }
     let gnss = open_gnss(args, &spec)?;
-    let feed = SampleFeed::new(spec.build(), &calibration);
+    let mut feed = SampleFeed::new(spec.build(), &calibration);
+    if let Some(path) = &args.keep_bias {
+        restore_kept_bias(path, &mut feed, &spec.name)?;
+    }
     let mode = inclino_runner::RunMode::for_choice(&args.filter);
     let dial_params = args.dial.params()?;
     let pitch_params = args.dial.params_for(super::dial_face::Axis::Pitch)?;
@@ -854,6 +913,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         last_flush: Instant::now(),
         tally: Tally::default(),
         bell_at_s: f64::NEG_INFINITY,
+        bias_kept_at_s: None,
     };
     let result = (|| -> Result<()> {
         while let Some(r) = src.next(&stop)? {
@@ -877,6 +937,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         ..
     } = run;
     drop(view.take());
+    if let Some(path) = &args.keep_bias {
+        keep_bias(path, feed.filter());
+    }
     if let Some(w) = log.take() {
         w.finish().context("cannot finish the log")?;
     }

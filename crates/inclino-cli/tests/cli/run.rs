@@ -576,3 +576,59 @@ fn run_reports_skipped_rows_and_gaps_and_refuses_a_header_only_log() {
         .code(1);
     assert!(stderr_of(&a).contains("no data rows"), "{}", stderr_of(&a));
 }
+
+/// `--keep-bias`: the gyro bias a run learned at its rests is written to the file and starts
+/// the next run; a broken file is an error that names it, and is left as it was.
+#[test]
+fn run_keeps_the_gyro_bias_for_the_next_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let kept = dir.path().join("bias.toml");
+    let k = kept.to_str().unwrap();
+    let (_, err) = run_simulated_drive(30, &["--sim", "static", "--keep-bias", k]);
+    assert!(err.contains("no kept gyro bias yet"), "{err}");
+    let v: toml::Value = toml::from_str(&std::fs::read_to_string(&kept).unwrap()).unwrap();
+    let bias: Vec<f64> = v["gyro_bias_rad_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_float().unwrap())
+        .collect();
+    assert_eq!(bias.len(), 3);
+    // The calibrated simulated sensor's bias is a few hundredths of a degree a second.
+    assert!(bias.iter().all(|b| b.to_degrees().abs() < 0.5), "{bias:?}");
+    let (_, err) = run_simulated_drive(2, &["--sim", "static", "--keep-bias", k]);
+    assert!(err.contains("starting from the kept gyro bias"), "{err}");
+    // The second run kept what it started from, refined by its two seconds of rest.
+    let again: toml::Value = toml::from_str(&std::fs::read_to_string(&kept).unwrap()).unwrap();
+    for (b, a) in bias
+        .iter()
+        .zip(again["gyro_bias_rad_s"].as_array().unwrap())
+    {
+        assert!(
+            (b - a.as_float().unwrap()).to_degrees().abs() < 0.01,
+            "{b} then {a}"
+        );
+    }
+    std::fs::write(&kept, "gyro_bias_rad_s = [0.1, 0.2, 0.3\n").unwrap();
+    let a = inclino()
+        .args([
+            "run",
+            "--speed",
+            "0",
+            "--no-tui",
+            "--duration",
+            "2",
+            "--sim",
+            "static",
+        ])
+        .args(["--keep-bias", k])
+        .assert()
+        .failure()
+        .code(1);
+    let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(e.contains("bias.toml") && e.contains("line 2"), "{e}");
+    assert_eq!(
+        std::fs::read_to_string(&kept).unwrap(),
+        "gyro_bias_rad_s = [0.1, 0.2, 0.3\n"
+    );
+}

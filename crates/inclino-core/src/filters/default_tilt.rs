@@ -525,6 +525,10 @@ impl BiasEstimating for DefaultTilt {
         self.state.bias_rad_s
     }
 
+    fn gyro_bias_sigma_rad_s(&self) -> Vector3<f64> {
+        self.state.bias_var.map(|v| libm::sqrt(v.max(0.0)))
+    }
+
     fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
         self.set_bias(bias_rad_s, sigma_rad_s);
     }

@@ -307,6 +307,10 @@ impl BiasEstimating for Kalman {
         self.state.bias_rad_s
     }
 
+    fn gyro_bias_sigma_rad_s(&self) -> Vector3<f64> {
+        Vector3::from_fn(|i, _| libm::sqrt(self.state.p[(3 + i, 3 + i)].max(0.0)))
+    }
+
     fn set_gyro_bias(&mut self, bias_rad_s: Vector3<f64>, sigma_rad_s: f64) {
         self.state.bias_rad_s = bias_rad_s;
         for i in 3..6 {

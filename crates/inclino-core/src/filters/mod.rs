@@ -151,6 +151,8 @@ pub trait SpeedAided {
 pub trait BiasEstimating {
     /// The gyro bias estimate, rad/s.
     fn gyro_bias(&self) -> nalgebra::Vector3<f64>;
+    /// The 1σ uncertainty of that estimate per axis, rad/s.
+    fn gyro_bias_sigma_rad_s(&self) -> nalgebra::Vector3<f64>;
     /// Start from a known gyro bias (rad/s) with its 1σ uncertainty.
     fn set_gyro_bias(&mut self, bias_rad_s: nalgebra::Vector3<f64>, sigma_rad_s: f64);
     /// The die temperature read with the next sample, °C: a bias that follows the temperature
