@@ -256,6 +256,46 @@ impl PyFilter {
         Ok(d)
     }
 
+    /// The gyro bias estimate and its 1σ per axis, rad/s (body axes), as VQF's
+    /// `getBiasEstimate`; `None` for a filter that does not estimate one.
+    #[allow(clippy::type_complexity)]
+    fn bias_estimate<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let b = self.feed.filter().bias_estimating()?;
+        let (bias, sigma) = (b.gyro_bias(), b.gyro_bias_sigma_rad_s());
+        Some((
+            vec![bias.x, bias.y, bias.z].into_pyarray(py),
+            vec![sigma.x, sigma.y, sigma.z].into_pyarray(py),
+        ))
+    }
+
+    /// Start from a known gyro bias (rad/s, body axes) with its 1σ (rad/s), as VQF's
+    /// `setBiasEstimate` (the bias of an earlier recording of the same sensor, say).
+    fn set_bias_estimate(&mut self, bias: Vec<f64>, sigma: f64) -> PyResult<()> {
+        let name = self.spec.name.clone();
+        let Some(f) = self.feed.filter_mut().bias_estimating_mut() else {
+            return Err(value_error(format!(
+                "`{name}` does not estimate a gyro bias (use one of: {})",
+                inclino_runner::filter_choice::bias_estimating_filters().join(", ")
+            )));
+        };
+        let bias: [f64; 3] = bias.try_into().map_err(|b: Vec<f64>| {
+            value_error(format!(
+                "bias must have 3 elements (x, y, z), got {}",
+                b.len()
+            ))
+        })?;
+        if !(bias.iter().all(|v| v.is_finite()) && sigma.is_finite() && sigma >= 0.0) {
+            return Err(value_error(
+                "bias must be finite and sigma finite and ≥ 0 (rad/s)",
+            ));
+        }
+        f.set_gyro_bias(Vector3::from(bias), sigma);
+        Ok(())
+    }
+
     /// Rows fed and skipped so far (the CLI's report, one line a kind; empty when none).
     fn report(&self) -> String {
         self.feed.summary().report("samples")

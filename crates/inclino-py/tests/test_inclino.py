@@ -259,3 +259,25 @@ def test_the_die_temperature_reaches_the_filter_as_in_the_cli(tmp_path):
     np.testing.assert_allclose(smooth["quat"], want[:, 1:5], rtol=0, atol=6e-11)
     untold = inclino.offline(log["gyr"], log["acc"], t=log["t"], filter="kalman")
     assert not np.array_equal(untold["quat"], smooth["quat"])
+
+
+def test_the_gyro_bias_estimate_is_read_and_set_as_in_vqf():
+    # At rest on the simulated sensor for 60 s: the vehicle filter learns its bias; a second
+    # filter started from it knows it at once, with the 1σ it was given.
+    s = inclino.simulate("static", duration_s=60, rate_hz=100, seed=3)
+    f = inclino.Filter("vehicle", rate_hz=100)
+    f.update_batch(s["gyr"], s["acc"])
+    bias, sigma = f.bias_estimate()
+    assert bias.shape == (3,) and sigma.shape == (3,)
+    assert np.all(np.degrees(sigma) < 0.05) and np.all(np.abs(np.degrees(bias)) < 0.5)
+    g = inclino.Filter("vehicle", rate_hz=100)
+    g.set_bias_estimate(bias, 1e-4)
+    b2, s2 = g.bias_estimate()
+    assert np.array_equal(b2, bias) and np.allclose(s2, 1e-4)
+    assert inclino.Filter("madgwick").bias_estimate() is None
+    with pytest.raises(ValueError, match="does not estimate a gyro bias.*vehicle"):
+        inclino.Filter("madgwick").set_bias_estimate([0, 0, 0], 0.001)
+    with pytest.raises(ValueError, match="3 elements"):
+        g.set_bias_estimate([0.0, 0.0], 0.001)
+    with pytest.raises(ValueError, match="finite"):
+        g.set_bias_estimate([0.0, float("nan"), 0.0], 0.001)

@@ -180,6 +180,19 @@ pub fn speed_aided_filters() -> Vec<&'static str> {
         .collect()
 }
 
+/// The filters that estimate the gyro bias (and can start from a known one).
+pub fn bias_estimating_filters() -> Vec<&'static str> {
+    FILTERS
+        .iter()
+        .filter(|f| {
+            FilterChoice::named(f.name)
+                .build()
+                .is_ok_and(|b| b.bias_estimating().is_some())
+        })
+        .map(|f| f.name)
+        .collect()
+}
+
 /// The names `--filter` takes.
 pub fn filter_names() -> Vec<&'static str> {
     FILTERS.iter().map(|f| f.name).collect()
