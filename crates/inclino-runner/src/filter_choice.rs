@@ -169,25 +169,22 @@ fn entry_params(f: &FilterEntry) -> Vec<ParamInfo> {
 
 /// The filters that take a speed input (they say so: [`Filter::speed_aided`]).
 pub fn speed_aided_filters() -> Vec<&'static str> {
-    FILTERS
-        .iter()
-        .filter(|f| {
-            FilterChoice::named(f.name)
-                .build()
-                .is_ok_and(|b| b.speed_aided().is_some())
-        })
-        .map(|f| f.name)
-        .collect()
+    filters_that(|f| f.speed_aided().is_some())
 }
 
 /// The filters that estimate the gyro bias (and can start from a known one).
 pub fn bias_estimating_filters() -> Vec<&'static str> {
+    filters_that(|f| f.bias_estimating().is_some())
+}
+
+/// The names of the filters that, built with their defaults, have `capability`.
+fn filters_that(capability: impl Fn(&dyn Filter) -> bool) -> Vec<&'static str> {
     FILTERS
         .iter()
         .filter(|f| {
             FilterChoice::named(f.name)
                 .build()
-                .is_ok_and(|b| b.bias_estimating().is_some())
+                .is_ok_and(|b| capability(b.as_ref()))
         })
         .map(|f| f.name)
         .collect()

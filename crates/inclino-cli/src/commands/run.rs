@@ -657,7 +657,7 @@ impl Instrument<'_> {
         }
         if let Some(path) = &self.args.keep_bias {
             let since = self.bias_kept_at_s.map_or(f64::INFINITY, |t| r.t_s - t);
-            if since >= KEEP_BIAS_EVERY_S && keep_bias(path, self.feed.filter()).is_some() {
+            if since >= KEEP_BIAS_EVERY_S && keep_bias(path, self.feed.filter()) {
                 self.bias_kept_at_s = Some(r.t_s);
             }
         }
@@ -783,7 +783,6 @@ impl Instrument<'_> {
     }
 }
 
-/// Run `inclino run`.
 /// How often `--keep-bias` writes its file, s of device time.
 const KEEP_BIAS_EVERY_S: f64 = 30.0;
 
@@ -814,19 +813,19 @@ fn restore_kept_bias(path: &std::path::Path, feed: &mut SampleFeed, filter: &str
     Ok(())
 }
 
-/// Write the filter's gyro bias to `path` if it knows it: `None` if it does not, else whether it
-/// was written (a failed write is a warning: the instrument goes on, and tries again later).
-fn keep_bias(path: &std::path::Path, filter: &dyn inclino_core::Filter) -> Option<bool> {
-    let kept = inclino_runner::bias_memory::KeptBias::of(filter)?;
-    Some(match kept.save(path) {
-        Ok(()) => true,
-        Err(e) => {
-            eprintln!("warning: --keep-bias: {e:#}");
-            false
-        }
-    })
+/// Write the filter's gyro bias to `path` if it knows it; whether it did (tried: a failed write
+/// is a warning, and the instrument goes on to try again at the next interval).
+fn keep_bias(path: &std::path::Path, filter: &dyn inclino_core::Filter) -> bool {
+    let Some(kept) = inclino_runner::bias_memory::KeptBias::of(filter) else {
+        return false;
+    };
+    if let Err(e) = kept.save(path) {
+        eprintln!("warning: --keep-bias: {e:#}");
+    }
+    true
 }
 
+/// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
     check_args(args)?;
     let mut spec = args.filter.spec()?;

@@ -200,6 +200,12 @@ const SIGN_TEST_Z2_MAX: f64 = 9.0;
 /// The longest a sign test runs, s.
 pub const SPEED_SIGN_TEST_S: f64 = 600.0;
 
+/// Whether a speed estimate of this 1σ has no sign yet (a start in motion): an unsigned input
+/// then takes its sign as a guess, which the sign test checks.
+fn sign_unknown(sigma_v_m_s: f64, estimate_m_s: f64) -> bool {
+    sigma_v_m_s > SPEED_KNOWN_SIGMA_M_S && estimate_m_s.abs() < sigma_v_m_s
+}
+
 impl VehicleTiltState {
     /// The yaw acceleration, rad/s².
     fn yaw_accel_rad_s2(&self) -> f64 {
@@ -522,14 +528,12 @@ impl VehicleTilt {
         st.aligned
             && !self.params.speed_signed
             && speed >= UNSIGNED_SPEED_FLOOR_M_S
-            && sigma_v > SPEED_KNOWN_SIGMA_M_S
-            && st.speed_m_s.abs() < sigma_v
+            && sign_unknown(sigma_v, st.speed_m_s)
     }
 
     /// The sign test: run the filter of the other sign beside this one on the same sample, and
     /// keep the one whose measurements are the more likely once the evidence is clear.
-    fn test_sign(&mut self, sample: &ImuSample, dt_s: f64) {
-        let input = self.state.speed_input_m_s;
+    fn test_sign(&mut self, sample: &ImuSample, dt_s: f64, input: Option<f64>) {
         let signed_input = input.is_some_and(|v| self.params.speed_signed || v < 0.0);
         let Some(mut other) = self.reversed.take() else {
             return;
@@ -678,7 +682,7 @@ impl VehicleTilt {
                 (0.0, var.max(sq(UNSIGNED_SPEED_FLOOR_M_S) / 3.0))
             } else if !unsigned {
                 (self.state.time_sign * speed, var)
-            } else if sigma_v > SPEED_KNOWN_SIGMA_M_S && then.abs() < sigma_v {
+            } else if sign_unknown(sigma_v, then) {
                 // A guess, forward; the filter of the other sign tests it.
                 (
                     self.state.time_sign * self.state.speed_sign_guess * speed,
@@ -713,14 +717,12 @@ impl Filter for VehicleTilt {
             other.speed_sign_guess = -1.0;
             self.reversed = Some(other);
         }
+        // (`step` takes the input; the other filter needs it too.)
         let input = self.state.speed_input_m_s;
         let outcome = self.step(sample, dt_s);
         if self.reversed.is_some() {
             self.state.since_sign_test_s += dt_s;
-            // (`step` took the input; the other filter needs it too.)
-            self.state.speed_input_m_s = input;
-            self.test_sign(sample, dt_s);
-            self.state.speed_input_m_s = None;
+            self.test_sign(sample, dt_s, input);
             // Until the sign is known, neither is the speed.
             self.state.status.initialising |= self.reversed.is_some();
         }
