@@ -186,7 +186,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.9097, 34.5266, 0.9388]),
+        ("vehicle", [0.8993, 38.4937, 0.914]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

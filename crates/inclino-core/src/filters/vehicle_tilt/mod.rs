@@ -136,6 +136,9 @@ pub struct VehicleTiltState {
     /// Sums of squared accelerometer ((m/s²)²) and gyro ((rad/s)²) deviations from their means
     /// while steady, and their count.
     steady_scatter: (f64, f64, u32),
+    /// Whether the sensor has been steady from its first sample on (switched on in a parked
+    /// vehicle: see [`BIAS_AT_SWITCH_ON_DEG_S`]).
+    steady_since_start: bool,
     /// The accelerometer and gyro low-passed over [`REST_EXIT_TAU_S`], for the rest's exit
     /// test (an idling engine's 30 Hz shaking averages out; a pull-away does not).
     exit_lp: (Vector3<f64>, Vector3<f64>),
@@ -296,6 +299,7 @@ impl VehicleTilt {
                 ),
                 rest_reference: None,
                 steady_scatter: (0.0, 0.0, 0),
+                steady_since_start: true,
                 exit_lp: (Vector3::zeros(), Vector3::zeros()),
                 rest_windows: RestWindows::default(),
                 speed_known: false,

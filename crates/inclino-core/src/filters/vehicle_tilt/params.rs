@@ -135,6 +135,12 @@ pub const UNSIGNED_SPEED_FLOOR_M_S: f64 = 0.3;
 /// A rest is accepted only where the speed estimate is within 3σ plus this of 0, m/s.
 pub const REST_SPEED_MARGIN_M_S: f64 = 0.2;
 
+/// Switched on in a parked vehicle (steady from the first sample on), a rest may show a mean
+/// rate up to this far from the bias whatever the bias's 1σ, °/s: a vehicle does not turn
+/// before it has moved, so that is the bias — one that moved since the calibration (an MPU6050's
+/// zero-rate output moves by tenths of a °/s with the temperature), which the rest measures.
+pub const BIAS_AT_SWITCH_ON_DEG_S: f64 = 1.0;
+
 /// The scatter at rest raises the exit thresholds by at most this factor, squared (2×): the
 /// steady time before a rest can hold the last of the braking, which is no shaking to ignore.
 pub(super) const REST_EXIT_MOST: f64 = 4.0;

@@ -107,6 +107,7 @@ impl VehicleTilt {
         let scatter = &mut self.state.steady_scatter;
         if self.state.rest.steady_s() == 0.0 {
             *scatter = (0.0, 0.0, 0);
+            self.state.steady_since_start &= dt_s == 0.0;
         } else {
             scatter.0 += (f - self.state.rest.mean_accel_m_s2()).norm_squared();
             scatter.1 += (gyro - self.state.rest.mean_gyro_rad_s()).norm_squared();
@@ -157,8 +158,9 @@ impl VehicleTilt {
 
     /// Whether a rest the detector reports agrees with the state (see `rest_gate_m_s2`): the
     /// speed estimate near 0, the gyro's mean near the bias (a car at rest does not turn; the
-    /// detector lets a slow 1 °/s through), and the accelerometer's mean near the gravity of the
-    /// attitude.
+    /// detector lets a slow 1 °/s through, a long curve or a crest; switched on in a parked
+    /// vehicle, see [`BIAS_AT_SWITCH_ON_DEG_S`]), and the accelerometer's mean near the gravity
+    /// of the attitude.
     pub(super) fn rest_is_plausible(&self) -> bool {
         let p = &self.state.covariance;
         let v = self.state.speed_m_s;
@@ -169,7 +171,11 @@ impl VehicleTilt {
         let bias_var = p[(DB, DB)]
             .max(p[(DB + 1, DB + 1)])
             .max(p[(DB + 2, DB + 2)]);
-        if turn.norm_squared() > 9.0 * bias_var + self.coefficients.rest_exit_gyro_sq {
+        let mut bound_sq = 9.0 * bias_var + self.coefficients.rest_exit_gyro_sq;
+        if self.state.steady_since_start {
+            bound_sq = bound_sq.max(sq(BIAS_AT_SWITCH_ON_DEG_S.to_radians()));
+        }
+        if turn.norm_squared() > bound_sq {
             return false;
         }
         if self.state.rest.steady_s() >= self.params.rest_min_s + 3.0 {

@@ -189,6 +189,33 @@ fn while_the_speed_is_unknown_a_curves_side_slip_does_not_commit_it() {
 }
 
 #[test]
+fn switched_on_parked_with_a_bias_far_outside_its_prior_it_measures_the_bias_at_once() {
+    // A calibrated gyro (prior 1σ 0.1 °/s) whose bias has since moved by 0.7 °/s (an MPU6050
+    // on a warm day): a gyro mean 7σ from the bias estimate looks like a turn, but a vehicle
+    // that has not moved since it was switched on is not turning. The first 10 s are parked.
+    let bias = Vector3::new(0.3, -0.5, 0.4).map(f64::to_radians);
+    let mut f = VehicleTilt::default();
+    let mut worst = 0.0f64;
+    for (t, s, c, _) in drive(bias, (0.02, -0.03)) {
+        f.update(&s, if t == 0.0 { 0.0 } else { DT });
+        if (9.0..9.0 + DT).contains(&t) {
+            assert!(f.status().at_rest, "parked at switch-on is a rest");
+            let miss = (f.gyro_bias() - bias).abs().max().to_degrees();
+            assert!(miss < 0.02, "bias after the first rest off by {miss} °/s");
+        }
+        if t > 5.0 {
+            let err = inclination_error_rad(&quaternion_from_dcm(&c), &f.attitude());
+            worst = worst.max(err);
+        }
+    }
+    assert!(
+        worst.to_degrees() < 0.3,
+        "tilt error {}°",
+        worst.to_degrees()
+    );
+}
+
+#[test]
 fn braking_steadily_to_a_stop_is_not_taken_for_a_rest_on_a_slope() {
     // 10 m/s, then 2 m/s² of steady braking from 20 s to a standstill at 25 s (smooth, no
     // vibration at low speed to speak of): the detector sees a steady sensor for seconds;
