@@ -11,7 +11,8 @@ pub(crate) const SIMULATE_MOST: f64 = 1e7;
 
 /// A scenario of `inclino simulate` through the sensor model: a dict of `t` (N,), `gyr`, `acc`
 /// (N, 3) as the sensor outputs them, `quat` (N, 4) the true attitude, and `speed` (N,) for the
-/// vehicle drives. `sensor`: `mpu6050`, `mpu6050-calibrated`, `ideal`, or a TOML profile.
+/// vehicle drives. `sensor`: `mpu6050`, `mpu6050-calibrated`, `mpu6050-drifted`, `ideal`, or a
+/// TOML profile.
 #[pyfunction]
 #[pyo3(signature = (scenario, duration_s = None, rate_hz = 100.0, seed = 1, sensor = "mpu6050-calibrated"))]
 pub(crate) fn simulate<'py>(

@@ -98,7 +98,7 @@ pub struct SensorProfile {
 }
 
 /// Names of the built-in sensor profiles.
-pub const SENSOR_NAMES: [&str; 2] = ["mpu6050", "mpu6050-calibrated"];
+pub const SENSOR_NAMES: [&str; 3] = ["mpu6050", "mpu6050-calibrated", "mpu6050-drifted"];
 
 /// Why a sensor profile was refused.
 #[derive(Debug, thiserror::Error)]
@@ -133,6 +133,7 @@ impl SensorProfile {
             "mpu6050-calibrated" => {
                 include_str!("../../../profiles/sensor-mpu6050-calibrated.toml")
             }
+            "mpu6050-drifted" => include_str!("../../../profiles/sensor-mpu6050-drifted.toml"),
             _ => return None,
         };
         Self::parse(text, name).ok()

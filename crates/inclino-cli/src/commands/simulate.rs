@@ -58,7 +58,7 @@ pub struct SimOptions {
     /// Seed of everything random (drive, poses, sensor errors, noise).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Sensor profile: a built-in name (mpu6050, mpu6050-calibrated) or a TOML file.
+    /// Sensor profile: a built-in name (mpu6050, mpu6050-calibrated, mpu6050-drifted) or a TOML file.
     #[arg(long, default_value = "mpu6050", value_name = "NAME|FILE")]
     pub sensor: String,
     /// Write raw output (gx_raw…) through this calibration profile's K, R and offsets, exactly.
