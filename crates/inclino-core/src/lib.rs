@@ -25,6 +25,7 @@ pub mod angles;
 pub mod bias_thermal_walk;
 pub mod calibration;
 pub mod filters;
+pub mod lost_samples;
 pub mod lowpass;
 pub mod metrics;
 pub mod mount;

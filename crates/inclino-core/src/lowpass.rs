@@ -69,6 +69,23 @@ impl<const N: usize> Butterworth2<N> {
             self.reset_to(x, dt_s);
             return x;
         }
+        // A step of several sample times (samples lost): the coefficients of the long step
+        // against a state built with the short one would ring, so the step is taken as that
+        // many short ones, the input held.
+        if dt_s > GAP_SUBSTEPS_FROM * self.dt_s && self.dt_s > 0.0 {
+            let n = libm::round(dt_s / self.dt_s).min(MAX_SUBSTEPS);
+            let h = dt_s / n;
+            let mut y = x;
+            for _ in 0..(n as u32) {
+                y = self.step_once(x, h);
+            }
+            return y;
+        }
+        self.step_once(x, dt_s)
+    }
+
+    #[inline]
+    fn step_once(&mut self, x: [f64; N], dt_s: f64) -> [f64; N] {
         self.coefficients(dt_s);
         let mut y = [0.0; N];
         for i in 0..N {
@@ -81,6 +98,13 @@ impl<const N: usize> Butterworth2<N> {
         y
     }
 }
+
+/// [`Butterworth2::step`]: a step longer than this many of the last sample times is taken as
+/// that many short steps.
+const GAP_SUBSTEPS_FROM: f64 = 1.5;
+
+/// At most this many short steps for one long one (a 1 s gap at 1 kHz).
+const MAX_SUBSTEPS: f64 = 1000.0;
 
 /// True when a sample time equals the one coefficients were derived for, to 1e-9 relative:
 /// timestamps printed in decimal make consecutive differences disagree in their last bits (BROAD's
@@ -210,6 +234,34 @@ mod tests {
         let y = g.step([2.0, -1.0], 0.0035);
         assert!((y[0] - 2.0).abs() < 1e-12 && (y[1] + 1.0).abs() < 1e-12);
     }
+    #[test]
+    fn a_step_of_many_sample_times_is_those_steps_with_the_input_held() {
+        // Samples lost: one step of 0.5 s after steps of 0.01 s. Its own coefficients against
+        // the state of the short steps would ring (a steady input would come out changed).
+        let (mut long, mut short) = (Butterworth2::<1>::new(2.5), Butterworth2::<1>::new(2.5));
+        for i in 0..300 {
+            let x = [libm::sin(f64::from(i) * 0.01)];
+            long.step(x, 0.01);
+            short.step(x, 0.01);
+        }
+        let y = long.step([1.0], 0.5);
+        let mut want = [0.0];
+        for _ in 0..50 {
+            want = short.step([1.0], 0.01);
+        }
+        assert!((y[0] - want[0]).abs() < 1e-12, "{y:?} vs {want:?}");
+        // At steady state a long step leaves it there.
+        let mut f = Butterworth2::<1>::new(2.5);
+        f.reset_to([9.8], 0.01);
+        let y = f.step([9.8], 0.5);
+        assert!((y[0] - 9.8).abs() < 1e-12, "{y:?}");
+        // A step of 10¹² sample times is at most MAX_SUBSTEPS steps, and a finite one.
+        let mut f = Butterworth2::<1>::new(2.5);
+        f.step([1.0], 1e-9);
+        f.step([1.0], 1e-9);
+        assert!(f.step([2.0], 1e3)[0].is_finite());
+    }
+
     #[test]
     fn gyro_frame_low_pass_repeats_the_last_accepted_sample_when_one_is_rejected() {
         use nalgebra::Vector3;

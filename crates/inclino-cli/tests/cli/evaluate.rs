@@ -51,8 +51,8 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     // `compare` feeds the log's CAN speed to the filters that take one (default, vehicle).
     let pins = [
         ("vehicle", 0.6657),
-        ("default", 0.9083),
-        ("default:offline", 0.6173),
+        ("default", 0.9211),
+        ("default:offline", 0.6131),
         ("madgwick", 2.6875),
         ("mahony", 2.6855),
         ("kalman", 3.4123),

@@ -34,6 +34,7 @@ use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
 };
+use crate::lost_samples::{LostSamples, StepKind};
 use crate::lowpass::GyroFrameLowPass;
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
@@ -132,8 +133,9 @@ pub struct DefaultTiltState {
     pub speed_m_s: Option<(f64, f64)>,
     /// The flags of the last update.
     pub status: FilterStatus,
-    /// The previous sample's rate, for the gyro delay's extrapolation, rad/s.
-    pub prev_gyro_rad_s: Option<Vector3<f64>>,
+    /// The usual sample interval and the previous sample's rate (for the gyro delay's
+    /// extrapolation, and the samples lost on the line).
+    pub lost_samples: LostSamples,
     /// +1 forward in time, −1 in the offline smoother's backward pass.
     pub time_sign: f64,
     /// Bias corrections summed since the last bias update, rad/s, and their count.
@@ -177,7 +179,7 @@ impl DefaultTilt {
                 ),
                 speed_m_s: None,
                 status: FilterStatus::default(),
-                prev_gyro_rad_s: None,
+                lost_samples: LostSamples::default(),
                 time_sign: 1.0,
                 pending_corr: (Vector3::zeros(), 0),
                 thermal_walk: BiasThermalWalk::default(),
@@ -358,6 +360,10 @@ impl Filter for DefaultTilt {
         let p = self.params;
         let rejected = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         let st = &mut self.state;
+        let prev = st.lost_samples.prev_gyro_rad_s.unwrap_or(sample.gyro_rad_s);
+        let (step, rate) =
+            st.lost_samples
+                .step(dt_s, &sample.gyro_rad_s, &st.rest.mean_gyro_rad_s());
         if !st.aligned {
             let (done, q) = st.alignment.step(&sample.accel_m_s2, dt_s);
             if let Some(q) = q {
@@ -374,19 +380,20 @@ impl Filter for DefaultTilt {
                     + sq(0.5f64.to_radians())
                     + if st.rest_time_s > 0.0 { 0.0 } else { 0.05 };
                 let f_i = st.q_gyr * sample.accel_m_s2;
-                st.acc_lp.reset_to(f_i, 1e-3);
+                st.acc_lp.reset_to(f_i, dt_s);
             }
             let _ = self.update_rest(sample, dt_s);
             return UpdateOutcome::Applied;
         }
-        // 1. Strapdown with the bias removed and the gyro's delay compensated.
-        let prev = self
-            .state
-            .prev_gyro_rad_s
-            .replace(sample.gyro_rad_s)
-            .unwrap_or(sample.gyro_rad_s);
+        // 1. Strapdown with the bias removed and the gyro's delay compensated; over a gap
+        //    (samples lost on the line) on the means before it, see `lost_samples`.
         let co = *self.coefficients.for_dt(dt_s, &p, self.state.time_sign);
-        let raw = sample.gyro_rad_s + (sample.gyro_rad_s - prev) * co.lead;
+        let gap = step == StepKind::Gap;
+        let raw = if gap {
+            rate
+        } else {
+            rate + (sample.gyro_rad_s - prev) * co.lead
+        };
         let st = &mut self.state;
         st.time_s += dt_s;
         let thermal = st.thermal_walk.step(dt_s, co.thermal_walk_rad_s_rt_c);
@@ -398,7 +405,11 @@ impl Filter for DefaultTilt {
         st.q_gyr = product_unit(&st.q_gyr, &dq);
         // 2. Specific force in the almost-inertial frame, low-passed; a rejected sample repeats
         //    the last accepted one so the filter's memory of the acceleration stays balanced.
-        let mut f_b = sample.accel_m_s2;
+        let mut f_b = if gap {
+            st.rest.mean_accel_m_s2()
+        } else {
+            sample.accel_m_s2
+        };
         if let Some((v, v_prev)) = st.speed_m_s.take() {
             // Remove the vehicle's own acceleration: f = [v̇, v ω_z, −v ω_y] + g up.
             let v_dot = (v - v_prev) * co.inv_dt;
@@ -643,6 +654,43 @@ mod tests {
             worst_late.to_degrees() < 0.05,
             "late tilt error {}°",
             worst_late.to_degrees()
+        );
+    }
+
+    #[test]
+    fn samples_lost_on_the_line_do_not_tilt_the_estimate() {
+        // Tilted and still, the gyro shaken by a vibration of ±3 °/s at 12 Hz (a few hundredths
+        // of a degree of attitude): half a second lost. Integrated over the gap, the one sample
+        // after it would turn the estimate by up to 1.5°; the low-pass's coefficients for the
+        // long step would ring against its state.
+        let tilt = EulerZyx::new(0.1, -0.05, 0.0);
+        let c = tilt.to_dcm();
+        let f = c.transpose() * Vector3::new(0.0, 0.0, STANDARD_GRAVITY_M_S2);
+        let mut filt = DefaultTilt::default();
+        let mut worst = 0.0f64;
+        let mut last_t: Option<f64> = None;
+        for i in 0..3000 {
+            let t = f64::from(i) * 0.01;
+            if (1500..1552).contains(&i) {
+                continue;
+            }
+            let shake = 3f64.to_radians() * libm::sin(2.0 * core::f64::consts::PI * 12.0 * t);
+            let s = ImuSample::new(Vector3::new(shake, -shake, 0.0), f);
+            filt.update(&s, last_t.map_or(0.0, |l| t - l));
+            last_t = Some(t);
+            if t > 14.0 {
+                let e = crate::metrics::inclination_error_rad(
+                    &crate::rotation::quaternion_from_dcm(&c),
+                    &filt.attitude(),
+                );
+                worst = worst.max(e);
+            }
+        }
+        // What the lost samples turned is unknowable: up to 0.11° here.
+        assert!(
+            worst.to_degrees() < 0.25,
+            "tilt error {}°",
+            worst.to_degrees()
         );
     }
 

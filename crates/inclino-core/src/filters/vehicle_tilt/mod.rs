@@ -60,6 +60,7 @@ use crate::filters::{
     accel_saturated, reject_sample, BiasEstimating, Filter, FilterStatus, Restorable, SpeedAided,
     TimeReversible, UpdateOutcome,
 };
+use crate::lost_samples::{LostSamples, StepKind};
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
 use crate::rotation::{dcm_from_quaternion, quaternion_from_rotation_vector};
@@ -146,6 +147,8 @@ pub struct VehicleTiltState {
     pub speed_input_m_s: Option<f64>,
     /// Time since the last speed input, s (infinite: none yet).
     pub since_speed_input_s: f64,
+    /// The usual sample interval and the last rate (samples lost on the line).
+    pub lost_samples: LostSamples,
     /// The rest's windows, used one late.
     rest_windows: RestWindows,
     /// Whether the speed has been known (1σ below [`SPEED_KNOWN_SIGMA_M_S`]) since the start.
@@ -308,6 +311,7 @@ impl VehicleTilt {
                 since_sign_test_s: f64::INFINITY,
                 speed_input_m_s: None,
                 since_speed_input_s: f64::INFINITY,
+                lost_samples: LostSamples::default(),
                 speed_history: SpeedHistory::new(),
                 time_sign: 1.0,
                 thermal_walk: BiasThermalWalk::default(),
@@ -569,6 +573,15 @@ impl VehicleTilt {
         }
         let p = self.params;
         let saturated = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
+        // Over a gap the best rate and specific force are their means over the last half
+        // second (see `lost_samples`); the rest detector's are those before this sample.
+        let mean_accel_before = self.state.rest.mean_accel_m_s2();
+        let (step, rate) = self.state.lost_samples.step(
+            dt_s,
+            &sample.gyro_rad_s,
+            &self.state.rest.mean_gyro_rad_s(),
+        );
+        let gap = step == StepKind::Gap;
         let at_rest = self.update_rest(sample, dt_s);
         if !at_rest {
             self.state.rest_windows.clear();
@@ -594,7 +607,20 @@ impl VehicleTilt {
         let f = sample.accel_m_s2;
         let c = dcm_from_quaternion(&self.state.q);
         let w = sample.gyro_rad_s - self.state.bias_rad_s;
-        self.propagate(&w, &f, &c, dt_s, !saturated);
+        let f_step = if gap { mean_accel_before } else { f };
+        let w_step = rate - self.state.bias_rad_s;
+        self.propagate(&w_step, &f_step, &c, dt_s, !saturated);
+        if gap {
+            // The means carried the state over the gap: what the rates and the acceleration
+            // did meanwhile is unknown. (The lateral and vertical channels skip this sample:
+            // it stands for none of the time before it.)
+            let st = &mut self.state;
+            let rate = GAP_RATE_SIGMA_DEG_S.to_radians() * dt_s;
+            for i in 0..3 {
+                st.covariance[(i, i)] += rate * rate;
+            }
+            st.covariance[(DV, DV)] += sq(GAP_ACCEL_SIGMA_M_S2 * dt_s);
+        }
         let c = dcm_from_quaternion(&self.state.q);
         // ∂u/∂δθ = Ĉᵀ[e_z×]: row j is [C₁ⱼ, −C₀ⱼ, 0]; û_j = C₂ⱼ.
         let du = |j: usize| (c[(1, j)], -c[(0, j)]);
@@ -626,7 +652,7 @@ impl VehicleTilt {
                     self.measure(&mut dx, &h, w.gyro_rad_s[j] - self.state.bias_rad_s[j], var);
                 }
             }
-        } else if !saturated {
+        } else if !saturated && !gap {
             let (a, b) = du(1);
             let mut h = Row::zeros();
             h[0] = G * a;

@@ -152,6 +152,14 @@ pub const REST_EXIT_TAU_S: f64 = 0.05;
 /// seconds included).
 pub const SPEED_INPUT_HOLD_S: f64 = 10.0;
 
+/// Over a gap (samples lost on the line, see [`crate::lost_samples`]) the attitude and the speed
+/// are carried by the means before it: what a vehicle's rates and accelerations do meanwhile is
+/// unknown, 1σ of the rate, °/s, and of the acceleration, m/s².
+pub const GAP_RATE_SIGMA_DEG_S: f64 = 0.5;
+
+/// See [`GAP_RATE_SIGMA_DEG_S`], m/s².
+pub const GAP_ACCEL_SIGMA_M_S2: f64 = 0.3;
+
 /// The speed's 1σ below which it counts as known (`initialising` clears, for good), m/s.
 pub const SPEED_KNOWN_SIGMA_M_S: f64 = 1.0;
 

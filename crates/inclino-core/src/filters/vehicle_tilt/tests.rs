@@ -315,6 +315,62 @@ fn a_sensor_ahead_of_the_rear_axle_is_found_in_the_turns() {
     );
 }
 
+/// The largest tilt error from 20 s of a drive — parked for 10 s, then 10 m/s with two turns —
+/// whose gyro the sensor's vibration shakes while it moves (±3 °/s at 12 Hz about X and Y at
+/// speed, a few hundredths of a degree of attitude), with the samples `lost` drops.
+fn worst_tilt_with_lost_samples(lost: impl Fn(usize) -> bool) -> f64 {
+    let mut f = VehicleTilt::default();
+    let mut worst = 0.0f64;
+    let mut last_t = None;
+    let speed = |t: f64| match t {
+        t if t < 10.0 => (0.0, 0.0),
+        t if t < 15.0 => (2.0 * (t - 10.0), 2.0),
+        _ => (10.0, 0.0),
+    };
+    let turns = |t: f64| {
+        let (a, da) = pulse(t, 18.0, 6.0, 0.2);
+        let (b, db) = pulse(t, 40.0, 6.0, -0.2);
+        (a + b, da + db)
+    };
+    let drive = road_drive(6000, (0.01, -0.02), 0.0, speed, turns);
+    for (i, (t, mut s, c, v)) in drive.enumerate() {
+        if lost(i) {
+            continue;
+        }
+        let shake =
+            v / (v + 2.0) * 3f64.to_radians() * libm::sin(2.0 * core::f64::consts::PI * 12.0 * t);
+        s.gyro_rad_s += Vector3::new(shake, -shake, 0.0);
+        f.update(&s, last_t.map_or(0.0, |l| t - l));
+        last_t = Some(t);
+        if t > 20.0 {
+            let err = inclination_error_rad(&quaternion_from_dcm(&c), &f.attitude());
+            worst = worst.max(err);
+        }
+    }
+    worst.to_degrees()
+}
+
+#[test]
+fn samples_lost_on_the_line_cost_no_tilt() {
+    // Every 20th sample lost (5 %), and 0.52 s lost at 30 s while driving: the samples a short
+    // gap lost are taken as the mean of their neighbours, a long gap is crossed on the mean
+    // rate and specific force before it, with the state's 1σ grown for what the vehicle did
+    // meanwhile.
+    let all = worst_tilt_with_lost_samples(|_| false);
+    let every_20th = worst_tilt_with_lost_samples(|i| i % 20 == 7);
+    let half_second = worst_tilt_with_lost_samples(|i| (3000..3052).contains(&i));
+    assert!(all < 0.1, "no sample lost: {all}°");
+    // (Integrated over the gap, the one sample after it tilts the estimate by 1.8°.)
+    assert!(
+        half_second < 0.25,
+        "0.5 s lost: {half_second}° ({all}° with all)"
+    );
+    assert!(
+        every_20th < all + 0.05,
+        "5 % lost: {every_20th}° ({all}° with all)"
+    );
+}
+
 #[test]
 fn a_long_turn_on_a_flat_road_does_not_read_as_tilt() {
     // 10 m/s in a 0.3 rad/s turn: 3 m/s² sideways for 30 s, which a free-platform filter
