@@ -51,6 +51,7 @@ pub struct LostSamples {
 impl LostSamples {
     /// Classify a step of `dt_s` ending with the rate `gyro_rad_s`, and the rate to integrate
     /// over it; `mean_before_rad_s` is the caller's running mean of the rate before this sample.
+    #[inline]
     pub fn step(
         &mut self,
         dt_s: f64,

@@ -73,18 +73,25 @@ impl<const N: usize> Butterworth2<N> {
         // against a state built with the short one would ring, so the step is taken as that
         // many short ones, the input held.
         if dt_s > GAP_SUBSTEPS_FROM * self.dt_s && self.dt_s > 0.0 {
-            let n = libm::round(dt_s / self.dt_s).min(MAX_SUBSTEPS);
-            let h = dt_s / n;
-            let mut y = x;
-            for _ in 0..(n as u32) {
-                y = self.step_once(x, h);
-            }
-            return y;
+            return self.substeps(x, dt_s);
         }
         self.step_once(x, dt_s)
     }
 
-    #[inline]
+    /// [`Self::step`] over a long step: that many short ones, the input held.
+    #[cold]
+    #[inline(never)]
+    fn substeps(&mut self, x: [f64; N], dt_s: f64) -> [f64; N] {
+        let n = libm::round(dt_s / self.dt_s).min(MAX_SUBSTEPS);
+        let h = dt_s / n;
+        let mut y = x;
+        for _ in 0..(n as u32) {
+            y = self.step_once(x, h);
+        }
+        y
+    }
+
+    #[inline(always)]
     fn step_once(&mut self, x: [f64; N], dt_s: f64) -> [f64; N] {
         self.coefficients(dt_s);
         let mut y = [0.0; N];
