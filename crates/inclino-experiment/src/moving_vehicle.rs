@@ -37,6 +37,9 @@ pub struct MovingVehicleTest {
     pub start_speed_m_s: Option<f64>,
     /// Road drives: the sensor turned in the car, roll, pitch, yaw, degrees.
     pub mount_deg: Option<[f64; 3]>,
+    /// Road drives: parameters of the road model changed by name
+    /// (`inclino_sim::road::ROAD_PARAMS`).
+    pub road_params: Vec<(String, f64)>,
     /// The die's temperature through each drive: the sensor drifts with it, and a last row runs
     /// the vehicle profile on the samples compensated by a thermal calibration of the same sensor
     /// fitted on a simulated warm-up.
@@ -139,9 +142,13 @@ impl MovingVehicleTest {
                 ROAD_VARIANTS.join(", ")
             );
         }
-        if !road && (self.start_speed_m_s.is_some() || self.mount_deg.is_some()) {
+        if !road
+            && (self.start_speed_m_s.is_some()
+                || self.mount_deg.is_some()
+                || !self.road_params.is_empty())
+        {
             bail!(
-                "--start-speed-m-s and --mount-deg are options of the road drives (town, hills, highway)"
+                "--start-speed-m-s, --mount-deg and --road are options of the road drives (town, hills, highway)"
             );
         }
         // The speed sources, and the rows: the baselines, the profiles with the exact speed, the
@@ -196,6 +203,7 @@ impl MovingVehicleTest {
                 seed,
                 start_speed_m_s: self.start_speed_m_s,
                 road_mount_deg: self.mount_deg.unwrap_or([0.0; 3]),
+                road_params: self.road_params.clone(),
                 ..Default::default()
             };
             let drive_sim = SimSettings {

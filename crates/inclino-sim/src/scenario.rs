@@ -47,6 +47,8 @@ pub struct ScenarioOptions {
     /// Road drives: the sensor's mount in the car (roll, pitch, yaw), degrees; the truth is the
     /// sensor's attitude.
     pub road_mount_deg: [f64; 3],
+    /// Road drives: parameters of the road model changed by name (see [`crate::road::ROAD_PARAMS`]).
+    pub road_params: Vec<(String, f64)>,
 }
 
 impl Default for ScenarioOptions {
@@ -61,6 +63,7 @@ impl Default for ScenarioOptions {
             coning: (5.0, 1.0),
             start_speed_m_s: None,
             road_mount_deg: [0.0; 3],
+            road_params: Vec::new(),
         }
     }
 }
@@ -84,6 +87,12 @@ pub fn build(name: &str, o: &ScenarioOptions) -> Result<Box<dyn Trajectory>, Sce
                 "--duration must be a positive number of seconds, got {d}"
             )));
         }
+    }
+    if !o.road_params.is_empty() && !ROAD_VARIANTS.contains(&name) {
+        return Err(ScenarioError::Bad(format!(
+            "--road is an option of the road drives ({}), not of `{name}`",
+            ROAD_VARIANTS.join(", ")
+        )));
     }
     Ok(match name {
         "static" => Box::new(StaticTable {
@@ -132,6 +141,9 @@ pub fn build(name: &str, o: &ScenarioOptions) -> Result<Box<dyn Trajectory>, Sce
                 )));
             }
             p.mount_deg = o.road_mount_deg;
+            for (name, value) in &o.road_params {
+                p.set(name, *value).map_err(ScenarioError::Bad)?;
+            }
             Box::new(RoadDrive::new(p, o.seed))
         }
         "turntable" => {

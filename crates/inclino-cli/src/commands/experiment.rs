@@ -173,6 +173,16 @@ pub struct VehicleArgs {
     /// estimate.
     #[arg(long, value_name = "R,P[,Y]", allow_negative_numbers = true)]
     pub mount_deg: Option<String>,
+    /// Road drives: a parameter of the road model, `NAME=VALUE` (repeatable): slip_deg_per_m_s2,
+    /// dive_deg_per_m_s2, body_roll_deg_per_m_s2, lever_arm_m, vibration_deg, bounce_m_s2,
+    /// engine_m_s2, road_shake_m_s2 (a car unlike the model's, or how much the filters depend
+    /// on it)
+    #[arg(
+        long = "road",
+        value_name = "NAME=VALUE",
+        allow_negative_numbers = true
+    )]
+    pub road: Vec<String>,
     /// The die's temperature through the drive (`cold-start`: a cab warming from 10 to 40 °C,
     /// τ 10 min; see `simulate --temperature`): the sensor drifts with it, and a last row runs
     /// the vehicle profile on the samples compensated by a thermal calibration of the same
@@ -383,12 +393,18 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         Some(t) => parse_seeds(t)?,
         None => vec![c.seed],
     };
+    let road_params = a
+        .road
+        .iter()
+        .map(|kv| crate::commands::simulate::parse_road_param(kv))
+        .collect::<Result<Vec<_>>>()?;
     let test = MovingVehicleTest {
         variant: a.variant.clone(),
         duration_s: a.duration,
         seeds: seeds.clone(),
         start_speed_m_s: a.start_speed_m_s,
         mount_deg: mount,
+        road_params: road_params.clone(),
         temperature: a
             .temperature
             .as_deref()
@@ -415,18 +431,23 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             "{}",
             serde_json::to_string_pretty(
                 &json!({"variant": a.variant, "seeds": seeds, "rate_hz": c.rate, "sensor": c.sensor,
-                    "start_speed_m_s": a.start_speed_m_s, "mount_deg": mount_deg, "filters": rows})
+                    "start_speed_m_s": a.start_speed_m_s, "mount_deg": mount_deg,
+                    "road": road_params, "filters": rows})
             )?
         );
         return Ok(());
     }
+    let road_text: String = road_params
+        .iter()
+        .map(|(k, v)| format!(", {k} = {v}"))
+        .collect();
     let mount_text = if mount_deg == [0.0; 3] {
         String::new()
     } else {
         format!(", sensor mount {mount_deg:?}°")
     };
     println!(
-        "Moving vehicle: `{}` drive{mount_text}, sensor {}, {} Hz, {seeds_text}; errors from t = {settle} s.\n",
+        "Moving vehicle: `{}` drive{mount_text}{road_text}, sensor {}, {} Hz, {seeds_text}; errors from t = {settle} s.\n",
         a.variant, c.sensor, c.rate
     );
     let many = seeds.len() > 1;

@@ -117,6 +117,14 @@ pub struct SimOptions {
     /// rest; default: town and hills 0, highway 22).
     #[arg(long, value_name = "M_S", allow_negative_numbers = true, value_parser = crate::number_arg::finite)]
     pub start_speed_m_s: Option<f64>,
+    /// Road drives: a parameter of the road model, `NAME=VALUE` (repeatable; `experiment
+    /// vehicle --help` lists them).
+    #[arg(
+        long = "road",
+        value_name = "NAME=VALUE",
+        allow_negative_numbers = true
+    )]
+    pub road: Vec<String>,
     /// The die's temperature through the recording: constant (25 °C), cold-start (10 → 40 °C,
     /// τ 10 min), warm-up (10 → 45 °C, τ 8 min) or heater (25 ± 8 °C, 10-minute cycle). The
     /// sensor then gets a temperature behaviour drawn from --seed within the datasheet's limits
@@ -147,6 +155,19 @@ pub fn parse_mount_deg(text: &str) -> Result<Mount> {
     .map_err(|e| anyhow::anyhow!("--mount-deg {text}: {e}"))
 }
 
+/// `--road NAME=VALUE` (a parameter of the road model; its name and range are checked when
+/// the drive is built).
+pub fn parse_road_param(text: &str) -> Result<(String, f64)> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| anyhow::anyhow!("--road {text}: expected NAME=VALUE"))?;
+    let value: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--road {text}: `{value}` is not a number"))?;
+    Ok((name.trim().to_string(), value))
+}
+
 impl SimOptions {
     /// The scenario options.
     pub fn scenario_options(&self) -> Result<ScenarioOptions> {
@@ -175,6 +196,11 @@ impl SimOptions {
             coning: (self.half_angle_deg, self.freq_hz),
             start_speed_m_s: self.start_speed_m_s,
             road_mount_deg: [0.0; 3],
+            road_params: self
+                .road
+                .iter()
+                .map(|kv| parse_road_param(kv))
+                .collect::<Result<_>>()?,
         })
     }
 

@@ -126,6 +126,52 @@ fn positions_sidecar_lists_the_poses_and_calibration_truth_gives_raw_columns() {
 }
 
 #[test]
+fn the_road_model_takes_its_parameters_by_name_and_refuses_the_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let drive = |name: &str, road: &[&str]| {
+        let out = dir.path().join(name);
+        let mut c = inclino();
+        c.args(["simulate", "town", "--duration", "60", "--seed", "3"]);
+        for r in road {
+            c.args(["--road", r]);
+        }
+        c.arg("-o").arg(&out).assert().success();
+        std::fs::read_to_string(out).unwrap()
+    };
+    // An engine shaking three times harder: the same drive, another accelerometer at rest.
+    let (model, shaking) = (drive("a.csv", &[]), drive("b.csv", &["engine_m_s2=0.36"]));
+    let first_rows = |log: &str| log.lines().nth(10).unwrap().to_string();
+    assert_ne!(first_rows(&model), first_rows(&shaking));
+    assert_eq!(model.lines().count(), shaking.lines().count());
+    let err = |args: &[&str]| {
+        let a = inclino().args(args).assert().failure();
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    let x = dir.path().join("x.csv");
+    let x = x.to_str().unwrap();
+    let e = err(&["simulate", "town", "--road", "engine=3", "-o", x]);
+    assert!(
+        e.contains("unknown road parameter `engine`") && e.contains("engine_m_s2"),
+        "{e}"
+    );
+    let e = err(&["simulate", "town", "--road", "lever_arm_m=50", "-o", x]);
+    assert!(e.contains("lever_arm_m") && e.contains("-5–10"), "{e}");
+    let e = err(&["simulate", "town", "--road", "engine_m_s2", "-o", x]);
+    assert!(e.contains("NAME=VALUE"), "{e}");
+    let e = err(&["simulate", "static", "--road", "engine_m_s2=1", "-o", x]);
+    assert!(e.contains("--road is an option of the road drives"), "{e}");
+    let e = err(&[
+        "experiment",
+        "vehicle",
+        "--variant",
+        "vehicle",
+        "--road",
+        "engine_m_s2=1",
+    ]);
+    assert!(e.contains("--road are options of the road drives"), "{e}");
+}
+
+#[test]
 fn simulator_refuses_bad_input() {
     let err = |args: &[&str]| {
         let a = inclino().args(args).assert().failure();
