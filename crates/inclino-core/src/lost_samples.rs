@@ -21,6 +21,7 @@ use nalgebra::Vector3;
 pub const GAP_STEPS: f64 = 3.0;
 
 /// A step longer than this many usual intervals lost samples (below it: the clock's jitter).
+/// (A usual interval exists only after a first step, so the previous rate is then known.)
 pub const LOST_STEPS: f64 = 1.5;
 
 /// This many gaps in a row are not gaps but a slower rate: the usual interval starts again.
@@ -67,16 +68,16 @@ impl LostSamples {
         let kind = if u > 0.0 && dt_s > GAP_STEPS * u {
             self.gaps_in_a_row += 1;
             StepKind::Gap
-        } else if u > 0.0 && dt_s > LOST_STEPS * u && prev.is_some() {
+        } else if u > 0.0 && dt_s > LOST_STEPS * u {
             StepKind::SamplesLost
         } else {
             StepKind::Regular
         };
         if kind != StepKind::Gap {
             self.gaps_in_a_row = 0;
-        }
-        if kind != StepKind::Gap && dt_s > 0.0 {
-            self.usual_interval_s = if u > 0.0 { u + (dt_s - u) * 0.01 } else { dt_s };
+            if dt_s > 0.0 {
+                self.usual_interval_s = if u > 0.0 { u + (dt_s - u) * 0.01 } else { dt_s };
+            }
         }
         let rate = match (kind, prev) {
             (StepKind::Gap, _) => *mean_before_rad_s,

@@ -69,10 +69,10 @@ impl<const N: usize> Butterworth2<N> {
             self.reset_to(x, dt_s);
             return x;
         }
-        // A step of several sample times (samples lost): the coefficients of the long step
-        // against a state built with the short one would ring, so the step is taken as that
-        // many short ones, the input held.
-        if dt_s > GAP_SUBSTEPS_FROM * self.dt_s && self.dt_s > 0.0 {
+        // A step of several sample times (samples lost, `lost_samples::LOST_STEPS`): the
+        // coefficients of the long step against a state built with the short one would ring,
+        // so the step is taken as that many short ones, the input held.
+        if dt_s > crate::lost_samples::LOST_STEPS * self.dt_s && self.dt_s > 0.0 {
             return self.substeps(x, dt_s);
         }
         self.step_once(x, dt_s)
@@ -105,10 +105,6 @@ impl<const N: usize> Butterworth2<N> {
         y
     }
 }
-
-/// [`Butterworth2::step`]: a step longer than this many of the last sample times is taken as
-/// that many short steps.
-const GAP_SUBSTEPS_FROM: f64 = 1.5;
 
 /// At most this many short steps for one long one (a 1 s gap at 1 kHz).
 const MAX_SUBSTEPS: f64 = 1000.0;

@@ -70,55 +70,73 @@ pub struct RoadParams {
     pub road_shake_m_s2: f64,
 }
 
-/// The road model's parameters that [`RoadParams::set`] changes: name, unit, range.
-pub const ROAD_PARAMS: [(&str, &str, f64, f64); 8] = [
+/// A parameter of the road model that [`RoadParams::set`] changes: name, what it is (with its
+/// unit), range, and where it goes.
+type RoadParam = (
+    &'static str,
+    &'static str,
+    f64,
+    f64,
+    fn(&mut RoadParams, f64),
+);
+
+/// The road model's parameters that [`RoadParams::set`] changes.
+pub const ROAD_PARAMS: [RoadParam; 8] = [
     (
         "slip_deg_per_m_s2",
         "side slip per lateral acceleration, °/(m/s²)",
         0.0,
         5.0,
+        |p, v| p.slip_rad_per_m_s2 = v.to_radians(),
     ),
     (
         "dive_deg_per_m_s2",
         "body pitch per longitudinal acceleration, °/(m/s²)",
         0.0,
         5.0,
+        |p, v| p.dive_rad_per_m_s2 = v.to_radians(),
     ),
     (
         "body_roll_deg_per_m_s2",
         "body roll per lateral acceleration, °/(m/s²)",
         0.0,
         5.0,
+        |p, v| p.body_roll_rad_per_m_s2 = v.to_radians(),
     ),
     (
         "lever_arm_m",
         "the sensor's distance ahead of the rear axle, m",
         -5.0,
         10.0,
+        |p, v| p.lever_arm_m[0] = v,
     ),
     (
         "vibration_deg",
         "the sensor's vibration on its mount at full speed, °",
         0.0,
         2.0,
+        |p, v| p.vibration_deg = v,
     ),
     (
         "bounce_m_s2",
         "suspension bounce at full speed, m/s²",
         0.0,
         5.0,
+        |p, v| p.bounce_m_s2 = v,
     ),
     (
         "engine_m_s2",
         "engine vibration while it runs, m/s² per axis",
         0.0,
         5.0,
+        |p, v| p.engine_m_s2 = v,
     ),
     (
         "road_shake_m_s2",
         "the road's shaking at full speed, m/s² per axis",
         0.0,
         5.0,
+        |p, v| p.road_shake_m_s2 = v,
     ),
 ];
 
@@ -126,7 +144,7 @@ impl RoadParams {
     /// Change one parameter of the road model by its name in [`ROAD_PARAMS`] (a model closer to
     /// another car, or a test of how much the filters depend on it).
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), String> {
-        let Some(&(_, what, lo, hi)) = ROAD_PARAMS.iter().find(|p| p.0 == name) else {
+        let Some(&(_, what, lo, hi, apply)) = ROAD_PARAMS.iter().find(|p| p.0 == name) else {
             let names: Vec<&str> = ROAD_PARAMS.iter().map(|p| p.0).collect();
             return Err(format!(
                 "unknown road parameter `{name}`; valid: {}",
@@ -138,16 +156,7 @@ impl RoadParams {
                 "road parameter `{name}` ({what}) must be within {lo}–{hi}, got {value}"
             ));
         }
-        match name {
-            "slip_deg_per_m_s2" => self.slip_rad_per_m_s2 = value.to_radians(),
-            "dive_deg_per_m_s2" => self.dive_rad_per_m_s2 = value.to_radians(),
-            "body_roll_deg_per_m_s2" => self.body_roll_rad_per_m_s2 = value.to_radians(),
-            "lever_arm_m" => self.lever_arm_m[0] = value,
-            "vibration_deg" => self.vibration_deg = value,
-            "bounce_m_s2" => self.bounce_m_s2 = value,
-            "engine_m_s2" => self.engine_m_s2 = value,
-            _ => self.road_shake_m_s2 = value,
-        }
+        apply(self, value);
         Ok(())
     }
 

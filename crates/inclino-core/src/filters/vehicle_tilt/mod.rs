@@ -575,13 +575,17 @@ impl VehicleTilt {
         let saturated = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         // Over a gap the best rate and specific force are their means over the last half
         // second (see `lost_samples`); the rest detector's are those before this sample.
-        let mean_accel_before = self.state.rest.mean_accel_m_s2();
         let (step, rate) = self.state.lost_samples.step(
             dt_s,
             &sample.gyro_rad_s,
             &self.state.rest.mean_gyro_rad_s(),
         );
         let gap = step == StepKind::Gap;
+        let f_step = if gap {
+            self.state.rest.mean_accel_m_s2()
+        } else {
+            sample.accel_m_s2
+        };
         let at_rest = self.update_rest(sample, dt_s);
         if !at_rest {
             self.state.rest_windows.clear();
@@ -607,7 +611,6 @@ impl VehicleTilt {
         let f = sample.accel_m_s2;
         let c = dcm_from_quaternion(&self.state.q);
         let w = sample.gyro_rad_s - self.state.bias_rad_s;
-        let f_step = if gap { mean_accel_before } else { f };
         let w_step = rate - self.state.bias_rad_s;
         self.propagate(&w_step, &f_step, &c, dt_s, !saturated);
         if gap {
