@@ -167,6 +167,14 @@ impl<const N: usize> FirstOrder<N> {
     pub fn value(&self) -> [f64; N] {
         self.y
     }
+
+    /// Move the output by `offset`, as if every past input had been that much larger (a
+    /// correction of what the input is measured against, which is no change of the signal).
+    pub fn shift(&mut self, offset: [f64; N]) {
+        for (y, d) in self.y.iter_mut().zip(offset) {
+            *y += d;
+        }
+    }
 }
 
 /// The accelerometer's low-pass in the gyro-integrated frame: the specific force is turned into

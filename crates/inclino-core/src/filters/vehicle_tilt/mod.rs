@@ -61,6 +61,7 @@ use crate::filters::{
     TimeReversible, UpdateOutcome,
 };
 use crate::lost_samples::{LostSamples, StepKind};
+use crate::lowpass::FirstOrder;
 use crate::param_table::Param;
 use crate::rest_detector::RestDetector;
 use crate::rotation::{dcm_from_quaternion, quaternion_from_rotation_vector};
@@ -85,7 +86,8 @@ const DV: usize = 3;
 const DB: usize = 4;
 const DM: usize = 7;
 const DL: usize = 8;
-const N: usize = 9;
+const DP: usize = 9;
+const N: usize = 10;
 type Cov = SMatrix<f64, N, N>;
 type Row = SVector<f64, N>;
 
@@ -101,7 +103,12 @@ pub struct VehicleTiltState {
     /// Direction of travel in sensor axes, rad: the velocity is `v [cos ψ, sin ψ, 0]` (a sensor
     /// turned by +α about its Z against the vehicle has ψ = −α).
     pub mount_yaw_rad: f64,
-    /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad)]`.
+    /// Elevation of the direction of travel in sensor axes, rad: the velocity is
+    /// `v [1, ψ, ϑ]` to first order (a sensor whose X points below the vehicle's by α, the
+    /// mount's pitch α, has ϑ = α).
+    pub mount_pitch_rad: f64,
+    /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad), δL (m), δϑ
+    /// (rad)]`.
     pub covariance: Cov,
     /// Mean square of the lateral residual over `lateral_adapt_s`, (m/s²)².
     pub lateral_residual_mean_square: f64,
@@ -110,8 +117,9 @@ pub struct VehicleTiltState {
     /// `inclino calibrate speed-delay` finds `speed_delay_s`.
     pub speed_residuals: (f64, u64),
     /// The vertical channel's low-passes (see [`VERTICAL_BAND_S`]): the vertical residual
-    /// `f_z − g û_z` fast and slow, m/s², and the pitch rate `ω_y − b_y` fast and slow, rad/s.
-    pub vertical_band: [f64; 4],
+    /// `f_z − g û_z` fast and slow, m/s², the pitch rate `ω_y − b_y` fast and slow, rad/s, and
+    /// the longitudinal acceleration `v̇` fast and slow, m/s².
+    pub vertical_band: [f64; 6],
     /// Time since the last vertical measurement, s.
     pub vertical_clock_s: f64,
     /// The lateral residual low-passed over [`MODEL_ERROR_TAU_S`] (vibration averaged out),
@@ -126,6 +134,9 @@ pub struct VehicleTiltState {
     /// acceleration `ω̇_z`, low-passed, 90° late at high frequencies (so the sensor's vibration,
     /// which the gyro sees a sample late, does not correlate with it).
     pub yaw_rate_lp: [f64; 2],
+    /// The lateral channel's signals low-passed twice over [`LATERAL_LOW_PASS_S`]: `f_y − g û_y`
+    /// (m/s²), `ω_z`, `ω_x` (rad/s) and `v̇` (m/s²).
+    lateral_low_pass: [FirstOrder<4>; 2],
     /// The initial alignment (mean accelerometer).
     pub alignment: Alignment,
     /// Whether the alignment is done.
@@ -177,6 +188,15 @@ pub const MODEL_ERROR_TAU_S: f64 = 1.0;
 /// lateral residual over g), squared: 2σ of it, so that the error stays within the reported 2σ
 /// for about 95 % of the time on the simulated drives.
 const MODEL_ERROR_SCALE_SQ: f64 = 4.0;
+
+/// Time constant of each of the two first-order low-passes of the lateral channel's signals, s
+/// (together −37 dB at 13 Hz, −3 dB at 1 Hz, 0.2 s late). A sensor vibrates on its mount about
+/// every axis, so its yaw rate carries vibration, which `v ω_z` multiplies; but the velocity
+/// stays the car's, and the lateral accelerometer does not see it. Unfiltered, the vibration's
+/// square in the measurement's sensitivity pulls the speed estimate towards 0 (a regression on
+/// a noisy regressor): on a straight, where nothing else measures the speed, it wins. The
+/// specific force, the rates and `v̇` are filtered alike, so a turn is compared with itself.
+pub const LATERAL_LOW_PASS_S: f64 = 0.1;
 
 /// Time constant of the yaw acceleration's differentiator, s.
 pub const YAW_RATE_TAU_S: f64 = 0.2;
@@ -285,14 +305,16 @@ impl VehicleTilt {
                 speed_m_s: 0.0,
                 bias_rad_s: Vector3::zeros(),
                 mount_yaw_rad: 0.0,
+                mount_pitch_rad: 0.0,
                 covariance: Self::initial_covariance(&params, None),
                 lateral_residual_mean_square: 0.0,
                 speed_residuals: (0.0, 0),
-                vertical_band: [0.0; 4],
+                vertical_band: [0.0; 6],
                 vertical_clock_s: 0.0,
                 model_error: (0.0, 0.0),
                 lever_arm_m: params.lever_arm_m,
                 yaw_rate_lp: [0.0; 2],
+                lateral_low_pass: [FirstOrder::new(LATERAL_LOW_PASS_S); 2],
                 alignment: Alignment::new(params.alignment_s),
                 aligned: false,
                 rest: RestDetector::new(
@@ -334,6 +356,7 @@ impl VehicleTilt {
         }
         c[(DM, DM)] = sq(p.mount_yaw_sigma_deg.to_radians());
         c[(DL, DL)] = sq(p.lever_arm_sigma_m);
+        c[(DP, DP)] = sq(p.mount_pitch_sigma_deg.to_radians());
         c
     }
 
@@ -389,11 +412,12 @@ impl VehicleTilt {
         }
         phi[(DV, 0)] = -G * c[(1, 0)] * dt;
         phi[(DV, 1)] = G * c[(0, 0)] * dt;
-        // v̇ = f_x + v ω_z ψ + L ω_z² − g u_x (the velocity v [1, ψ, 0] turning with the body;
-        // the sensor L ahead of the axle).
-        let psi = st.mount_yaw_rad;
-        phi[(DV, DV)] += w.z * psi * dt;
+        // v̇ = f_x + v (ω_z ψ − ω_y ϑ) + L ω_z² − g u_x (the velocity v [1, ψ, ϑ] turning with
+        // the body; the sensor L ahead of the axle).
+        let (psi, theta) = (st.mount_yaw_rad, st.mount_pitch_rad);
+        phi[(DV, DV)] += (w.z * psi - w.y * theta) * dt;
         phi[(DV, DM)] = st.speed_m_s * w.z * dt;
+        phi[(DV, DP)] = -st.speed_m_s * w.y * dt;
         // (The car's yaw, not the sensor's vibration: the low-passed rate.)
         let yaw_sq = sq(st.yaw_rate_lp[0]);
         phi[(DV, DL)] = yaw_sq * dt;
@@ -413,8 +437,8 @@ impl VehicleTilt {
         }
         if use_f {
             // u is the third row of C.
-            st.speed_m_s +=
-                (f.x + st.speed_m_s * w.z * psi + st.lever_arm_m * yaw_sq - G * c[(2, 0)]) * dt;
+            let turn = st.speed_m_s * (w.z * psi - w.y * theta);
+            st.speed_m_s += (f.x + turn + st.lever_arm_m * yaw_sq - G * c[(2, 0)]) * dt;
             let n = p.longitudinal_noise_m_s2_rt_hz;
             st.covariance[(DV, DV)] += n * n * dt;
         } else {
@@ -429,14 +453,14 @@ impl VehicleTilt {
         lp[1] = w.z;
     }
 
-    /// The vertical channel: `f_z − g u_z = −v ω_y` over the road's crests and dips, band-passed
-    /// (the suspension's fast pitching turns the body, not the path; a constant offset of the
-    /// accelerometer or the gyro is removed), one scalar measurement every [`VERTICAL_STEP_S`].
+    /// The vertical channel: `f_z − g u_z = −v ω_y + ϑ v̇` over the road's crests and dips and
+    /// through every change of speed (`a_x` is `v̇`), band-passed (the suspension's fast pitching
+    /// turns the body, not the path; a constant offset of the accelerometer or the gyro is
+    /// removed), one scalar measurement every [`VERTICAL_STEP_S`].
     fn measure_vertical(
         &mut self,
         dx: &mut Row,
-        f: &Vector3<f64>,
-        w: &Vector3<f64>,
+        (f, w, a_x): (&Vector3<f64>, &Vector3<f64>, f64),
         c: &Matrix3<f64>,
         dt_s: f64,
     ) {
@@ -455,15 +479,18 @@ impl VehicleTilt {
         b[1] += (e - b[1]) * ks;
         b[2] += (w.y - b[2]) * kf;
         b[3] += (w.y - b[3]) * ks;
+        b[4] += (a_x - b[4]) * kf;
+        b[5] += (a_x - b[5]) * ks;
         st.vertical_clock_s += dt_s;
         if st.vertical_clock_s < VERTICAL_STEP_S {
             return;
         }
         st.vertical_clock_s = 0.0;
-        let (band_e, band_w) = (b[0] - b[1], b[2] - b[3]);
+        let (band_e, band_w, band_a) = (b[0] - b[1], b[2] - b[3], b[4] - b[5]);
         let mut h = Row::zeros();
         h[DV] = -band_w;
-        let r = band_e + st.speed_m_s * band_w;
+        h[DP] = band_a;
+        let r = band_e + st.speed_m_s * band_w - st.mount_pitch_rad * band_a;
         // The body's own pitching in the band (suspension, load transfer) makes the measured
         // `ω_y` larger than the path's turn rate: a scale error, so part of the model error is
         // proportional to the signal.
@@ -493,17 +520,23 @@ impl VehicleTilt {
     fn inject(&mut self, dx: &Row) {
         let st = &mut self.state;
         let dtheta = Vector3::new(dx[0], dx[1], dx[2]);
-        let up_z = dcm_from_quaternion(&st.q)[(2, 2)];
+        let up = dcm_from_quaternion(&st.q).row(2).into_owned();
         st.q = quaternion_from_rotation_vector(&dtheta) * st.q;
         st.q.renormalize_fast();
-        // A correction of the attitude is no vertical acceleration: both low-passes of the
-        // vertical residual move with it, so the band does not see it.
-        let shift = -G * (dcm_from_quaternion(&st.q)[(2, 2)] - up_z);
-        st.vertical_band[0] += shift;
-        st.vertical_band[1] += shift;
+        // A correction of the attitude is no vertical or longitudinal acceleration: both
+        // low-passes of each residual move with it, so the band does not see it.
+        let shift = -G * (dcm_from_quaternion(&st.q).row(2) - up);
+        let b = &mut st.vertical_band;
+        for (i, j) in [(0, 2), (1, 2), (4, 0), (5, 0)] {
+            b[i] += shift[j];
+        }
+        for lp in &mut st.lateral_low_pass {
+            lp.shift([shift[1], 0.0, 0.0, shift[0]]);
+        }
         st.speed_m_s += dx[DV];
         st.bias_rad_s += Vector3::new(dx[DB], dx[DB + 1], dx[DB + 2]);
         st.mount_yaw_rad += dx[DM];
+        st.mount_pitch_rad += dx[DP];
         st.lever_arm_m += dx[DL];
         let sym = (st.covariance + st.covariance.transpose()) * 0.5;
         st.covariance = sym;
@@ -629,6 +662,19 @@ impl VehicleTilt {
         let du = |j: usize| (c[(1, j)], -c[(0, j)]);
         let mut dx = Row::zeros();
         let v = self.state.speed_m_s;
+        // f_y = v̇ ψ + v (ω_z − ω_x ϑ) + L ω̇_z + g u_y, with
+        // v̇ = f_x + v (ω_z ψ − ω_y ϑ) + L ω_z² − g u_x.
+        let (psi, theta) = (self.state.mount_yaw_rad, self.state.mount_pitch_rad);
+        let lever = self.state.lever_arm_m;
+        let turn = v * (w.z * psi - w.y * theta);
+        let a_x = f.x + turn + lever * sq(self.state.yaw_rate_lp[0]) - G * c[(2, 0)];
+        // (What a gap or a saturated sample gives is no signal.)
+        let [lp0, lp1] = &mut self.state.lateral_low_pass;
+        let [e_y, w_z, w_x, a_x_lp] = if saturated || gap {
+            lp1.value()
+        } else {
+            lp1.step(lp0.step([f.y - G * c[(2, 1)], w.z, w.x, a_x], dt_s), dt_s)
+        };
         if at_rest {
             if self.state.speed_input_m_s.is_none() {
                 // Zero-velocity update (a speed input, where there is one, knows better).
@@ -660,16 +706,15 @@ impl VehicleTilt {
             let mut h = Row::zeros();
             h[0] = G * a;
             h[1] = G * b;
-            // f_y = v̇ ψ + v ω_z + L ω̇_z + g u_y, with v̇ = f_x + v ω_z ψ + L ω_z² − g u_x.
-            let psi = self.state.mount_yaw_rad;
-            let lever = self.state.lever_arm_m;
-            let a_x = f.x + v * w.z * psi + lever * sq(self.state.yaw_rate_lp[0]) - G * c[(2, 0)];
+            // (Its own differentiator low-passes it.)
             let yaw_accel = self.state.yaw_accel_rad_s2();
-            h[DV] = w.z;
+            let w_z = w_z - w_x * theta;
+            h[DV] = w_z;
             h[DB + 2] = -v;
-            h[DM] = a_x;
+            h[DM] = a_x_lp;
             h[DL] = yaw_accel;
-            let r = f.y - G * c[(2, 1)] - v * w.z - a_x * psi - lever * yaw_accel;
+            h[DP] = -v * w_x;
+            let r = e_y - v * w_z - a_x_lp * psi - lever * yaw_accel;
             // The model error is what the residuals show, where they show more than the setting
             // (rough ground: bounce and body roll).
             let mut var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
@@ -689,7 +734,7 @@ impl VehicleTilt {
             let me = &mut self.state.model_error;
             me.0 += (r - me.0) * (dt_s / MODEL_ERROR_TAU_S).min(1.0);
             me.1 += (me.0 * me.0 - me.1) * (dt_s / 10.0).min(1.0);
-            self.measure_vertical(&mut dx, &f, &w, &c, dt_s);
+            self.measure_vertical(&mut dx, (&f, &w, a_x), &c, dt_s);
         }
         self.state.since_speed_input_s += dt_s;
         if let Some(speed) = self.state.speed_input_m_s.take() {
@@ -792,6 +837,7 @@ impl Filter for VehicleTilt {
             self.state.mount_yaw_rad,
         );
         let yaw_var = self.state.covariance[(DM, DM)];
+        let (pitch, pitch_var) = (self.state.mount_pitch_rad, self.state.covariance[(DP, DP)]);
         let (lever, lever_var) = (self.state.lever_arm_m, self.state.covariance[(DL, DL)]);
         let bias_var = self.state.covariance[(DB, DB)]
             .max(self.state.covariance[(DB + 1, DB + 1)])
@@ -807,6 +853,8 @@ impl Filter for VehicleTilt {
         // So does the mount's misalignment: it belongs to the installation.
         self.state.mount_yaw_rad = yaw;
         self.state.covariance[(DM, DM)] = yaw_var;
+        self.state.mount_pitch_rad = pitch;
+        self.state.covariance[(DP, DP)] = pitch_var;
         self.state.lever_arm_m = lever;
         self.state.covariance[(DL, DL)] = lever_var;
         self.state.time_sign = sign;

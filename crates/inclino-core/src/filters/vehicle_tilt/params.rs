@@ -76,6 +76,11 @@ pub struct VehicleTiltParams {
     /// Initial 1σ of the mount's yaw misalignment (sensor X against the direction of travel),
     /// degrees (default 5; 0 assumes a perfectly aligned mount).
     pub mount_yaw_sigma_deg: f64,
+    /// Initial 1σ of the mount's pitch misalignment (sensor X against the direction of travel),
+    /// degrees (default 5: a windscreen bracket; 0 assumes a square mount). The vertical
+    /// accelerometer sees that share of every acceleration and braking, which makes it
+    /// observable.
+    pub mount_pitch_sigma_deg: f64,
     /// Initial 1σ of the forward speed, m/s (default 20: the filter may be switched on, or
     /// restarted, while the vehicle drives; 0 assumes it starts at rest). The speed becomes known
     /// at the first rest (zero-velocity update), from a speed input, from the turns (the lateral
@@ -194,6 +199,7 @@ impl Default for VehicleTiltParams {
             initial_bias_sigma_deg_s: 0.1,
             accel_saturation_m_s2: f64::INFINITY,
             mount_yaw_sigma_deg: 5.0,
+            mount_pitch_sigma_deg: 5.0,
             initial_speed_sigma_m_s: 20.0,
             initial_tilt_sigma_deg: 10.0,
             level_prior_sigma_deg: 4.0,
@@ -221,6 +227,7 @@ crate::param_table!(VehicleTiltParams {
     speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s");
     speed_delay_s => Param::new("speed_delay_s", "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27)").at_most(SPEED_HISTORY_S, false);
     mount_yaw_sigma_deg => Param::new("mount_yaw_sigma_deg", "initial 1σ of the mount's yaw misalignment, ° (0: aligned)");
+    mount_pitch_sigma_deg => Param::new("mount_pitch_sigma_deg", "initial 1σ of the mount's pitch misalignment, ° (0: square)");
     initial_bias_sigma_deg_s => Param::new("initial_bias_sigma_deg_s", "initial 1σ of the gyro bias, °/s (calibrated MPU6050; uncalibrated: 3)");
     initial_speed_sigma_m_s => Param::new("initial_speed_sigma_m_s", "initial 1σ of the speed, m/s (switched on while driving; 0: starts at rest)");
     initial_tilt_sigma_deg => Param::new("initial_tilt_sigma_deg", "initial 1σ of roll and pitch after the alignment, °");

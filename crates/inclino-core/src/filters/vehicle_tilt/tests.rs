@@ -535,6 +535,85 @@ fn a_mount_turned_in_yaw_is_estimated_from_the_braking_and_the_turns() {
     );
 }
 
+/// The `drive` seen by a sensor turned in the car by `mount` (`C_vehicle_from_sensor`), the
+/// truth the sensor's attitude.
+fn drive_turned(mount: Matrix3<f64>) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
+    drive(Vector3::zeros(), (0.0, 0.0)).map(move |(t, s, c, v)| {
+        let m = mount.transpose();
+        (
+            t,
+            ImuSample::new(m * s.gyro_rad_s, m * s.accel_m_s2),
+            c * mount,
+            v,
+        )
+    })
+}
+
+#[test]
+fn a_mount_pitched_against_the_car_is_estimated_from_the_changes_of_speed() {
+    // A windscreen bracket: the sensor's X 5° below the car's, so the direction of travel is
+    // 5° above the sensor's X, and every acceleration shows 9 % of itself on the sensor's Z.
+    let mount = EulerZyx::new(0.0, 5f64.to_radians(), 0.0).to_dcm();
+    let run = |params: VehicleTiltParams| {
+        let mut f = VehicleTilt::new(params);
+        let mut worst = 0.0f64;
+        for (t, s, c, _) in drive_turned(mount) {
+            f.update(&s, if t == 0.0 { 0.0 } else { DT });
+            if t > 9.0 {
+                worst = worst.max(inclination_error_rad(
+                    &quaternion_from_dcm(&c),
+                    &f.attitude(),
+                ));
+            }
+        }
+        (worst.to_degrees(), f.state().mount_pitch_rad.to_degrees())
+    };
+    let (worst, est) = run(VehicleTiltParams::default());
+    assert!((est - 5.0).abs() < 0.5, "mount pitch {est}°");
+    assert!(worst < 0.3, "worst tilt error {worst}°");
+    // Taken as square, the vertical channel reads those accelerations as crests.
+    let (square, _) = run(VehicleTiltParams {
+        mount_pitch_sigma_deg: 0.0,
+        ..VehicleTiltParams::default()
+    });
+    assert!(square > 2.0 * worst, "square {square}°, estimated {worst}°");
+}
+
+#[test]
+fn a_sensor_vibrating_in_yaw_on_its_mount_does_not_pull_the_speed_down() {
+    // The sensor shakes about its Z by up to 0.1° at 13 Hz (a bracket's resonance, growing with
+    // the speed): its yaw rate carries up to ±0.14 rad/s that the car's velocity does not
+    // follow. Taken as turns (no low-pass), they pull the speed towards 0 on the straights: at
+    // 100 s it read −0.4 m/s for 10, and the car's stop was never taken for a rest.
+    let w = 2.0 * core::f64::consts::PI * 13.0;
+    let mut f = VehicleTilt::default();
+    let mut worst = 0.0f64;
+    for (t, s, c, v) in drive(Vector3::zeros(), (0.0, 0.0)) {
+        let amp = 0.1f64.to_radians() * v / (v + 2.0);
+        let shake = EulerZyx::new(0.0, 0.0, amp * libm::sin(w * t)).to_dcm();
+        let gyro = s.gyro_rad_s + Vector3::z() * amp * w * libm::cos(w * t);
+        f.update(
+            &ImuSample::new(gyro, shake.transpose() * s.accel_m_s2),
+            if t == 0.0 { 0.0 } else { DT },
+        );
+        if t > 9.0 {
+            let truth = quaternion_from_dcm(&(c * shake));
+            worst = worst.max(inclination_error_rad(&truth, &f.attitude()));
+        }
+        if (t - 99.0).abs() < DT / 2.0 {
+            // 40 s after the turn, at 10 m/s.
+            let speed = f.state().speed_m_s;
+            assert!((speed - v).abs() < 1.0, "speed {speed} m/s, truth {v}");
+        }
+    }
+    assert!(f.status().at_rest, "the stop at the end is a rest");
+    assert!(
+        worst.to_degrees() < 0.3,
+        "worst tilt error {}°",
+        worst.to_degrees()
+    );
+}
+
 #[test]
 fn a_tilted_mount_is_measured_at_rest_and_kept_through_the_drive() {
     let mut f = VehicleTilt::default();
