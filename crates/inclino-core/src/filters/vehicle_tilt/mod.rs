@@ -198,6 +198,11 @@ const MODEL_ERROR_SCALE_SQ: f64 = 4.0;
 /// specific force, the rates and `v̇` are filtered alike, so a turn is compared with itself.
 pub const LATERAL_LOW_PASS_S: f64 = 0.1;
 
+/// The mount's pitch is measured only while the vehicle travels at least this fast, m/s: a
+/// parked car rocked by its passengers or a door shows longitudinal and vertical accelerations
+/// that are no travel.
+pub const MOUNT_PITCH_MIN_SPEED_M_S: f64 = 2.0;
+
 /// Time constant of the yaw acceleration's differentiator, s.
 pub const YAW_RATE_TAU_S: f64 = 0.2;
 
@@ -489,7 +494,9 @@ impl VehicleTilt {
         let (band_e, band_w, band_a) = (b[0] - b[1], b[2] - b[3], b[4] - b[5]);
         let mut h = Row::zeros();
         h[DV] = -band_w;
-        h[DP] = band_a;
+        if st.speed_m_s.abs() >= MOUNT_PITCH_MIN_SPEED_M_S {
+            h[DP] = band_a;
+        }
         let r = band_e + st.speed_m_s * band_w - st.mount_pitch_rad * band_a;
         // The body's own pitching in the band (suspension, load transfer) makes the measured
         // `ω_y` larger than the path's turn rate: a scale error, so part of the model error is

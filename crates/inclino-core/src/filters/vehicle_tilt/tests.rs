@@ -580,6 +580,26 @@ fn a_mount_pitched_against_the_car_is_estimated_from_the_changes_of_speed() {
 }
 
 #[test]
+fn a_parked_car_rocked_by_its_passengers_does_not_move_the_mount_pitch() {
+    // Standing, the body rocks on its suspension (people getting in): the sensor swings fore
+    // and aft and up and down together, 0.6 m/s² at 1.2 Hz for 30 s, which is no travel.
+    let mut f = VehicleTilt::default();
+    let w = 2.0 * core::f64::consts::PI * 1.2;
+    for i in 0..6000 {
+        let t = i as f64 * DT;
+        let a = if (10.0..40.0).contains(&t) {
+            0.6 * libm::sin(w * t)
+        } else {
+            0.0
+        };
+        let s = ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G + 0.8 * a));
+        f.update(&s, if i == 0 { 0.0 } else { DT });
+    }
+    let est = f.state().mount_pitch_rad.to_degrees();
+    assert!(est.abs() < 0.5, "mount pitch {est}°");
+}
+
+#[test]
 fn a_sensor_vibrating_in_yaw_on_its_mount_does_not_pull_the_speed_down() {
     // The sensor shakes about its Z by up to 0.1° at 13 Hz (a bracket's resonance, growing with
     // the speed): its yaw rate carries up to ±0.14 rad/s that the car's velocity does not
