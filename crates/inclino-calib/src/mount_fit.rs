@@ -99,14 +99,30 @@ impl RestMean {
 /// (before the calibration).
 pub type DriveRow = (f64, Vector3<f64>, Vector3<f64>);
 
-/// The sensor's yaw in the vehicle (rad) and its 1σ from the `vehicle` filter's estimate of the
-/// direction of travel over a drive, with `cal` (the levelled roll and pitch) applied. The
-/// filter's estimate is linearised about its prior (0 ± 5°): a mount turned further is found in a
-/// few passes, each starting from the last one's yaw, until it moves by less than 0.02°.
-pub fn drive_yaw(rows: &[DriveRow], cal: &Calibration) -> Result<(f64, f64), CalibError> {
+/// What a drive tells of the mount: the sensor's yaw in the vehicle and the pitch that the
+/// levelled mount still leaves against the direction of travel, with their 1σ, rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveFit {
+    /// The sensor's yaw in the vehicle, rad.
+    pub yaw_rad: f64,
+    /// Its 1σ, rad.
+    pub yaw_sigma_rad: f64,
+    /// The sensor's pitch against the direction of travel with `cal` applied, rad: 0 where the
+    /// levelling squared it (a level taken on a slope, or a load that tilts the body, shows
+    /// here).
+    pub pitch_left_rad: f64,
+    /// Its 1σ, rad.
+    pub pitch_left_sigma_rad: f64,
+}
+
+/// The mount from the `vehicle` filter's estimate of the direction of travel over a drive, with
+/// `cal` (the levelled roll and pitch) applied. The filter's estimate is linearised about its
+/// prior (0 ± 5°): a mount turned further is found in a few passes, each starting from the last
+/// one's yaw, until it moves by less than 0.02°.
+pub fn drive_mount(rows: &[DriveRow], cal: &Calibration) -> Result<DriveFit, CalibError> {
     let mut yaw = cal.mount.angles().yaw_rad;
     for _ in 0..6 {
-        let (residual, sigma) = drive_yaw_pass(
+        let pass = drive_pass(
             rows,
             &Calibration {
                 mount: cal.mount.with_yaw(yaw),
@@ -114,9 +130,12 @@ pub fn drive_yaw(rows: &[DriveRow], cal: &Calibration) -> Result<(f64, f64), Cal
             },
         )?;
         // The samples were turned by `yaw` already: the pass sees what is left.
-        yaw += residual;
-        if residual.abs() < 0.02f64.to_radians() {
-            return Ok((yaw, sigma));
+        yaw += pass.yaw_rad;
+        if pass.yaw_rad.abs() < 0.02f64.to_radians() {
+            return Ok(DriveFit {
+                yaw_rad: yaw,
+                ..pass
+            });
         }
     }
     Err(CalibError::Data(
@@ -126,8 +145,8 @@ pub fn drive_yaw(rows: &[DriveRow], cal: &Calibration) -> Result<(f64, f64), Cal
     ))
 }
 
-/// One pass of [`drive_yaw`]: the residual yaw and its 1σ, rad.
-fn drive_yaw_pass(rows: &[DriveRow], cal: &Calibration) -> Result<(f64, f64), CalibError> {
+/// One pass of [`drive_mount`]: the residual yaw and pitch and their 1σ, rad.
+fn drive_pass(rows: &[DriveRow], cal: &Calibration) -> Result<DriveFit, CalibError> {
     let mut f = VehicleTilt::new(VehicleTiltParams::default());
     let mut clock = SampleClock::default();
     let mut moving_s = 0.0;
@@ -153,7 +172,12 @@ fn drive_yaw_pass(rows: &[DriveRow], cal: &Calibration) -> Result<(f64, f64), Ca
             sigma.to_degrees()
         )));
     }
-    Ok((yaw, sigma))
+    Ok(DriveFit {
+        yaw_rad: yaw,
+        yaw_sigma_rad: sigma,
+        pitch_left_rad: st.mount_pitch_in_vehicle_rad(),
+        pitch_left_sigma_rad: st.mount_pitch_sigma_rad(),
+    })
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use inclino_calib::mount_fit::{drive_yaw, DriveRow, RestMean, StaticMean};
+use inclino_calib::mount_fit::{drive_mount, DriveFit, DriveRow, RestMean, StaticMean};
 use inclino_core::mount::Mount;
 use inclino_core::Calibration;
 use inclino_io::profile::{MountSection, ProfileFile};
@@ -76,12 +76,12 @@ fn static_mean(path: &Path, args: &LevelArgs, cal: &Calibration) -> Result<Stati
         .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
-/// The sensor's yaw in the vehicle and its 1σ, rad, from a drive (see [`drive_yaw`]).
-fn yaw_from_drive(path: &Path, cal: &Calibration) -> Result<(f64, f64)> {
+/// The mount's yaw, and the pitch the levelling leaves, from a drive (see [`drive_mount`]).
+fn mount_from_drive(path: &Path, cal: &Calibration) -> Result<DriveFit> {
     let rows: Vec<DriveRow> = LogReader::open(path)?
         .map(|r| r.map(|r| (r.t_s, r.gyro, r.accel)))
         .collect::<Result<_, _>>()?;
-    drive_yaw(&rows, cal).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+    drive_mount(&rows, cal).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
 /// Run `inclino level`.
@@ -111,7 +111,7 @@ pub fn run(args: &LevelArgs) -> Result<()> {
                 .to_string()
         })?;
     let from_drive = match &args.drive {
-        Some(p) => Some(yaw_from_drive(
+        Some(p) => Some(mount_from_drive(
             p,
             &Calibration {
                 mount: levelling.mount,
@@ -122,7 +122,7 @@ pub fn run(args: &LevelArgs) -> Result<()> {
     };
     let yaw = match (args.yaw_deg, from_drive) {
         (Some(y), _) => y.to_radians(),
-        (None, Some((y, _))) => y,
+        (None, Some(d)) => d.yaw_rad,
         (None, None) => profile_cal.mount.angles().yaw_rad,
     };
     if !yaw.is_finite() {
@@ -162,7 +162,9 @@ pub fn run(args: &LevelArgs) -> Result<()> {
                 "mount_yaw_deg": section.yaw_deg,
                 "tilt_sigma_deg": sigma.to_degrees(),
                 "ground_slope_deg": levelling.ground_slope_rad.map(f64::to_degrees),
-                "mount_yaw_sigma_deg": from_drive.map(|(_, s)| s.to_degrees()),
+                "mount_yaw_sigma_deg": from_drive.map(|d| d.yaw_sigma_rad.to_degrees()),
+                "drive_pitch_left_deg": from_drive.map(|d| d.pitch_left_rad.to_degrees()),
+                "drive_pitch_left_sigma_deg": from_drive.map(|d| d.pitch_left_sigma_rad.to_degrees()),
                 "samples": [Some(first.n), second.as_ref().map(|s| s.n)],
                 "output": args.output.as_ref().map(|p| p.display().to_string()),
             }))?
@@ -187,7 +189,7 @@ pub fn run(args: &LevelArgs) -> Result<()> {
         a.yaw_rad.to_degrees(),
         match (args.yaw_deg, from_drive) {
             (Some(_), _) => "given".to_string(),
-            (None, Some((_, s))) => format!("± {:.2}°, from the drive", s.to_degrees()),
+            (None, Some(d)) => format!("± {:.2}°, from the drive", d.yaw_sigma_rad.to_degrees()),
             (None, None) => {
                 "not observable at rest: --yaw-deg or --drive, or let the vehicle filter estimate it"
                     .to_string()
@@ -196,6 +198,16 @@ pub fn run(args: &LevelArgs) -> Result<()> {
     );
     if let Some(s) = levelling.ground_slope_rad {
         text += &format!("Ground slope under the vehicle: {:.3}°\n", s.to_degrees());
+    }
+    if let Some(d) = from_drive {
+        // The drive's direction of travel is a second measure of the pitch: what the levelling
+        // left of it (a level taken on a slope shows here; the vehicle filter estimates it
+        // while driving anyway).
+        text += &format!(
+            "Pitch against the direction of travel, levelled: {:+.2}° ± {:.2}° (from the drive)\n",
+            d.pitch_left_rad.to_degrees(),
+            d.pitch_left_sigma_rad.to_degrees()
+        );
     }
     let table = ProfileFile {
         accelerometer: None,

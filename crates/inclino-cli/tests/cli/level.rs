@@ -27,7 +27,8 @@ fn levelling_on_a_slope_finds_the_mount_and_the_drive_then_reads_the_vehicle() {
         let out = inclino()
             .arg("level")
             .arg(p(a))
-            .arg(p(b))
+            // ("": one position, level ground assumed.)
+            .args((!b.is_empty()).then(|| p(b)))
             .args(["--json"])
             .args(extra)
             .assert()
@@ -91,6 +92,17 @@ fn levelling_on_a_slope_finds_the_mount_and_the_drive_then_reads_the_vehicle() {
     assert!((get(&real, "mount_pitch_deg") + 4.0).abs() < 0.15, "{real}");
     assert!((get(&real, "mount_yaw_deg") - 20.0).abs() < 0.5, "{real}");
     assert!(get(&real, "mount_yaw_sigma_deg") < 0.5, "{real}");
+    // Levelled in two positions, the mount is square to the direction of travel in pitch too.
+    assert!(get(&real, "drive_pitch_left_deg").abs() < 0.5, "{real}");
+    assert!(get(&real, "drive_pitch_left_sigma_deg") < 1.0, "{real}");
+    // Levelled in one position on that 2° slope, the mount's pitch is 2° off: the drive says so.
+    let one = level(&["--drive", drive.to_str().unwrap()], "rest1.csv", "");
+    let off = get(&one, "mount_pitch_deg") + 4.0;
+    assert!(off.abs() > 1.5, "{one}");
+    assert!(
+        (get(&one, "drive_pitch_left_deg") + off).abs() < 0.5,
+        "levelling {off}° off: {one}"
+    );
     let given = level(&["--yaw-deg", "20"], "rest1.csv", "rest2.csv");
     assert_eq!(get(&given, "mount_yaw_deg"), 20.0);
     // The drive read with the profile: the vehicle's own attitude.

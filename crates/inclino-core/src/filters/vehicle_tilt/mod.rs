@@ -255,6 +255,17 @@ impl VehicleTiltState {
     pub fn mount_yaw_sigma_rad(&self) -> f64 {
         libm::sqrt(self.covariance[(DM, DM)].max(0.0))
     }
+
+    /// The sensor's pitch in the vehicle this estimate implies, rad (the `pitch` of a
+    /// [`Mount`](crate::mount::Mount): its X that far below the direction of travel): `ϑ`.
+    pub fn mount_pitch_in_vehicle_rad(&self) -> f64 {
+        self.mount_pitch_rad
+    }
+
+    /// 1σ of the mount pitch estimate, rad.
+    pub fn mount_pitch_sigma_rad(&self) -> f64 {
+        libm::sqrt(self.covariance[(DP, DP)].max(0.0))
+    }
 }
 
 /// What the filter derives once from its settings (radians for the degrees of the settings).
