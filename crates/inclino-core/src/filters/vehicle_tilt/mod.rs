@@ -268,6 +268,36 @@ impl VehicleTiltState {
     }
 }
 
+/// `Φ P Φᵀ` for a transition `Φ = I + A` whose `A` has few entries (the attitude rows' bias
+/// columns and the speed row): `M = P + A P`, then `M + M Aᵀ`, touching only the rows and
+/// columns `A` has, a fifth of the dense product's work.
+fn sandwich(phi: &Cov, p: &Cov) -> Cov {
+    let a = |r: usize, k: usize| phi[(r, k)] - if r == k { 1.0 } else { 0.0 };
+    let mut m = *p;
+    for r in 0..N {
+        for k in 0..N {
+            let a_rk = a(r, k);
+            if a_rk != 0.0 {
+                for j in 0..N {
+                    m[(r, j)] += a_rk * p[(k, j)];
+                }
+            }
+        }
+    }
+    let mut out = m;
+    for r in 0..N {
+        for k in 0..N {
+            let a_rk = a(r, k);
+            if a_rk != 0.0 {
+                for i in 0..N {
+                    out[(i, r)] += a_rk * m[(i, k)];
+                }
+            }
+        }
+    }
+    out
+}
+
 /// What the filter derives once from its settings (radians for the degrees of the settings).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VehicleTiltCoefficients {
@@ -437,8 +467,7 @@ impl VehicleTilt {
         // (The car's yaw, not the sensor's vibration: the low-passed rate.)
         let yaw_sq = sq(st.yaw_rate_lp[0]);
         phi[(DV, DL)] = yaw_sq * dt;
-        let cov = phi * st.covariance * phi.transpose();
-        st.covariance = cov;
+        st.covariance = sandwich(&phi, &st.covariance);
         let (arw, walk) = (co.gyro_noise_rad_s_rt_hz, co.bias_walk_rad_s_rt_s);
         let thermal = st.thermal_walk.step(dt, co.bias_thermal_walk_rad_s_rt_c);
         for i in 0..3 {

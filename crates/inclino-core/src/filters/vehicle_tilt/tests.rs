@@ -847,3 +847,25 @@ fn switched_on_at_speed_with_an_unsigned_speed_the_turns_and_speed_changes_tell_
         );
     }
 }
+
+proptest::proptest! {
+    /// The sparse `Φ P Φᵀ` is the dense one, for any covariance and any transition of the
+    /// filter's shape (and any other).
+    #[test]
+    fn the_sparse_covariance_propagation_is_the_dense_product(
+        seed in proptest::collection::vec(-1.0f64..1.0, N * N * 2),
+    ) {
+        let l = Cov::from_fn(|i, j| seed[i * N + j]);
+        let p = l * l.transpose();
+        let mut phi = Cov::identity();
+        for (i, x) in seed[N * N..].iter().enumerate() {
+            // A sparse transition: a third of the entries off the diagonal.
+            if i % 3 == 0 {
+                phi[(i / N, i % N)] += 0.01 * x;
+            }
+        }
+        let dense = phi * p * phi.transpose();
+        let sparse = sandwich(&phi, &p);
+        proptest::prop_assert!((dense - sparse).abs().max() < 1e-12 * (1.0 + dense.abs().max()));
+    }
+}
