@@ -269,33 +269,31 @@ impl VehicleTiltState {
 }
 
 /// `Φ P Φᵀ` for a transition `Φ = I + A` whose `A` has few entries (the attitude rows' bias
-/// columns and the speed row): `M = P + A P`, then `M + M Aᵀ`, touching only the rows and
-/// columns `A` has, a fifth of the dense product's work.
+/// columns and the speed row): `M = P + A P`, then `M + M Aᵀ`, each touching only the entries
+/// `A` has.
 fn sandwich(phi: &Cov, p: &Cov) -> Cov {
-    let a = |r: usize, k: usize| phi[(r, k)] - if r == k { 1.0 } else { 0.0 };
     let mut m = *p;
-    for r in 0..N {
-        for k in 0..N {
-            let a_rk = a(r, k);
-            if a_rk != 0.0 {
-                for j in 0..N {
-                    m[(r, j)] += a_rk * p[(k, j)];
-                }
-            }
-        }
-    }
+    add_a_times(&mut m, phi, p, |r, j| (r, j));
     let mut out = m;
+    // (M Aᵀ)ᵢᵣ = Σₖ Aᵣₖ Mᵢₖ: the same sum along columns.
+    add_a_times(&mut out, phi, &m, |r, i| (i, r));
+    out
+}
+
+/// `dst[at(r, j)] += Σₖ (Φ − I)ᵣₖ src[at(k, j)]` over the nonzero entries of `Φ − I`: `A src`
+/// for `at = (r, j)`, `src Aᵀ` for `at = (j, r)`.
+#[inline(always)]
+fn add_a_times(dst: &mut Cov, phi: &Cov, src: &Cov, at: impl Fn(usize, usize) -> (usize, usize)) {
     for r in 0..N {
         for k in 0..N {
-            let a_rk = a(r, k);
-            if a_rk != 0.0 {
-                for i in 0..N {
-                    out[(i, r)] += a_rk * m[(i, k)];
+            let a = phi[(r, k)] - if r == k { 1.0 } else { 0.0 };
+            if a != 0.0 {
+                for j in 0..N {
+                    dst[at(r, j)] += a * src[at(k, j)];
                 }
             }
         }
     }
-    out
 }
 
 /// What the filter derives once from its settings (radians for the degrees of the settings).
