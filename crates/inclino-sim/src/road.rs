@@ -16,8 +16,9 @@
 //! * **a mount not square to the car**: the sensor's axes are turned by a [`Mount`] (windscreen:
 //!   pitched; floor box: yawed); the truth is the sensor's own attitude (what the filter
 //!   estimates; `inclino level` turns it into the car's);
-//! * **vibration**: the road's (body roll and pitch at 11–14 Hz and a 1.6 Hz bounce, growing
-//!   with speed) and the engine's (about 30 Hz, 0.12 m/s², whenever it runs — at a standstill
+//! * **vibration**: the road's (the sensor turning on its mount about all three axes at
+//!   11–14 Hz — a bracket's resonance is no turn of the car — and a 1.6 Hz bounce, growing with
+//!   speed) and the engine's (about 30 Hz, 0.12 m/s², whenever it runs — at a standstill
 //!   too).
 //!
 //! Attitude `C = C_road · C_suspension · C_mount`, the body rate `vee(Cᵀ Ċ)` and the specific
@@ -34,6 +35,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use serde_json::json;
+
+/// The yaw part of the sensor's vibration on its mount, as a share of the roll and pitch parts.
+/// The real highway drive (`data/vehicle`, a phone on the windscreen) shows 0.13 °/s RMS of yaw
+/// rate above 5 Hz against 0.34 and 0.89 °/s in roll and pitch; a tenth of the model's roll and
+/// pitch vibration is 0.27 °/s RMS at full speed.
+pub const YAW_VIBRATION_SHARE: f64 = 0.1;
 
 use crate::shapes::{bump, Channel};
 use crate::trajectory::{Trajectory, TrueState};
@@ -60,7 +67,8 @@ pub struct RoadParams {
     pub lever_arm_m: [f64; 3],
     /// The sensor's mount in the car: roll, pitch, yaw, degrees.
     pub mount_deg: [f64; 3],
-    /// The sensor's vibration on its mount (roll and pitch at 11–14 Hz), degrees, at full speed.
+    /// The sensor's vibration on its mount (roll, pitch and yaw at 11–14 Hz), degrees, at full
+    /// speed.
     pub vibration_deg: f64,
     /// Suspension bounce, m/s², at full speed.
     pub bounce_m_s2: f64,
@@ -476,15 +484,16 @@ impl RoadDrive {
         (c * self.vibration(t), vel)
     }
 
-    /// The sensor's own vibration on its mount (roll and pitch, small and fast: it turns the
-    /// sensor, not the car, so it has no lever arm).
+    /// The sensor's own vibration on its mount (roll, pitch and yaw — the yaw a tenth, see
+    /// [`YAW_VIBRATION_SHARE`] — small and fast: it turns the
+    /// sensor, not the car, so it has no lever arm, and the car's velocity does not follow it).
     fn vibration(&self, t: f64) -> Matrix3<f64> {
         let (v, _) = self.route.speed.eval(t);
         let a = self.params.vibration_deg.to_radians() * Self::envelope(v);
         EulerZyx::new(
             a * (2.0 * PI * 11.3 * t).sin(),
             a * (2.0 * PI * 13.7 * t + 1.0).sin(),
-            0.0,
+            YAW_VIBRATION_SHARE * a * (2.0 * PI * 12.1 * t + 2.0).sin(),
         )
         .to_dcm()
     }

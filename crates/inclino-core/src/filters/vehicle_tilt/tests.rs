@@ -601,15 +601,16 @@ fn a_parked_car_rocked_by_its_passengers_does_not_move_the_mount_pitch() {
 
 #[test]
 fn a_sensor_vibrating_in_yaw_on_its_mount_does_not_pull_the_speed_down() {
-    // The sensor shakes about its Z by up to 0.1° at 13 Hz (a bracket's resonance, growing with
-    // the speed): its yaw rate carries up to ±0.14 rad/s that the car's velocity does not
-    // follow. Taken as turns (no low-pass), they pull the speed towards 0 on the straights: at
-    // 100 s it read −0.4 m/s for 10, and the car's stop was never taken for a rest.
+    // The sensor shakes about its Z by up to 0.05° at 13 Hz (a bracket's resonance, growing
+    // with the speed; ten times the yaw vibration of the real drive's phone): its yaw rate
+    // carries up to ±0.07 rad/s that the car's velocity does not follow. Taken as turns (no
+    // low-pass), they pull the speed towards 0 on the straights and through the lever arm's
+    // `L ω̇_z`: the car's stop is then never taken for a rest.
     let w = 2.0 * core::f64::consts::PI * 13.0;
     let mut f = VehicleTilt::default();
     let mut worst = 0.0f64;
     for (t, s, c, v) in drive(Vector3::zeros(), (0.0, 0.0)) {
-        let amp = 0.1f64.to_radians() * v / (v + 2.0);
+        let amp = 0.05f64.to_radians() * v / (v + 2.0);
         let shake = EulerZyx::new(0.0, 0.0, amp * libm::sin(w * t)).to_dcm();
         let gyro = s.gyro_rad_s + Vector3::z() * amp * w * libm::cos(w * t);
         f.update(
