@@ -81,17 +81,11 @@ fn on_the_simulated_drive_the_vehicle_profile_meets_the_target_and_the_speed_inp
     for k in ["pitch_max_deg", "roll_max_deg"] {
         assert!(get(&vehicle, k) <= 1.0, "{k} {}", get(&vehicle, k));
     }
-    // With the drive's speed as input, both profiles do better than without (the vehicle
-    // profile's largest roll error, at a 60° slope, stays where it was: within 5 %).
+    // With the drive's speed as input, both profiles do better than without.
     for (profile, without) in [("vehicle", &vehicle), ("general", &general)] {
         let with = row(&format!("default ({profile} profile) + speed input"));
         for k in ["inclination_rmse_deg", "pitch_max_deg", "roll_max_deg"] {
-            let slack = if profile == "vehicle" && k == "roll_max_deg" {
-                1.05
-            } else {
-                1.0
-            };
-            assert!(get(&with, k) < slack * get(without, k), "{profile} {k}");
+            assert!(get(&with, k) < get(without, k), "{profile} {k}");
         }
         for k in ["pitch_rmse_deg", "roll_rmse_deg"] {
             assert!(get(&with, k) <= 0.3, "{profile} {k} with speed");

@@ -135,8 +135,8 @@ pub struct VehicleTiltState {
     /// which the gyro sees a sample late, does not correlate with it).
     pub yaw_rate_lp: [f64; 2],
     /// The lateral channel's signals low-passed twice over [`LATERAL_LOW_PASS_S`]: `f_y − g û_y`
-    /// (m/s²), `ω_z`, `ω_x` (rad/s), `v̇` (m/s²) and `ω̇_z` (rad/s²).
-    lateral_low_pass: [FirstOrder<5>; 2],
+    /// (m/s²), `ω_z`, `ω_x` (rad/s) and `v̇` (m/s²).
+    lateral_low_pass: [FirstOrder<4>; 2],
     /// The initial alignment (mean accelerometer).
     pub alignment: Alignment,
     /// Whether the alignment is done.
@@ -194,9 +194,8 @@ const MODEL_ERROR_SCALE_SQ: f64 = 4.0;
 /// every axis, so its yaw rate carries vibration, which `v ω_z` multiplies; but the velocity
 /// stays the car's, and the lateral accelerometer does not see it. Unfiltered, the vibration's
 /// square in the measurement's sensitivity pulls the speed estimate towards 0 (a regression on
-/// a noisy regressor): on a straight, where nothing else measures the speed, it wins; the yaw
-/// acceleration of the lever arm's `L ω̇_z` does the same to `L`. The specific force, the rates,
-/// `v̇` and `ω̇_z` are filtered alike, so a turn is compared with itself.
+/// a noisy regressor): on a straight, where nothing else measures the speed, it wins. The
+/// specific force, the rates and `v̇` are filtered alike, so a turn is compared with itself.
 pub const LATERAL_LOW_PASS_S: f64 = 0.1;
 
 /// The mount's pitch is measured only while the vehicle travels at least this fast, m/s: a
@@ -577,7 +576,7 @@ impl VehicleTilt {
             b[i] += shift[j];
         }
         for lp in &mut st.lateral_low_pass {
-            lp.shift([shift[1], 0.0, 0.0, shift[0], 0.0]);
+            lp.shift([shift[1], 0.0, 0.0, shift[0]]);
         }
         st.speed_m_s += dx[DV];
         st.bias_rad_s += Vector3::new(dx[DB], dx[DB + 1], dx[DB + 2]);
@@ -715,15 +714,11 @@ impl VehicleTilt {
         let turn = v * (w.z * psi - w.y * theta);
         let a_x = f.x + turn + lever * sq(self.state.yaw_rate_lp[0]) - G * c[(2, 0)];
         // (What a gap or a saturated sample gives is no signal.)
-        let yaw_accel = self.state.yaw_accel_rad_s2();
         let [lp0, lp1] = &mut self.state.lateral_low_pass;
-        let [e_y, w_z, w_x, a_x_lp, yaw_accel] = if saturated || gap {
+        let [e_y, w_z, w_x, a_x_lp] = if saturated || gap {
             lp1.value()
         } else {
-            lp1.step(
-                lp0.step([f.y - G * c[(2, 1)], w.z, w.x, a_x, yaw_accel], dt_s),
-                dt_s,
-            )
+            lp1.step(lp0.step([f.y - G * c[(2, 1)], w.z, w.x, a_x], dt_s), dt_s)
         };
         if at_rest {
             if self.state.speed_input_m_s.is_none() {
@@ -756,6 +751,8 @@ impl VehicleTilt {
             let mut h = Row::zeros();
             h[0] = G * a;
             h[1] = G * b;
+            // (Its own differentiator low-passes it.)
+            let yaw_accel = self.state.yaw_accel_rad_s2();
             let w_z = w_z - w_x * theta;
             h[DV] = w_z;
             h[DB + 2] = -v;
