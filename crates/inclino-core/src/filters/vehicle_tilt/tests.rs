@@ -604,8 +604,7 @@ fn a_sensor_vibrating_in_yaw_on_its_mount_does_not_pull_the_speed_down() {
     // The sensor shakes about its Z by up to 0.05° at 13 Hz (a bracket's resonance, growing
     // with the speed; ten times the yaw vibration of the real drive's phone): its yaw rate
     // carries up to ±0.07 rad/s that the car's velocity does not follow. Taken as turns (no
-    // low-pass), they pull the speed towards 0 on the straights and through the lever arm's
-    // `L ω̇_z`: the car's stop is then never taken for a rest.
+    // low-pass), they pull the speed towards 0 on the straights (8.1 m/s for 10 at 99 s).
     let w = 2.0 * core::f64::consts::PI * 13.0;
     let mut f = VehicleTilt::default();
     let mut worst = 0.0f64;
