@@ -130,10 +130,8 @@ pub struct VehicleTiltState {
     /// The sensor's distance ahead of the rear axle, m.
     pub lever_arm_m: f64,
     /// The yaw rate low-passed over [`YAW_RATE_TAU_S`], rad/s (the car's turn, not the sensor's
-    /// vibration), and the last raw one: their difference over the time constant is the yaw
-    /// acceleration `ω̇_z`, low-passed, 90° late at high frequencies (so the sensor's vibration,
-    /// which the gyro sees a sample late, does not correlate with it).
-    pub yaw_rate_lp: [f64; 2],
+    /// vibration), for the lever arm's `−L ω_z²` along X.
+    pub yaw_rate_lp: f64,
     /// The lateral channel's signals low-passed twice over [`LATERAL_LOW_PASS_S`]: `f_y − g û_y`
     /// (m/s²), `ω_z`, `ω_x` (rad/s) and `v̇` (m/s²).
     lateral_low_pass: [FirstOrder<4>; 2],
@@ -194,8 +192,9 @@ const MODEL_ERROR_SCALE_SQ: f64 = 4.0;
 /// every axis, so its yaw rate carries vibration, which `v ω_z` multiplies; but the velocity
 /// stays the car's, and the lateral accelerometer does not see it. Unfiltered, the vibration's
 /// square in the measurement's sensitivity pulls the speed estimate towards 0 (a regression on
-/// a noisy regressor): on a straight, where nothing else measures the speed, it wins. The
-/// specific force, the rates and `v̇` are filtered alike, so a turn is compared with itself.
+/// a noisy regressor): on a straight, where nothing else measures the speed, it wins; the lever
+/// arm's `L ω̇_z` does the same to `L`. The specific force, the rates and `v̇` are filtered
+/// alike, and `ω̇_z` is the filtered rate's derivative, so a turn is compared with itself.
 pub const LATERAL_LOW_PASS_S: f64 = 0.1;
 
 /// The mount's pitch is measured only while the vehicle travels at least this fast, m/s: a
@@ -203,7 +202,7 @@ pub const LATERAL_LOW_PASS_S: f64 = 0.1;
 /// that are no travel.
 pub const MOUNT_PITCH_MIN_SPEED_M_S: f64 = 2.0;
 
-/// Time constant of the yaw acceleration's differentiator, s.
+/// Time constant of the yaw rate's low-pass for `L ω_z²`, s.
 pub const YAW_RATE_TAU_S: f64 = 0.2;
 
 /// The lateral channel's information per time: the lateral model error (side slip, body roll,
@@ -235,13 +234,6 @@ pub const SPEED_SIGN_TEST_S: f64 = 600.0;
 /// then takes its sign as a guess, which the sign test checks.
 fn sign_unknown(sigma_v_m_s: f64, estimate_m_s: f64) -> bool {
     sigma_v_m_s > SPEED_KNOWN_SIGMA_M_S && estimate_m_s.abs() < sigma_v_m_s
-}
-
-impl VehicleTiltState {
-    /// The yaw acceleration, rad/s².
-    fn yaw_accel_rad_s2(&self) -> f64 {
-        (self.yaw_rate_lp[1] - self.yaw_rate_lp[0]) / YAW_RATE_TAU_S
-    }
 }
 
 impl VehicleTiltState {
@@ -357,7 +349,7 @@ impl VehicleTilt {
                 vertical_clock_s: 0.0,
                 model_error: (0.0, 0.0),
                 lever_arm_m: params.lever_arm_m,
-                yaw_rate_lp: [0.0; 2],
+                yaw_rate_lp: 0.0,
                 lateral_low_pass: [FirstOrder::new(LATERAL_LOW_PASS_S); 2],
                 alignment: Alignment::new(params.alignment_s),
                 aligned: false,
@@ -463,7 +455,7 @@ impl VehicleTilt {
         phi[(DV, DM)] = st.speed_m_s * w.z * dt;
         phi[(DV, DP)] = -st.speed_m_s * w.y * dt;
         // (The car's yaw, not the sensor's vibration: the low-passed rate.)
-        let yaw_sq = sq(st.yaw_rate_lp[0]);
+        let yaw_sq = sq(st.yaw_rate_lp);
         phi[(DV, DL)] = yaw_sq * dt;
         st.covariance = sandwich(&phi, &st.covariance);
         let (arw, walk) = (co.gyro_noise_rad_s_rt_hz, co.bias_walk_rad_s_rt_s);
@@ -491,9 +483,7 @@ impl VehicleTilt {
         }
         st.q *= quaternion_from_rotation_vector(&(w * dt));
         let k = (dt / YAW_RATE_TAU_S).min(1.0);
-        let lp = &mut st.yaw_rate_lp;
-        lp[0] += (w.z - lp[0]) * k;
-        lp[1] = w.z;
+        st.yaw_rate_lp += (w.z - st.yaw_rate_lp) * k;
     }
 
     /// The vertical channel: `f_z − g u_z = −v ω_y + ϑ v̇` over the road's crests and dips and
@@ -712,13 +702,21 @@ impl VehicleTilt {
         let (psi, theta) = (self.state.mount_yaw_rad, self.state.mount_pitch_rad);
         let lever = self.state.lever_arm_m;
         let turn = v * (w.z * psi - w.y * theta);
-        let a_x = f.x + turn + lever * sq(self.state.yaw_rate_lp[0]) - G * c[(2, 0)];
+        let a_x = f.x + turn + lever * sq(self.state.yaw_rate_lp) - G * c[(2, 0)];
         // (What a gap or a saturated sample gives is no signal.)
         let [lp0, lp1] = &mut self.state.lateral_low_pass;
+        let w_z_before = lp1.value()[1];
         let [e_y, w_z, w_x, a_x_lp] = if saturated || gap {
             lp1.value()
         } else {
             lp1.step(lp0.step([f.y - G * c[(2, 1)], w.z, w.x, a_x], dt_s), dt_s)
+        };
+        // The yaw acceleration of the lever arm's `L ω̇_z`, from the same low-passed yaw rate (a
+        // raw one carries the mount's vibration, which would pull `L` as it pulls the speed).
+        let yaw_accel = if dt_s > 0.0 {
+            (w_z - w_z_before) / dt_s
+        } else {
+            0.0
         };
         if at_rest {
             if self.state.speed_input_m_s.is_none() {
@@ -751,8 +749,6 @@ impl VehicleTilt {
             let mut h = Row::zeros();
             h[0] = G * a;
             h[1] = G * b;
-            // (Its own differentiator low-passes it.)
-            let yaw_accel = self.state.yaw_accel_rad_s2();
             let w_z = w_z - w_x * theta;
             h[DV] = w_z;
             h[DB + 2] = -v;
