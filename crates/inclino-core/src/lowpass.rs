@@ -168,6 +168,11 @@ impl<const N: usize> FirstOrder<N> {
         self.y
     }
 
+    /// Whether the filter has been started.
+    pub fn is_initialised(&self) -> bool {
+        self.initialised
+    }
+
     /// Move the output by `offset`, as if every past input had been that much larger (a
     /// correction of what the input is measured against, which is no change of the signal).
     pub fn shift(&mut self, offset: [f64; N]) {

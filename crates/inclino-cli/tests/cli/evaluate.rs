@@ -50,7 +50,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     // `compare` feeds the log's CAN speed to the filters that take one (default, vehicle).
     let pins = [
-        ("vehicle", 0.6712),
+        ("vehicle", 0.6667),
         ("default", 0.9211),
         ("default:offline", 0.6131),
         ("madgwick", 2.6875),
@@ -80,7 +80,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
     assert!(
-        (got - 0.8381).abs() <= 0.01 * 0.8381,
+        (got - 0.8377).abs() <= 0.01 * 0.8377,
         "vehicle without speed: {got}"
     );
 }
@@ -186,7 +186,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.8012, 32.3832, 0.9158]),
+        ("vehicle", [0.8013, 32.3608, 0.9158]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

@@ -705,7 +705,8 @@ impl VehicleTilt {
         let a_x = f.x + turn + lever * sq(self.state.yaw_rate_lp) - G * c[(2, 0)];
         // (What a gap or a saturated sample gives is no signal.)
         let [lp0, lp1] = &mut self.state.lateral_low_pass;
-        let w_z_before = lp1.value()[1];
+        // (Before its first sample the low-pass has no rate to differentiate against.)
+        let w_z_before = lp1.is_initialised().then(|| lp1.value()[1]);
         let [e_y, w_z, w_x, a_x_lp] = if saturated || gap {
             lp1.value()
         } else {
@@ -713,10 +714,9 @@ impl VehicleTilt {
         };
         // The yaw acceleration of the lever arm's `L ω̇_z`, from the same low-passed yaw rate (a
         // raw one carries the mount's vibration, which would pull `L` as it pulls the speed).
-        let yaw_accel = if dt_s > 0.0 {
-            (w_z - w_z_before) / dt_s
-        } else {
-            0.0
+        let yaw_accel = match w_z_before {
+            Some(before) if dt_s > 0.0 => (w_z - before) / dt_s,
+            _ => 0.0,
         };
         if at_rest {
             if self.state.speed_input_m_s.is_none() {
