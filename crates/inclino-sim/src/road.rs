@@ -6,8 +6,11 @@
 //! The path is that of the rear axle's centre, the point of a car that does not slip sideways at
 //! low lateral acceleration: heading `ψ`, road grade and bank (the road frame `R`), and a signed
 //! speed `v` (negative when reversing). On top of it:
-//! * **side slip** in turns: the rear axle's velocity is turned by `β = k_β a_y` from the body
-//!   X (the tyres' slip angle under lateral load);
+//! * **side slip** in turns: the rear axle's velocity is turned by `β = −k_β a_y` from the body
+//!   X (the tyres' slip angle under lateral load: the rear tyres push the car into the turn by
+//!   sliding outwards, so the body points further into the turn than its path; to the lateral
+//!   accelerometer `v β̇` makes `f_y` lag `v ω_z` by `v k_β`, as on the real drive in
+//!   `data/vehicle`);
 //! * **body motion on the suspension**: dive and squat `−k_θ a_x` in pitch, body roll `k_φ a_y`
 //!   towards the outside of a turn, both turning the body but not the path;
 //! * **the lever arm** of the sensor from the rear axle (a box on the floor sits ahead of it):
@@ -514,7 +517,8 @@ impl RoadDrive {
             0.0,
         )
         .to_dcm();
-        let beta = p.slip_rad_per_m_s2 * a_y;
+        // Outwards: a left turn (a_y > 0) turns the velocity to the right of the body X.
+        let beta = -p.slip_rad_per_m_s2 * a_y;
         let vel = c_road * Vector3::new(v * beta.cos(), v * beta.sin(), 0.0);
         (c_road * c_susp, vel)
     }
@@ -622,6 +626,31 @@ mod tests {
         assert!(stopped > 20.0, "stopped {stopped} s");
         // Curvature 1/R near full lock (5.5 m).
         assert!(sharp > 0.12, "sharpest curvature {sharp} 1/m");
+    }
+
+    #[test]
+    fn in_a_turn_the_rear_axle_slides_outwards() {
+        // The rear tyres push the car into the turn by slipping outwards: in a left turn
+        // (a_y > 0) the rear axle's velocity points to the right of the body X, by k a_y.
+        let d = RoadDrive::new(RoadParams::variant("town").unwrap(), 3);
+        let k = d.params.slip_rad_per_m_s2;
+        let mut turns = 0;
+        let mut t = 0.0;
+        while t < d.duration_s() {
+            let (a_y, _) = RoadDrive::pulses(&d.route.sway, t);
+            let (v, _) = d.route.speed.eval(t);
+            if a_y.abs() > 1.0 && v > 2.0 {
+                // (The body's roll on its suspension turns its X a little against the road's.)
+                let (c, vel) = d.rigid_body(t);
+                let v_body = c.transpose() * vel;
+                let beta = v_body.y.atan2(v_body.x);
+                assert!((beta + k * a_y).abs() < 0.05 * k * a_y.abs(), "β {beta} at a_y {a_y}");
+                assert!(beta * a_y < 0.0);
+                turns += 1;
+            }
+            t += 0.1;
+        }
+        assert!(turns > 50, "{turns} samples in turns");
     }
 
     #[test]
