@@ -8,6 +8,9 @@
 //! * optional `speed_m_s`: the vehicle's speed along body X;
 //! * optional `temp_c`: the sensor's die temperature, °C.
 //!
+//! In the optional columns an empty field is NaN ("not known on this row"): a log merged from
+//! sources of several rates leaves the slower one's cells empty between its values.
+//!
 //! Gzip is recognised by its magic bytes, whatever the file name.
 use std::fs::File;
 use std::io::{BufRead, BufReader};

@@ -254,7 +254,10 @@ impl LogReader {
         &self.path
     }
 
-    fn field(&self, idx: usize, line: u64) -> Result<f64, LogError> {
+    /// Field `idx` of the current line as a number; an empty field of an `optional` column
+    /// (truth, speed, temperature: a source slower than the IMU, merged row by row) is NaN,
+    /// "not known on this row".
+    fn field(&self, idx: usize, line: u64, optional: bool) -> Result<f64, LogError> {
         let bytes = self
             .fields
             .get(idx)
@@ -270,6 +273,9 @@ impl LogReader {
             }
             _ => unquote(bytes),
         };
+        if optional && bytes.is_empty() {
+            return Ok(f64::NAN);
+        }
         match fast_float2::parse::<f64, _>(bytes) {
             Ok(v) => Ok(v),
             Err(_) => Err(LogError::NotANumber {
@@ -299,7 +305,7 @@ impl LogReader {
         }
         let mut values = [0.0; SLOTS];
         for (column, slot) in self.columns.wanted() {
-            values[slot] = self.field(column, line)?;
+            values[slot] = self.field(column, line, slot >= SLOT_TRUTH)?;
         }
         self.assemble(&values, line)
     }

@@ -174,3 +174,36 @@ fn the_temperature_column_is_read_where_there_is_one() {
     assert!(!r.has_temperature());
     assert_eq!(r.map(Result::unwrap).next().unwrap().temp_c, None);
 }
+
+#[test]
+fn an_empty_field_of_an_optional_column_is_not_known_on_that_row() {
+    // A speed at 10 Hz merged into a 100 Hz log: the rows between its values are empty there.
+    let text = format!(
+        "{CANONICAL_HEADER},speed_m_s,temp_c\n\
+         0,0,0,0,0,0,9.81,1,0,0,0,12.5,24\n\
+         0.01,0,0,0,0,0,9.81,1,0,0,0,,\n\
+         0.02,0,0,0,0,0,9.81,,,,,\"\", \n\
+         0.03,0,0,0,0,0,9.81,1,0,0,0,12.6,24\n"
+    );
+    let rows: Vec<_> = reader(&text).unwrap().collect::<Result<_, _>>().unwrap();
+    assert_eq!(rows.len(), 4);
+    assert_eq!(rows[0].speed_m_s, Some(12.5));
+    assert!(rows[1].speed_m_s.unwrap().is_nan() && rows[1].temp_c.unwrap().is_nan());
+    assert!(rows[1].truth.is_some());
+    assert!(rows[2].truth.is_none() && rows[2].speed_m_s.unwrap().is_nan());
+    assert_eq!(rows[3].speed_m_s, Some(12.6));
+    // A truth only partly empty is an error, and so is an empty sensor field: those the log
+    // must have on every row.
+    let partial = format!("{CANONICAL_HEADER}\n0,0,0,0,0,0,9.81,1,,0,0\n");
+    let e = reader(&partial).unwrap().next().unwrap().err().unwrap();
+    assert!(matches!(e, LogError::PartialTruth { line: 2, .. }), "{e}");
+    let sensor = format!("{CANONICAL_HEADER}\n0,0,,0,0,0,9.81,1,0,0,0\n");
+    let e = reader(&sensor)
+        .unwrap()
+        .next()
+        .unwrap()
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("mem.csv:2") && e.contains("`gy_rad_s`"), "{e}");
+}
