@@ -644,7 +644,10 @@ mod tests {
                 let (c, vel) = d.rigid_body(t);
                 let v_body = c.transpose() * vel;
                 let beta = v_body.y.atan2(v_body.x);
-                assert!((beta + k * a_y).abs() < 0.05 * k * a_y.abs(), "β {beta} at a_y {a_y}");
+                assert!(
+                    (beta + k * a_y).abs() < 0.05 * k * a_y.abs(),
+                    "β {beta} at a_y {a_y}"
+                );
                 assert!(beta * a_y < 0.0);
                 turns += 1;
             }
