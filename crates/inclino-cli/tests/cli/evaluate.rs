@@ -85,6 +85,48 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
 }
 
+/// A speed slower than the IMU, merged into its log with empty cells between its values (a
+/// 10 Hz CAN or GNSS speed in a 104 Hz log): the real drive with its speed kept on every tenth
+/// row only is read, and scores as with the speed on every row.
+#[test]
+fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() {
+    use std::io::BufRead;
+    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
+    let file = std::io::BufReader::new(std::fs::File::open(&drive).unwrap());
+    let text = inclino_io::log_csv::decompress_if_gz(file, Default::default()).unwrap();
+    let mut lines = text.lines().map(Result::unwrap);
+    let header = lines.next().unwrap();
+    let speed = header.split(',').position(|h| h == "speed_m_s").unwrap();
+    let mut out = header + "\n";
+    for (i, line) in lines.enumerate() {
+        let fields: Vec<&str> = line
+            .split(',')
+            .enumerate()
+            .map(|(j, f)| if j == speed && i % 10 != 0 { "" } else { f })
+            .collect();
+        out += &fields.join(",");
+        out.push('\n');
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sparse = dir.path().join("sparse.csv");
+    std::fs::write(&sparse, out).unwrap();
+    let v = json_of(
+        &inclino()
+            .arg("evaluate")
+            .arg(&sparse)
+            .args(["--motion-profile", "vehicle", "--json"])
+            .assert()
+            .success(),
+    );
+    let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
+    // (Measured 0.662°; every row 0.667°, without a speed 0.838°.)
+    assert!(
+        (got - 0.6667).abs() < 0.02,
+        "speed on every tenth row: {got}"
+    );
+}
+
 /// The vehicle profile's 1σ is honest on the real drive: roll and pitch errors within the reported
 /// 2σ for at least 90 % of the scored samples (from 10 s), with and without the CAN speed; and
 /// without a speed, on a highway with hardly a turn, it says it is still initialising; with the
