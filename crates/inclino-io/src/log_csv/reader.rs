@@ -313,9 +313,10 @@ impl LogReader {
     /// The fast path: the next line, when it lies whole in the input buffer and every wanted
     /// field is a bare number, parsed in one pass where it lies (no copy, no split): a plain
     /// decimal exactly by [`parse_plain`](crate::plain_decimal::parse_plain), any other field by
-    /// the general number parser. `None` (nothing consumed) leaves the line to the general
-    /// path, which accepts what this does not (quotes, spaces, blank lines, a line across
-    /// buffers) and words the errors; both give bit-identical values.
+    /// the general number parser, an empty field of an optional column as NaN. `None` (nothing
+    /// consumed) leaves the line to the general path, which accepts what this does not (quotes,
+    /// spaces, blank lines, a line across buffers) and words the errors; both give bit-identical
+    /// values.
     fn fast_record(&mut self) -> Option<Result<LogRecord, LogError>> {
         let buf = self.input.fill_buf().ok()?;
         let end = memchr::memchr(b'\n', buf)?;
@@ -334,6 +335,12 @@ impl LogReader {
                         Some((v, used)) if matches!(rest.get(used), None | Some(b',')) => (v, used),
                         // More digits than an exact double holds, or an exponent: the general
                         // parser on this field alone (what the general path would call).
+                        // An empty field of an optional column: not known on this row.
+                        _ if usize::from(slot) >= SLOT_TRUTH
+                            && matches!(rest.first(), None | Some(b',')) =>
+                        {
+                            (f64::NAN, 0)
+                        }
                         _ => {
                             let used = memchr::memchr(b',', rest).unwrap_or(rest.len());
                             (fast_float2::parse::<f64, _>(&rest[..used]).ok()?, used)

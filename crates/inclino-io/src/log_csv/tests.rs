@@ -102,7 +102,8 @@ fn raw_columns_are_recognised() {
 
 proptest::proptest! {
     /// The one-pass fast path (plain decimals) and the general path (here forced by a space
-    /// before every field) read the same rows to the same bits, truth and speed included.
+    /// before every field) read the same rows to the same bits, truth and speed included (an
+    /// empty speed too).
     #[test]
     fn fast_and_general_paths_agree(
         rows in proptest::collection::vec(
@@ -126,7 +127,8 @@ proptest::proptest! {
                 .into_iter()
                 .chain(s.iter().enumerate().map(|(i, x)| sensor(i, *x)))
                 .chain(["0.6".into(), "0".into(), "-0.8".into(), "0".into()])
-                .chain([format!("{}.{:02}", v / 100, v % 100)])
+                // (Now and then no speed on the row: an empty field.)
+                .chain([if v % 7 == 0 { String::new() } else { format!("{}.{:02}", v / 100, v % 100) }])
                 .collect();
             plain += &(fields.join(",") + "\n");
             spaced += &(fields.join(", ") + "\r\n");
