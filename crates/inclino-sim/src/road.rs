@@ -39,14 +39,14 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use serde_json::json;
 
+use crate::shapes::{bump, Channel};
+use crate::trajectory::{Trajectory, TrueState};
+
 /// The yaw part of the sensor's vibration on its mount, as a share of the roll and pitch parts.
 /// The real highway drive (`data/vehicle`, a phone on the windscreen) shows 0.13 °/s RMS of yaw
 /// rate above 5 Hz against 0.34 and 0.89 °/s in roll and pitch; a tenth of the model's roll and
 /// pitch vibration is 0.27 °/s RMS at full speed.
 pub const YAW_VIBRATION_SHARE: f64 = 0.1;
-
-use crate::shapes::{bump, Channel};
-use crate::trajectory::{Trajectory, TrueState};
 
 /// Names of the road drives.
 pub const ROAD_VARIANTS: [&str; 3] = ["town", "hills", "highway"];
@@ -488,8 +488,8 @@ impl RoadDrive {
     }
 
     /// The sensor's own vibration on its mount (roll, pitch and yaw — the yaw a tenth, see
-    /// [`YAW_VIBRATION_SHARE`] — small and fast: it turns the
-    /// sensor, not the car, so it has no lever arm, and the car's velocity does not follow it).
+    /// [`YAW_VIBRATION_SHARE`] — small and fast: it turns the sensor, not the car, so it has no
+    /// lever arm, and the car's velocity does not follow it).
     fn vibration(&self, t: f64) -> Matrix3<f64> {
         let (v, _) = self.route.speed.eval(t);
         let a = self.params.vibration_deg.to_radians() * Self::envelope(v);

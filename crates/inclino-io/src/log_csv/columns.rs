@@ -23,6 +23,12 @@ pub(super) const SLOT_TEMP: usize = 12;
 
 pub(super) const SLOTS: usize = 13;
 
+/// Whether a slot's column is optional (truth, speed, temperature): an empty field there is NaN,
+/// "not known on this row".
+pub(super) fn is_optional(slot: usize) -> bool {
+    slot >= SLOT_TRUTH
+}
+
 /// A column no record value needs.
 pub(super) const SKIP: u8 = u8::MAX;
 

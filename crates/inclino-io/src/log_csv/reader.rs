@@ -305,7 +305,7 @@ impl LogReader {
         }
         let mut values = [0.0; SLOTS];
         for (column, slot) in self.columns.wanted() {
-            values[slot] = self.field(column, line, slot >= SLOT_TRUTH)?;
+            values[slot] = self.field(column, line, is_optional(slot))?;
         }
         self.assemble(&values, line)
     }
@@ -336,7 +336,7 @@ impl LogReader {
                         // More digits than an exact double holds, or an exponent: the general
                         // parser on this field alone (what the general path would call).
                         // An empty field of an optional column: not known on this row.
-                        _ if usize::from(slot) >= SLOT_TRUTH
+                        _ if is_optional(usize::from(slot))
                             && matches!(rest.first(), None | Some(b',')) =>
                         {
                             (f64::NAN, 0)

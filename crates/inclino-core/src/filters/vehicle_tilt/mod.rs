@@ -237,6 +237,15 @@ fn sign_unknown(sigma_v_m_s: f64, estimate_m_s: f64) -> bool {
 }
 
 impl VehicleTiltState {
+    /// The rate of the speed the state implies, m/s²:
+    /// `v̇ = f_x + v (ω_z ψ − ω_y ϑ) + L ω_z² − g u_x` (the velocity `v [1, ψ, ϑ]` turning with
+    /// the body; the sensor `L` ahead of the axle, with the low-passed yaw rate: the car's turn,
+    /// not the sensor's vibration; `u` the third row of `c`).
+    fn speed_rate_m_s2(&self, f: &Vector3<f64>, w: &Vector3<f64>, c: &Matrix3<f64>) -> f64 {
+        let turn = self.speed_m_s * (w.z * self.mount_yaw_rad - w.y * self.mount_pitch_rad);
+        f.x + turn + self.lever_arm_m * sq(self.yaw_rate_lp) - G * c[(2, 0)]
+    }
+
     /// The sensor's yaw in the vehicle this estimate implies, rad (the `yaw` of a
     /// [`Mount`](crate::mount::Mount)): `−ψ`.
     pub fn mount_yaw_in_vehicle_rad(&self) -> f64 {
@@ -448,8 +457,7 @@ impl VehicleTilt {
         }
         phi[(DV, 0)] = -G * c[(1, 0)] * dt;
         phi[(DV, 1)] = G * c[(0, 0)] * dt;
-        // v̇ = f_x + v (ω_z ψ − ω_y ϑ) + L ω_z² − g u_x (the velocity v [1, ψ, ϑ] turning with
-        // the body; the sensor L ahead of the axle).
+        // The Jacobian of `speed_rate_m_s2`.
         let (psi, theta) = (st.mount_yaw_rad, st.mount_pitch_rad);
         phi[(DV, DV)] += (w.z * psi - w.y * theta) * dt;
         phi[(DV, DM)] = st.speed_m_s * w.z * dt;
@@ -471,9 +479,7 @@ impl VehicleTilt {
             st.covariance[(DB + i, DB + i)] += walk * walk * dt + thermal;
         }
         if use_f {
-            // u is the third row of C.
-            let turn = st.speed_m_s * (w.z * psi - w.y * theta);
-            st.speed_m_s += (f.x + turn + st.lever_arm_m * yaw_sq - G * c[(2, 0)]) * dt;
+            st.speed_m_s += st.speed_rate_m_s2(f, w, c) * dt;
             let n = p.longitudinal_noise_m_s2_rt_hz;
             st.covariance[(DV, DV)] += n * n * dt;
         } else {
@@ -697,12 +703,10 @@ impl VehicleTilt {
         let du = |j: usize| (c[(1, j)], -c[(0, j)]);
         let mut dx = Row::zeros();
         let v = self.state.speed_m_s;
-        // f_y = v̇ ψ + v (ω_z − ω_x ϑ) + L ω̇_z + g u_y, with
-        // v̇ = f_x + v (ω_z ψ − ω_y ϑ) + L ω_z² − g u_x.
+        // f_y = v̇ ψ + v (ω_z − ω_x ϑ) + L ω̇_z + g u_y.
         let (psi, theta) = (self.state.mount_yaw_rad, self.state.mount_pitch_rad);
         let lever = self.state.lever_arm_m;
-        let turn = v * (w.z * psi - w.y * theta);
-        let a_x = f.x + turn + lever * sq(self.state.yaw_rate_lp) - G * c[(2, 0)];
+        let a_x = self.state.speed_rate_m_s2(&f, &w, &c);
         // (What a gap or a saturated sample gives is no signal.)
         let [lp0, lp1] = &mut self.state.lateral_low_pass;
         // (Before its first sample the low-pass has no rate to differentiate against.)
