@@ -149,9 +149,10 @@ pub struct VehicleTiltState {
     /// Whether the sensor has been steady from its first sample on (switched on in a parked
     /// vehicle: see [`BIAS_AT_SWITCH_ON_DEG_S`]).
     steady_since_start: bool,
-    /// The accelerometer and gyro low-passed over [`REST_EXIT_TAU_S`], for the rest's exit
-    /// test (an idling engine's 30 Hz shaking averages out; a pull-away does not).
-    exit_lp: (Vector3<f64>, Vector3<f64>),
+    /// The accelerometer and gyro low-passed over [`REST_LOW_PASS_S`]: what the rest detector
+    /// and the rest's exit test see (an idling engine's 30 Hz shaking averages out; a pull-away
+    /// does not).
+    rest_input_lp: (Vector3<f64>, Vector3<f64>),
     /// The speed input for the next sample, m/s.
     pub speed_input_m_s: Option<f64>,
     /// Time since the last speed input, s (infinite: none yet).
@@ -370,7 +371,7 @@ impl VehicleTilt {
                 rest_reference: None,
                 steady_scatter: (0.0, 0.0, 0),
                 steady_since_start: true,
-                exit_lp: (Vector3::zeros(), Vector3::zeros()),
+                rest_input_lp: (Vector3::zeros(), Vector3::zeros()),
                 rest_windows: RestWindows::default(),
                 speed_known: false,
                 speed_sign_guess: 1.0,

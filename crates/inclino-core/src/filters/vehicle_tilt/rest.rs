@@ -86,22 +86,21 @@ pub(super) struct RestReference {
 }
 
 impl VehicleTilt {
-    /// The rest detector, and the early end of a rest when the specific force leaves its mean
-    /// over the rest (`rest_exit_m_s2`).
+    /// The rest detector on the sensor low-passed over [`REST_LOW_PASS_S`] (an idling engine's
+    /// shaking is no motion), and the early end of a rest when the specific force leaves its
+    /// mean over the rest (`rest_exit_m_s2`).
     pub(super) fn update_rest(&mut self, sample: &ImuSample, dt_s: f64) -> bool {
-        let at_rest = self
-            .state
-            .rest
-            .update(&sample.gyro_rad_s, &sample.accel_m_s2, dt_s);
         // (The first sample starts the low-pass.)
         let k = if dt_s == 0.0 {
             1.0
         } else {
-            (dt_s / REST_EXIT_TAU_S).min(1.0)
+            (dt_s / REST_LOW_PASS_S).min(1.0)
         };
-        self.state.exit_lp.0 += (sample.accel_m_s2 - self.state.exit_lp.0) * k;
-        self.state.exit_lp.1 += (sample.gyro_rad_s - self.state.exit_lp.1) * k;
-        let (f, gyro) = self.state.exit_lp;
+        let lp = &mut self.state.rest_input_lp;
+        lp.0 += (sample.accel_m_s2 - lp.0) * k;
+        lp.1 += (sample.gyro_rad_s - lp.1) * k;
+        let (f, gyro) = *lp;
+        let at_rest = self.state.rest.update(&gyro, &f, dt_s);
         // The scatter of the accelerometer about its mean while steady (an idling engine's
         // shaking), so that the exit test looks for a departure well beyond it.
         let scatter = &mut self.state.steady_scatter;

@@ -444,15 +444,16 @@ fn pulling_away_smoothly_ends_the_rest_at_once_and_is_not_read_as_tilt() {
 }
 
 #[test]
-fn an_idling_engine_shaking_the_sensor_does_not_end_the_rest() {
-    // Standing still, the accelerometer shaken by up to 0.35 m/s² (three tones, 23–37 Hz):
-    // more than the exit threshold, less than the detector's; the rest must hold.
+fn an_idling_engine_shaking_the_sensor_does_not_hide_or_end_the_rest() {
+    // Standing still, the accelerometer shaken by 0.8 m/s² per axis (three tones, 23–37 Hz,
+    // together up to 1.4 m/s²): five times the detector's threshold and seven times the exit
+    // test's, but no motion of the vehicle. The rest is found and holds.
     let mut f = VehicleTilt::default();
     let (mut at_rest, mut counted) = (0, 0);
     for i in 0..2000 {
         let t = i as f64 * DT;
         let tone =
-            |hz: f64, phase: f64| 0.2 * libm::sin(2.0 * core::f64::consts::PI * hz * t + phase);
+            |hz: f64, phase: f64| 0.8 * libm::sin(2.0 * core::f64::consts::PI * hz * t + phase);
         let shake = Vector3::new(tone(23.0, 0.0), tone(31.0, 1.0), tone(37.0, 2.0));
         let s = ImuSample::new(Vector3::zeros(), Vector3::new(0.0, 0.0, G) + shake);
         f.update(&s, if i == 0 { 0.0 } else { DT });
@@ -462,7 +463,9 @@ fn an_idling_engine_shaking_the_sensor_does_not_end_the_rest() {
         }
     }
     assert_eq!(at_rest, counted, "at rest {at_rest} of {counted} samples");
-    assert!(f.state().speed_m_s.abs() < 1e-3);
+    // (The shaking itself moves the integrated speed by its amplitude over 2π·23 Hz: 6 mm/s.)
+    let v = f.state().speed_m_s;
+    assert!(v.abs() < 0.01, "speed {v} m/s");
 }
 
 #[test]
