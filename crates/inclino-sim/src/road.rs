@@ -48,6 +48,10 @@ use crate::trajectory::{Trajectory, TrueState};
 /// pitch vibration is 0.27 °/s RMS at full speed.
 pub const YAW_VIBRATION_SHARE: f64 = 0.1;
 
+/// The engine's rotational shaking in roll, pitch and yaw, as shares of its pitch part: the
+/// real highway drive's phone shows 0.22, 0.89 and 0.09 °/s RMS of rate above 30 Hz.
+pub const ENGINE_ROTATION_SHARES: [f64; 3] = [0.25, 1.0, 0.1];
+
 /// Names of the road drives.
 pub const ROAD_VARIANTS: [&str; 3] = ["town", "hills", "highway"];
 
@@ -77,6 +81,10 @@ pub struct RoadParams {
     pub bounce_m_s2: f64,
     /// Engine vibration while it runs, m/s² per axis.
     pub engine_m_s2: f64,
+    /// The engine's rotational shaking of the sensor while it runs, at the same tones, °/s
+    /// about the car's Y (a transverse engine's torque rocks it in pitch), a quarter of it in
+    /// roll and a tenth in yaw (see [`ENGINE_ROTATION_SHARES`]).
+    pub engine_deg_s: f64,
     /// The road's translational shaking, m/s² per axis, at full speed.
     pub road_shake_m_s2: f64,
 }
@@ -92,7 +100,7 @@ type RoadParam = (
 );
 
 /// The road model's parameters that [`RoadParams::set`] changes.
-pub const ROAD_PARAMS: [RoadParam; 8] = [
+pub const ROAD_PARAMS: [RoadParam; 9] = [
     (
         "slip_deg_per_m_s2",
         "side slip per lateral acceleration, °/(m/s²)",
@@ -143,6 +151,13 @@ pub const ROAD_PARAMS: [RoadParam; 8] = [
         |p, v| p.engine_m_s2 = v,
     ),
     (
+        "engine_deg_s",
+        "the engine's rotational shaking while it runs, °/s in pitch",
+        0.0,
+        20.0,
+        |p, v| p.engine_deg_s = v,
+    ),
+    (
         "road_shake_m_s2",
         "the road's shaking at full speed, m/s² per axis",
         0.0,
@@ -185,6 +200,7 @@ impl RoadParams {
             vibration_deg: 0.05,
             bounce_m_s2: 0.5,
             engine_m_s2: 0.12,
+            engine_deg_s: 1.0,
             road_shake_m_s2: 0.4,
         };
         Some(match name {
@@ -412,7 +428,6 @@ impl RoadDrive {
         if p.route.speed.last() != 0.0 {
             p.stop(2.0);
         }
-        p.road(0.0, 0.0, 5.0);
     }
 
     /// Highway: starts at speed, curves, lane changes, speed changes, crests and dips; no rest.
@@ -493,12 +508,23 @@ impl RoadDrive {
     fn vibration(&self, t: f64) -> Matrix3<f64> {
         let (v, _) = self.route.speed.eval(t);
         let a = self.params.vibration_deg.to_radians() * Self::envelope(v);
+        let e = self.engine_rotation_rad(t);
         EulerZyx::new(
-            a * (2.0 * PI * 11.3 * t).sin(),
-            a * (2.0 * PI * 13.7 * t + 1.0).sin(),
-            YAW_VIBRATION_SHARE * a * (2.0 * PI * 12.1 * t + 2.0).sin(),
+            a * (2.0 * PI * 11.3 * t).sin() + e.x,
+            a * (2.0 * PI * 13.7 * t + 1.0).sin() + e.y,
+            YAW_VIBRATION_SHARE * a * (2.0 * PI * 12.1 * t + 2.0).sin() + e.z,
         )
         .to_dcm()
+    }
+
+    /// The engine's rotational shaking of the sensor (roll, pitch, yaw), rad: at its tones, of
+    /// rate `engine_deg_s` in pitch (the angle is the rate over 2π f: thousandths of a degree).
+    fn engine_rotation_rad(&self, t: f64) -> Vector3<f64> {
+        let rate = self.params.engine_deg_s.to_radians();
+        // (Each tone starts at 0: a drive from rest starts level.)
+        let tone = |hz: f64| rate / (2.0 * PI * hz) * (2.0 * PI * hz * t).sin();
+        Vector3::new(tone(29.0), tone(31.0), tone(33.0))
+            .component_mul(&Vector3::from(ENGINE_ROTATION_SHARES))
     }
 
     /// The car body without the sensor's vibration, and the rear axle's velocity.
@@ -578,7 +604,7 @@ impl Trajectory for RoadDrive {
                 (2.0 * PI * 5.3 * t + 1.3).sin() + 0.5 * (2.0 * PI * 19.1 * t + 2.1).sin(),
                 (2.0 * PI * 9.7 * t + 0.7).sin() + 0.5 * (2.0 * PI * 23.9 * t + 1.1).sin(),
             );
-        // The engine runs all drive long.
+        // The engine runs all drive long (its rotation is part of `vibration`).
         let engine = p.engine_m_s2
             * Vector3::new(
                 (2.0 * PI * 29.0 * t).sin(),
@@ -602,6 +628,51 @@ impl Trajectory for RoadDrive {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_road_does_not_tilt_under_a_standing_car() {
+        // Grade and bank are the road's: they change as the car drives on, never while it stands.
+        for variant in ["town", "hills"] {
+            for seed in 1..=5 {
+                let d = RoadDrive::new(RoadParams::variant(variant).unwrap(), seed);
+                let mut t = 0.0;
+                while t < d.duration_s() {
+                    let (v, dv) = d.route.speed.eval(t);
+                    if v == 0.0 && dv == 0.0 {
+                        let (_, dg) = d.route.grade.eval(t);
+                        let (_, db) = d.route.bank.eval(t);
+                        assert!(
+                            dg == 0.0 && db == 0.0,
+                            "{variant} {seed}: at {t} s {dg} {db}"
+                        );
+                    }
+                    t += 0.01;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_parked_cars_engine_rocks_the_sensor_mostly_in_pitch() {
+        // The first second of a town drive: parked, engine running. The gyro shows the
+        // engine's rotational shaking, 1 °/s at most in pitch, a quarter in roll and a tenth in
+        // yaw; the attitude it turns through stays within thousandths of a degree.
+        let d = RoadDrive::new(RoadParams::variant("town").unwrap(), 1);
+        let (mut peak, mut tilt) = (Vector3::<f64>::zeros(), 0.0f64);
+        let level = d.state(0.0).c_level_from_body;
+        for i in 0..1000 {
+            let s = d.state(i as f64 * 0.001);
+            peak = peak.zip_map(&s.gyro_rad_s, |p, w| p.max(w.abs().to_degrees()));
+            let e = EulerZyx::from_dcm(&(level.transpose() * s.c_level_from_body));
+            tilt = tilt.max(e.roll_rad.abs().max(e.pitch_rad.abs()).to_degrees());
+        }
+        assert!((peak.y - 1.0).abs() < 0.05, "pitch rate {peak:?} °/s");
+        assert!(
+            (peak.x - 0.25).abs() < 0.02 && (peak.z - 0.1).abs() < 0.01,
+            "{peak:?}"
+        );
+        assert!(tilt < 0.01, "{tilt}°");
+    }
 
     #[test]
     fn a_town_drive_stops_reverses_and_turns_at_full_lock() {
