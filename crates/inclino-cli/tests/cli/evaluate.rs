@@ -228,7 +228,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.8013, 32.3608, 0.9158]),
+        ("vehicle", [0.8012, 31.9914, 0.9153]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

@@ -149,10 +149,10 @@ pub struct VehicleTiltState {
     /// Whether the sensor has been steady from its first sample on (switched on in a parked
     /// vehicle: see [`BIAS_AT_SWITCH_ON_DEG_S`]).
     steady_since_start: bool,
-    /// The accelerometer and gyro low-passed over [`REST_LOW_PASS_S`]: what the rest detector
-    /// and the rest's exit test see (an idling engine's 30 Hz shaking averages out; a pull-away
-    /// does not).
-    rest_input_lp: (Vector3<f64>, Vector3<f64>),
+    /// The accelerometer and gyro (m/s², rad/s) low-passed over [`REST_LOW_PASS_S`], and the
+    /// gyro low-passed again: what the rest detector, the rest's exit test and its windows see
+    /// (see `rest_input`: an idling engine's 30 Hz shaking averages out; a pull-away does not).
+    rest_input_lp: (FirstOrder<6>, FirstOrder<3>),
     /// The speed input for the next sample, m/s.
     pub speed_input_m_s: Option<f64>,
     /// Time since the last speed input, s (infinite: none yet).
@@ -371,7 +371,10 @@ impl VehicleTilt {
                 rest_reference: None,
                 steady_scatter: (0.0, 0.0, 0),
                 steady_since_start: true,
-                rest_input_lp: (Vector3::zeros(), Vector3::zeros()),
+                rest_input_lp: (
+                    FirstOrder::new(REST_LOW_PASS_S),
+                    FirstOrder::new(REST_LOW_PASS_S),
+                ),
                 rest_windows: RestWindows::default(),
                 speed_known: false,
                 speed_sign_guess: 1.0,
@@ -731,7 +734,10 @@ impl VehicleTilt {
                 self.measure(&mut dx, &h, -v, 1e-4);
             }
             // Gravity and the bias from the rest's windows, one window late (see `RestWindows`).
-            if let Some(w) = self.state.rest_windows.add(sample, saturated, dt_s) {
+            // (The windows average what the rest detector saw: an idling engine's shaking left
+            // in a raw 0.5 s mean — 29 Hz does not fit it whole — would read as bias and tilt.)
+            let seen = self.state.rest_input();
+            if let Some(w) = self.state.rest_windows.add(&seen, saturated, dt_s) {
                 let var = sq(p.rest_accel_noise_m_s2) * w.sample_s / w.length_s;
                 if let Some(mean_f) = w.accel_m_s2 {
                     for j in 0..3 {

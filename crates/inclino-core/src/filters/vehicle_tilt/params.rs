@@ -49,14 +49,13 @@ pub struct VehicleTiltParams {
     /// 0.1–0.5 s old when it is read; compared with the filter's speed of now it reads every
     /// acceleration as a speed error. Up to [`SPEED_HISTORY_S`]; ignored in a time-reversed pass.
     pub speed_delay_s: f64,
-    /// Rest detection: largest deviation of the gyro, low-passed over [`REST_LOW_PASS_S`], from
-    /// its 0.5 s mean, °/s (default 2).
+    /// Rest detection: largest deviation of the gyro, low-passed twice over
+    /// [`REST_LOW_PASS_S`], from its 0.5 s mean, °/s (default 2).
     pub rest_gyro_deg_s: f64,
     /// Rest detection: largest deviation of the accelerometer, low-passed over
     /// [`REST_LOW_PASS_S`], from its 0.5 s mean, m/s² (default 0.25). The low-pass leaves an
-    /// idling engine's shaking out of it (up to about 1.5 m/s² per axis at 30 Hz, 0.9 m/s² at
-    /// 20 Hz stays below it), so it can be small enough to see a car that creeps or brakes
-    /// gently.
+    /// idling engine's shaking out of it (up to about 1 m/s² per axis at 30 Hz), so it can be
+    /// small enough to see a car that creeps or brakes gently.
     pub rest_accel_m_s2: f64,
     /// Rest detection: how long both must hold, s (default 1.5).
     pub rest_min_s: f64,
@@ -155,10 +154,12 @@ pub const BIAS_AT_SWITCH_ON_DEG_S: f64 = 1.0;
 /// steady time before a rest can hold the last of the braking, which is no shaking to ignore.
 pub(super) const REST_EXIT_MOST: f64 = 4.0;
 
-/// Time constant of the low-pass through which the rest detector and the rest's exit test see
-/// the sensor, s. An idling engine shakes it at 20–60 Hz, which this takes down six- to
-/// nineteenfold (30 Hz: ninefold), while what a vehicle does when it moves — pulling away,
-/// braking, creeping, turning — is slower than 3 Hz and passes whole.
+/// Time constant of the first-order low-pass through which the rest detector and the rest's
+/// exit test see the accelerometer, s; the gyro goes through it twice (see
+/// `VehicleTiltState::rest_input`). An idling engine shakes the sensor at 20–60 Hz, which one
+/// pass takes down six- to nineteenfold and two 40- to 350-fold, while what a vehicle does when
+/// it moves — pulling away, braking, creeping, turning — is slower than 3 Hz and passes nearly
+/// whole.
 pub const REST_LOW_PASS_S: f64 = 0.05;
 
 /// A speed input counts as present this long after the last one, s (GNSS dropouts of a few
@@ -247,7 +248,7 @@ crate::param_table!(VehicleTiltParams {
     rest_exit_gyro_deg_s => Param::new("rest_exit_gyro_deg_s", "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)");
     accel_offset_sigma_m_s2 => Param::new("accel_offset_sigma_m_s2", "the accelerometer offset its calibration left, 1σ, m/s²: part of the reported tilt 1σ");
     speed_signed as flag => Param::new("speed_signed", "1: a speed input carries its sign; 0: unsigned (GNSS, OBD), signed by the estimate").at_most(1.0, false);
-    rest_gyro_deg_s => Param::new("rest_gyro_deg_s", "rest detection: deviation of the gyro (low-passed over 0.05 s) from its 0.5 s mean, °/s");
+    rest_gyro_deg_s => Param::new("rest_gyro_deg_s", "rest detection: deviation of the gyro (low-passed twice over 0.05 s) from its 0.5 s mean, °/s");
     rest_accel_m_s2 => Param::new("rest_accel_m_s2", "rest detection: deviation of the accelerometer (low-passed over 0.05 s) from its 0.5 s mean, m/s²");
     rest_min_s => Param::new("rest_min_s", "rest detection: minimum duration, s");
     rest_exit_m_s2 => Param::new("rest_exit_m_s2", "rest ends when the accelerometer leaves its mean over the rest by this much, m/s² (inf: off)");

@@ -85,21 +85,29 @@ pub(super) struct RestReference {
     pub(super) gyro_exit_sq: f64,
 }
 
+impl VehicleTiltState {
+    /// The sensor as the rest detector sees it: the accelerometer low-passed once over
+    /// [`REST_LOW_PASS_S`] (what is left of the road's shaking tells a car cruising on a
+    /// straight from one at rest), the gyro twice (an engine's rotational shaking averages out;
+    /// a car's turn lasts seconds).
+    pub(super) fn rest_input(&self) -> ImuSample {
+        let (once, gyro_twice) = &self.rest_input_lp;
+        let (a, w) = (once.value(), gyro_twice.value());
+        ImuSample::new(Vector3::from(w), Vector3::new(a[0], a[1], a[2]))
+    }
+}
+
 impl VehicleTilt {
-    /// The rest detector on the sensor low-passed over [`REST_LOW_PASS_S`] (an idling engine's
-    /// shaking is no motion), and the early end of a rest when the specific force leaves its
-    /// mean over the rest (`rest_exit_m_s2`).
+    /// The rest detector on the sensor as [`VehicleTiltState::rest_input`] gives it (an idling
+    /// engine's shaking is no motion), and the early end of a rest when the specific force
+    /// leaves its mean over the rest (`rest_exit_m_s2`).
     pub(super) fn update_rest(&mut self, sample: &ImuSample, dt_s: f64) -> bool {
-        // (The first sample starts the low-pass.)
-        let k = if dt_s == 0.0 {
-            1.0
-        } else {
-            (dt_s / REST_LOW_PASS_S).min(1.0)
-        };
-        let lp = &mut self.state.rest_input_lp;
-        lp.0 += (sample.accel_m_s2 - lp.0) * k;
-        lp.1 += (sample.gyro_rad_s - lp.1) * k;
-        let (f, gyro) = *lp;
+        let (a, w) = (sample.accel_m_s2, sample.gyro_rad_s);
+        let (once, gyro_twice) = &mut self.state.rest_input_lp;
+        let y = once.step([a.x, a.y, a.z, w.x, w.y, w.z], dt_s);
+        gyro_twice.step([y[3], y[4], y[5]], dt_s);
+        let seen = self.state.rest_input();
+        let (f, gyro) = (seen.accel_m_s2, seen.gyro_rad_s);
         let at_rest = self.state.rest.update(&gyro, &f, dt_s);
         // The scatter of the accelerometer about its mean while steady (an idling engine's
         // shaking), so that the exit test looks for a departure well beyond it.

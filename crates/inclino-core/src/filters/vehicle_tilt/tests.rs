@@ -445,17 +445,25 @@ fn pulling_away_smoothly_ends_the_rest_at_once_and_is_not_read_as_tilt() {
 
 #[test]
 fn an_idling_engine_shaking_the_sensor_does_not_hide_or_end_the_rest() {
-    // Standing still, the accelerometer shaken by 0.8 m/s² per axis (three tones, 23–37 Hz,
-    // together up to 1.4 m/s²): five times the detector's threshold and seven times the exit
-    // test's, but no motion of the vehicle. The rest is found and holds.
+    // Standing still, the accelerometer shaken by 0.8 m/s² per axis and the gyro by 5 °/s
+    // (three tones each, 23–37 Hz): several times the detector's and the exit test's thresholds,
+    // but no motion of the vehicle. The rest is found and holds, and the bias it measures
+    // is the gyro's (the tones average out).
     let mut f = VehicleTilt::default();
     let (mut at_rest, mut counted) = (0, 0);
     for i in 0..2000 {
         let t = i as f64 * DT;
-        let tone =
-            |hz: f64, phase: f64| 0.8 * libm::sin(2.0 * core::f64::consts::PI * hz * t + phase);
-        let shake = Vector3::new(tone(23.0, 0.0), tone(31.0, 1.0), tone(37.0, 2.0));
-        let s = ImuSample::new(Vector3::zeros(), Vector3::new(0.0, 0.0, G) + shake);
+        let tones = |amp: f64, phase: f64| {
+            let tone = |hz: f64, p: f64| amp * libm::sin(2.0 * core::f64::consts::PI * hz * t + p);
+            Vector3::new(
+                tone(23.0, phase),
+                tone(31.0, phase + 1.0),
+                tone(37.0, phase + 2.0),
+            )
+        };
+        let shake = tones(0.8, 0.0);
+        let rate = tones(5f64.to_radians(), 0.5);
+        let s = ImuSample::new(rate, Vector3::new(0.0, 0.0, G) + shake);
         f.update(&s, if i == 0 { 0.0 } else { DT });
         if t > 3.0 {
             counted += 1;
@@ -466,6 +474,8 @@ fn an_idling_engine_shaking_the_sensor_does_not_hide_or_end_the_rest() {
     // (The shaking itself moves the integrated speed by its amplitude over 2π·23 Hz: 6 mm/s.)
     let v = f.state().speed_m_s;
     assert!(v.abs() < 0.01, "speed {v} m/s");
+    let bias = f.state().bias_rad_s.amax().to_degrees();
+    assert!(bias < 0.05, "bias {bias} °/s");
 }
 
 #[test]
