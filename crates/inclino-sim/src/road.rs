@@ -79,6 +79,11 @@ pub struct RoadParams {
     pub vibration_deg: f64,
     /// Suspension bounce, m/s², at full speed.
     pub bounce_m_s2: f64,
+    /// The body's pitching on its suspension as the road moves it, degrees at 1.4 Hz, at full
+    /// speed (with 0.45 of it at 2.4 Hz, and rolling at 1.1 Hz by two thirds of it; default 0:
+    /// the real highway drive's phone, 1.0 and 0.74 °/s RMS of pitch rate at 1–2 and 2–3 Hz, is
+    /// `0.18`).
+    pub pitching_deg: f64,
     /// Engine vibration while it runs, m/s² per axis.
     pub engine_m_s2: f64,
     /// The engine's rotational shaking of the sensor while it runs, at the same tones, °/s
@@ -100,7 +105,7 @@ type RoadParam = (
 );
 
 /// The road model's parameters that [`RoadParams::set`] changes.
-pub const ROAD_PARAMS: [RoadParam; 9] = [
+pub const ROAD_PARAMS: [RoadParam; 10] = [
     (
         "slip_deg_per_m_s2",
         "side slip per lateral acceleration, °/(m/s²)",
@@ -142,6 +147,13 @@ pub const ROAD_PARAMS: [RoadParam; 9] = [
         0.0,
         5.0,
         |p, v| p.bounce_m_s2 = v,
+    ),
+    (
+        "pitching_deg",
+        "the body's pitching on its suspension at full speed, °",
+        0.0,
+        5.0,
+        |p, v| p.pitching_deg = v,
     ),
     (
         "engine_m_s2",
@@ -199,6 +211,7 @@ impl RoadParams {
             mount_deg: [0.0, 0.0, 0.0],
             vibration_deg: 0.05,
             bounce_m_s2: 0.5,
+            pitching_deg: 0.0,
             engine_m_s2: 0.12,
             engine_deg_s: 1.0,
             road_shake_m_s2: 0.4,
@@ -537,9 +550,11 @@ impl RoadDrive {
         let (a_y, _) = Self::pulses(&self.route.sway, t);
         let p = &self.params;
         let c_road = EulerZyx::new(bank, grade, psi).to_dcm();
+        let pitching = p.pitching_deg.to_radians() * Self::envelope(v);
         let c_susp = EulerZyx::new(
-            p.body_roll_rad_per_m_s2 * a_y,
-            -p.dive_rad_per_m_s2 * a_x,
+            p.body_roll_rad_per_m_s2 * a_y + 0.65 * pitching * (2.0 * PI * 1.1 * t + 0.5).sin(),
+            -p.dive_rad_per_m_s2 * a_x
+                + pitching * ((2.0 * PI * 1.4 * t).sin() + 0.45 * (2.0 * PI * 2.4 * t + 1.0).sin()),
             0.0,
         )
         .to_dcm();
