@@ -517,7 +517,8 @@ impl RoadDrive {
 
     /// The sensor's own vibration on its mount (roll, pitch and yaw — the yaw a tenth, see
     /// [`YAW_VIBRATION_SHARE`] — small and fast: it turns the sensor, not the car, so it has no
-    /// lever arm, and the car's velocity does not follow it).
+    /// lever arm, and the car's velocity does not follow it), and the engine's rotational
+    /// shaking, which runs at a standstill too.
     fn vibration(&self, t: f64) -> Matrix3<f64> {
         let (v, _) = self.route.speed.eval(t);
         let a = self.params.vibration_deg.to_radians() * Self::envelope(v);
