@@ -48,6 +48,10 @@ use crate::trajectory::{Trajectory, TrueState};
 /// pitch vibration is 0.27 °/s RMS at full speed.
 pub const YAW_VIBRATION_SHARE: f64 = 0.1;
 
+/// The engine's tones, Hz: in X, Y and Z of its shaking, and in roll, pitch and yaw of its
+/// rotation.
+pub const ENGINE_HZ: [f64; 3] = [29.0, 31.0, 33.0];
+
 /// The engine's rotational shaking in roll, pitch and yaw, as shares of its pitch part: the
 /// real highway drive's phone shows 0.22, 0.89 and 0.09 °/s RMS of rate above 30 Hz.
 pub const ENGINE_ROTATION_SHARES: [f64; 3] = [0.25, 1.0, 0.1];
@@ -536,9 +540,10 @@ impl RoadDrive {
     fn engine_rotation_rad(&self, t: f64) -> Vector3<f64> {
         let rate = self.params.engine_deg_s.to_radians();
         // (Each tone starts at 0: a drive from rest starts level.)
-        let tone = |hz: f64| rate / (2.0 * PI * hz) * (2.0 * PI * hz * t).sin();
-        Vector3::new(tone(29.0), tone(31.0), tone(33.0))
-            .component_mul(&Vector3::from(ENGINE_ROTATION_SHARES))
+        Vector3::from_fn(|i, _| {
+            let hz = ENGINE_HZ[i];
+            ENGINE_ROTATION_SHARES[i] * rate / (2.0 * PI * hz) * (2.0 * PI * hz * t).sin()
+        })
     }
 
     /// The car body without the sensor's vibration, and the rear axle's velocity.
@@ -621,12 +626,8 @@ impl Trajectory for RoadDrive {
                 (2.0 * PI * 9.7 * t + 0.7).sin() + 0.5 * (2.0 * PI * 23.9 * t + 1.1).sin(),
             );
         // The engine runs all drive long (its rotation is part of `vibration`).
-        let engine = p.engine_m_s2
-            * Vector3::new(
-                (2.0 * PI * 29.0 * t).sin(),
-                (2.0 * PI * 31.0 * t + 1.0).sin(),
-                (2.0 * PI * 33.0 * t + 2.0).sin(),
-            );
+        let engine =
+            p.engine_m_s2 * Vector3::from_fn(|i, _| (2.0 * PI * ENGINE_HZ[i] * t + i as f64).sin());
         let f = c.transpose() * (acc + Vector3::new(0.0, 0.0, G + bounce)) + engine + shake;
         TrueState {
             c_level_from_body: c,
