@@ -44,7 +44,11 @@ pub struct MovingVehicleTest {
     /// the vehicle profile on the samples compensated by a thermal calibration of the same sensor
     /// fitted on a simulated warm-up.
     pub temperature: Option<TemperatureProfile>,
-    /// Rows besides the experiment's own, fed no speed.
+    /// What the wheel-speed sources (CAN, OBD-II) read for a true speed of 1 (1: exact; see
+    /// [`SpeedSensor::scale`]); GNSS and the exact signed speed's rows stay exact.
+    pub speed_scale: f64,
+    /// Rows besides the experiment's own, fed no speed, and a second one fed the CAN speed
+    /// where the filter takes a speed (its age not told).
     pub extra: Vec<(String, FilterChoice)>,
 }
 
@@ -157,6 +161,10 @@ impl MovingVehicleTest {
         let sources: Vec<(&str, SpeedSensor)> = SPEED_SOURCE_NAMES
             .iter()
             .filter_map(|n| SpeedSensor::named(n).map(|s| (*n, s)))
+            .map(|(n, s)| {
+                let scale = if s.scale_exact { 1.0 } else { self.speed_scale };
+                (n, SpeedSensor { scale, ..s })
+            })
             .collect();
         let gnss_index = sources.iter().position(|(n, _)| *n == "gnss").unwrap_or(0);
         let mut settings: Vec<(String, FilterChoice, SpeedFeed)> = vehicle_experiment_filters()
@@ -180,11 +188,15 @@ impl MovingVehicleTest {
                 settings.push((label, o, SpeedFeed::Source(gnss_index)));
             }
         }
-        settings.extend(
-            self.extra
-                .iter()
-                .map(|(label, o)| (label.clone(), o.clone(), SpeedFeed::None)),
-        );
+        // Each extra row without a speed, and, where its filter takes one, with the CAN speed.
+        let can_index = sources.iter().position(|(n, _)| *n == "can");
+        for (label, o) in &self.extra {
+            settings.push((label.clone(), o.clone(), SpeedFeed::None));
+            if let (Some(i), true) = (can_index, o.spec()?.takes_speed()) {
+                let with = format!("{label} + can speed");
+                settings.push((with, o.clone(), SpeedFeed::Source(i)));
+            }
+        }
         let n_plain = settings.len();
         if self.temperature.is_some() {
             let v = FilterChoice::project_default_for(MotionProfile::Vehicle);

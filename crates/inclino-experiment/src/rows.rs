@@ -55,7 +55,7 @@ pub fn vehicle_experiment_filters() -> Vec<(String, FilterChoice, SpeedInput)> {
 }
 
 /// The moving-vehicle experiment's rows fed by each speed source (name, model): the vehicle
-/// profile told the source's age (`speed_delay_s`).
+/// profile told the source's age (`speed_delay_s`) and, for GNSS, that its scale is exact.
 pub fn speed_source_experiment_filters(
     sources: &[(&str, inclino_sim::speed_sensor::SpeedSensor)],
 ) -> Vec<(String, FilterChoice)> {
@@ -76,12 +76,22 @@ pub fn speed_source_experiment_filters(
                     src.delay_s
                 ),
                 FilterChoice {
-                    params: vec![format!("speed_delay_s={}", src.delay_s)],
+                    params: source_params(src),
                     ..vehicle.clone()
                 },
             )
         })
         .collect()
+}
+
+/// What the vehicle profile is told of a speed source: its age, and where its scale is exact
+/// (GNSS) that there is none to estimate, as `run --gnss` tells it.
+fn source_params(src: &inclino_sim::speed_sensor::SpeedSensor) -> Vec<String> {
+    let mut params = vec![format!("speed_delay_s={}", src.delay_s)];
+    if src.scale_exact {
+        params.push("speed_scale_sigma_pct=0".into());
+    }
+    params
 }
 
 /// The moving-vehicle experiment's rows fed by a GNSS receiver's speed fixes (`gnss`) beside
@@ -97,7 +107,11 @@ pub fn gnss_experiment_filters(
     vec![
         (
             format!("{} + {source}, taken as current", vehicle.label()),
-            vehicle,
+            // (Told its scale is exact, as `run --gnss` tells it.)
+            FilterChoice {
+                params: vec!["speed_scale_sigma_pct=0".into()],
+                ..vehicle
+            },
         ),
         (format!("{} + {source}", general.label()), general),
     ]

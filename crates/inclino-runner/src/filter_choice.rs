@@ -393,6 +393,13 @@ impl FilterChoice {
 
     /// Resolve names, the config file, the flags and the defaults into a checked spec.
     pub fn spec(&self) -> Result<FilterSpec> {
+        self.spec_with(&[])
+    }
+
+    /// [`spec`](Self::spec), with defaults of its own for some parameters, which the file and
+    /// the flags override: what the input tells about itself (a GNSS receiver's speed has no
+    /// scale error). Names the filter does not have are ignored.
+    pub fn spec_with(&self, input_defaults: &[(&str, f64)]) -> Result<FilterSpec> {
         // A flag overrides the file, as for every other setting.
         let mut name = self.filter.clone().unwrap_or_else(|| "default".into());
         let mut profile = self.motion_profile;
@@ -480,7 +487,12 @@ impl FilterChoice {
         }
         let mut params = BTreeMap::new();
         for i in &infos {
-            let v = given.get(i.name).copied().unwrap_or(i.default);
+            let input_default = input_defaults.iter().find(|(n, _)| *n == i.name);
+            let v = given
+                .get(i.name)
+                .copied()
+                .or(input_default.map(|(_, v)| *v))
+                .unwrap_or(i.default);
             if let Err(e) = i.param.check(v) {
                 bail!("{}filter `{name}`: {e}", file_of(i.name));
             }
@@ -613,5 +625,32 @@ impl FilterSpec {
                 Box::new(Complementary::new(p))
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vehicle(params: &[&str]) -> FilterChoice {
+        FilterChoice {
+            motion_profile: Some(MotionProfile::Vehicle),
+            params: params.iter().map(|p| p.to_string()).collect(),
+            ..FilterChoice::default()
+        }
+    }
+
+    #[test]
+    fn what_an_input_tells_about_itself_is_a_default_that_the_flags_override() {
+        let gnss = [("speed_scale_sigma_pct", 0.0), ("no_such_parameter", 1.0)];
+        let told = vehicle(&[]).spec_with(&gnss).unwrap();
+        assert_eq!(told.params["speed_scale_sigma_pct"], 0.0);
+        assert!(!told.params.contains_key("no_such_parameter"));
+        let flag = vehicle(&["speed_scale_sigma_pct=2"])
+            .spec_with(&gnss)
+            .unwrap();
+        assert_eq!(flag.params["speed_scale_sigma_pct"], 2.0);
+        let plain = vehicle(&[]).spec().unwrap();
+        assert_eq!(plain.params["speed_scale_sigma_pct"], 5.0);
     }
 }

@@ -27,6 +27,14 @@ pub struct SpeedSensor {
     /// Dropouts: every `.0` s the source is silent for `.1` s (a GNSS receiver under a bridge or
     /// trees, a CAN gateway that stalls); `None`: never.
     pub dropout_s: Option<(f64, f64)>,
+    /// What the source reads for a true speed of 1, its scale (1: exact). A wheel speed is
+    /// off by its tyres' wear and pressure (a few per cent), and a speedometer's reading, which
+    /// some OBD-II adapters relay, may read up to 10 % high by law.
+    pub scale: f64,
+    /// Whether the scale is exact by the way the source measures (a GNSS receiver's speed, from
+    /// the carrier's Doppler shift), so that a filter is told there is none to estimate; a wheel
+    /// speed's (CAN, OBD-II) is not.
+    pub scale_exact: bool,
 }
 
 /// The speed sources `inclino experiment vehicle` feeds, by name.
@@ -42,6 +50,8 @@ impl SpeedSensor {
             unsigned: true,
             quantum_m_s: 0.0,
             dropout_s: None,
+            scale: 1.0,
+            scale_exact: true,
         }
     }
 
@@ -55,6 +65,8 @@ impl SpeedSensor {
             unsigned: true,
             quantum_m_s: 0.01,
             dropout_s: None,
+            scale: 1.0,
+            scale_exact: false,
         }
     }
 
@@ -68,6 +80,8 @@ impl SpeedSensor {
             unsigned: true,
             quantum_m_s: 1.0 / 3.6,
             dropout_s: None,
+            scale: 1.0,
+            scale_exact: false,
         }
     }
 
@@ -120,7 +134,7 @@ impl SpeedSensor {
                 .dropout_s
                 .is_some_and(|(every, length)| every > 0.0 && measured % every >= every - length);
             if let (Some(slot), false) = (out.get_mut(at), silent) {
-                let mut v = speed_at(samples, measured) + self.noise_m_s * noise;
+                let mut v = self.scale * speed_at(samples, measured) + self.noise_m_s * noise;
                 if self.unsigned {
                     v = v.abs();
                 }
@@ -166,6 +180,8 @@ mod tests {
             unsigned: false,
             quantum_m_s: 0.0,
             dropout_s: None,
+            scale: 1.0,
+            scale_exact: true,
         };
         let fixes = exact.fixes(&samples, 1);
         let got: Vec<(f64, f64)> = samples

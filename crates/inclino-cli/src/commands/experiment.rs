@@ -189,6 +189,11 @@ pub struct VehicleArgs {
     /// sensor fitted on a simulated warm-up.
     #[arg(long, value_name = "PROFILE", value_parser = clap::builder::PossibleValuesParser::new(TEMPERATURE_PROFILES))]
     pub temperature: Option<String>,
+    /// What the wheel-speed sources (CAN, OBD-II) read for a true speed of 1: tyres worn or
+    /// not of the car's size, a speedometer that reads high (default 1: exact; GNSS and the
+    /// exact signed speed stay exact).
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.0, value_parser = crate::number_arg::finite)]
+    pub speed_scale: f64,
     #[command(flatten)]
     pub common: Common,
 }
@@ -409,6 +414,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             .temperature
             .as_deref()
             .and_then(TemperatureProfile::from_name),
+        speed_scale: a.speed_scale,
         extra: c.extra_settings()?,
     };
     let report = test.run(&c.sim(), &mut progress_bar())?;
@@ -432,7 +438,7 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
             serde_json::to_string_pretty(
                 &json!({"variant": a.variant, "seeds": seeds, "rate_hz": c.rate, "sensor": c.sensor,
                     "start_speed_m_s": a.start_speed_m_s, "mount_deg": mount_deg,
-                    "road": road_params, "filters": rows})
+                    "road": road_params, "speed_scale": a.speed_scale, "filters": rows})
             )?
         );
         return Ok(());
@@ -446,8 +452,13 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
     } else {
         format!(", sensor mount {mount_deg:?}°")
     };
+    let scale_text = if a.speed_scale == 1.0 {
+        String::new()
+    } else {
+        format!(", wheel speeds reading {}× the speed", a.speed_scale)
+    };
     println!(
-        "Moving vehicle: `{}` drive{mount_text}{road_text}, sensor {}, {} Hz, {seeds_text}; errors from t = {settle} s.\n",
+        "Moving vehicle: `{}` drive{mount_text}{road_text}{scale_text}, sensor {}, {} Hz, {seeds_text}; errors from t = {settle} s.\n",
         a.variant, c.sensor, c.rate
     );
     let many = seeds.len() > 1;

@@ -828,7 +828,12 @@ fn keep_bias(path: &std::path::Path, filter: &dyn inclino_core::Filter) -> bool 
 /// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
     check_args(args)?;
-    let mut spec = args.filter.spec()?;
+    // A GNSS receiver's speed is measured from the carrier's Doppler shift: no scale error to
+    // estimate, unlike a wheel speed.
+    let mut spec = match args.gnss {
+        Some(_) => args.filter.spec_with(&[("speed_scale_sigma_pct", 0.0)])?,
+        None => args.filter.spec()?,
+    };
     let calibration = args.calibration.load()?;
     let stop = Arc::new(AtomicBool::new(false));
     {

@@ -50,7 +50,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     // `compare` feeds the log's CAN speed to the filters that take one (default, vehicle).
     let pins = [
-        ("vehicle", 0.6667),
+        ("vehicle", 0.6628),
         ("default", 0.9211),
         ("default:offline", 0.6131),
         ("madgwick", 2.6875),
@@ -120,9 +120,9 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
             .success(),
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
-    // (Measured 0.662°; every row 0.667°, without a speed 0.838°.)
+    // (Measured 0.663°; every row 0.663°, without a speed 0.838°.)
     assert!(
-        (got - 0.6667).abs() < 0.02,
+        (got - 0.6628).abs() < 0.02,
         "speed on every tenth row: {got}"
     );
 }

@@ -25,8 +25,9 @@
 //! ## The estimator
 //! An error-state Kalman filter (nominal attitude `q` body → level, signed forward speed `v`, gyro
 //! bias `b`, the mount's yaw misalignment `ψ` — the velocity in sensor axes is `v [1, ψ, 0]` to
-//! first order — and the lever arm `L`; error state
-//! `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL]`, with `C_true = exp([δθ×]) Ĉ`):
+//! first order — the lever arm `L`, the mount's pitch `ϑ` and a speed input's scale `k`; error
+//! state `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL, δϑ, δk]`, with
+//! `C_true = exp([δθ×]) Ĉ`):
 //! * propagation: `q ← q ⊗ exp((ω − b) h)`, `v ← v + (f_x + v ω_z ψ + L ω_z² − g u_x) h`;
 //!   `δθ̇ = −Ĉ δb`, `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ + ω_z² δL`, `δḃ` a random
 //!   walk, where `∂u/∂δθ = Ĉᵀ[e_z×]`;
@@ -39,10 +40,11 @@
 //!   and every [`VERTICAL_STEP_S`] the band-passed vertical residual, `H[δv] = −ω_y` (band);
 //! * at rest: `v = 0` at every sample; gravity `f − g û` (3 measurements) and the bias `ω − b̂ = 0`
 //!   from the means of 0.5 s windows, each used one window late ([`REST_WINDOW_S`]);
-//! * with a speed input (see [`SpeedAided::set_speed`]): `v` measured directly, against the estimate
-//!   of the input's own time where it is late, signed by the estimate where it is unsigned; where
-//!   the estimate has no sign yet (a start in motion) both signs are run until the measurements
-//!   tell them apart ([`SPEED_SIGN_TEST_NATS`]).
+//! * with a speed input (see [`SpeedAided::set_speed`]): `k v` measured (`H[δv] = k̂`, and at
+//!   speed `H[δk] = v̂`), against the estimate of the input's own time where it is late, signed
+//!   by the estimate where it is unsigned; where the estimate has no sign yet (a start in
+//!   motion) both signs are run until the measurements tell them apart
+//!   ([`SPEED_SIGN_TEST_NATS`]).
 //!
 //! The filter does not assume it starts at rest: the speed starts unknown and `initialising`
 //! stays set until it has been known ([`SPEED_KNOWN_SIGMA_M_S`]). A rest is taken only where the
@@ -87,7 +89,8 @@ const DB: usize = 4;
 const DM: usize = 7;
 const DL: usize = 8;
 const DP: usize = 9;
-const N: usize = 10;
+const DK: usize = 10;
+const N: usize = 11;
 type Cov = SMatrix<f64, N, N>;
 type Row = SVector<f64, N>;
 
@@ -107,8 +110,11 @@ pub struct VehicleTiltState {
     /// `v [1, ψ, ϑ]` to first order (a sensor whose X points below the vehicle's by α, the
     /// mount's pitch α, has ϑ = α).
     pub mount_pitch_rad: f64,
+    /// What a speed input reads for a true speed of 1 (its scale: tyres, a speedometer that
+    /// reads high; see `speed_scale_sigma_pct`).
+    pub speed_input_scale: f64,
     /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad), δL (m), δϑ
-    /// (rad)]`.
+    /// (rad), δk (the speed input's scale)]`.
     pub covariance: Cov,
     /// Mean square of the lateral residual over `lateral_adapt_s`, (m/s²)².
     pub lateral_residual_mean_square: f64,
@@ -352,6 +358,7 @@ impl VehicleTilt {
                 bias_rad_s: Vector3::zeros(),
                 mount_yaw_rad: 0.0,
                 mount_pitch_rad: 0.0,
+                speed_input_scale: 1.0,
                 covariance: Self::initial_covariance(&params, None),
                 lateral_residual_mean_square: 0.0,
                 speed_residuals: (0.0, 0),
@@ -406,6 +413,7 @@ impl VehicleTilt {
         c[(DM, DM)] = sq(p.mount_yaw_sigma_deg.to_radians());
         c[(DL, DL)] = sq(p.lever_arm_sigma_m);
         c[(DP, DP)] = sq(p.mount_pitch_sigma_deg.to_radians());
+        c[(DK, DK)] = sq(p.speed_scale_sigma_pct / 100.0);
         c
     }
 
@@ -583,6 +591,10 @@ impl VehicleTilt {
         st.mount_yaw_rad += dx[DM];
         st.mount_pitch_rad += dx[DP];
         st.lever_arm_m += dx[DL];
+        // (No source is off by more than 3σ of the prior: beyond, the disagreement is the
+        // input's, not its scale's.)
+        let most = SPEED_SCALE_MOST_SIGMA * self.params.speed_scale_sigma_pct / 100.0;
+        st.speed_input_scale = (st.speed_input_scale + dx[DK]).clamp(1.0 - most, 1.0 + most);
         let sym = (st.covariance + st.covariance.transpose()) * 0.5;
         st.covariance = sym;
     }
@@ -790,11 +802,15 @@ impl VehicleTilt {
         }
         self.state.since_speed_input_s += dt_s;
         if let Some(speed) = self.state.speed_input_m_s.take() {
-            let independent = (self.state.since_speed_input_s / SIGN_TEST_CORRELATION_S).min(1.0);
+            let since = self.state.since_speed_input_s;
+            let independent = (since / SIGN_TEST_CORRELATION_S).min(1.0);
             self.state.since_speed_input_s = 0.0;
-            let mut h = Row::zeros();
-            h[DV] = 1.0;
-            let var = p.speed_noise_m_s * p.speed_noise_m_s;
+            // The input reads `k v` (its scale `k`, see `speed_scale_sigma_pct`).
+            let k = self.state.speed_input_scale;
+            // (Inputs faster than one per `SPEED_STEP_S` share their errors: together they are
+            // worth one.)
+            let var =
+                p.speed_noise_m_s * p.speed_noise_m_s * (SPEED_STEP_S / since.max(1e-6)).max(1.0);
             // A late input against the estimate of its own time; the error it shows is taken
             // as the error of now (it changes little within a second).
             let then = if p.speed_delay_s > 0.0 && self.state.time_sign > 0.0 {
@@ -821,7 +837,15 @@ impl VehicleTilt {
             } else {
                 (libm::copysign(speed, then), var)
             };
-            let r = signed - then;
+            let mut h = Row::zeros();
+            h[DV] = k;
+            h[DK] = then;
+            let r = signed - k * then;
+            // The scale is measured only at speed: slower, the input's noise and resolution
+            // (OBD-II's whole km/h) are much of it.
+            if then.abs() < SPEED_SCALE_MIN_SPEED_M_S {
+                h[DK] = 0.0;
+            }
             self.state.speed_residuals.0 += r * r;
             self.state.speed_residuals.1 += 1;
             self.measure_counted(&mut dx, &h, r, var, independent);
@@ -891,6 +915,10 @@ impl Filter for VehicleTilt {
         let yaw_var = self.state.covariance[(DM, DM)];
         let (pitch, pitch_var) = (self.state.mount_pitch_rad, self.state.covariance[(DP, DP)]);
         let (lever, lever_var) = (self.state.lever_arm_m, self.state.covariance[(DL, DL)]);
+        let (scale, scale_var) = (
+            self.state.speed_input_scale,
+            self.state.covariance[(DK, DK)],
+        );
         let bias_var = self.state.covariance[(DB, DB)]
             .max(self.state.covariance[(DB + 1, DB + 1)])
             .max(self.state.covariance[(DB + 2, DB + 2)]);
@@ -909,6 +937,9 @@ impl Filter for VehicleTilt {
         self.state.covariance[(DP, DP)] = pitch_var;
         self.state.lever_arm_m = lever;
         self.state.covariance[(DL, DL)] = lever_var;
+        // And the speed input's scale: it belongs to the vehicle.
+        self.state.speed_input_scale = scale;
+        self.state.covariance[(DK, DK)] = scale_var;
         self.state.time_sign = sign;
     }
 

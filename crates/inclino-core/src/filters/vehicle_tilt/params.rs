@@ -135,6 +135,12 @@ pub struct VehicleTiltParams {
     /// an MPU6050's zero-g drift of 0.5 mg/°C over 10 °C). At one heading no filter can tell it
     /// from a tilt, so it is part of the reported 1σ (it does not change the estimate).
     pub accel_offset_sigma_m_s2: f64,
+    /// Initial 1σ of a speed input's scale error, % (default 5; 0: the input is exact). A wheel
+    /// speed is off by the tyres' wear, pressure and size (a few per cent), a speedometer's
+    /// reading may be up to 10 % high; taken as exact, 3 % reads as 0.2° of pitch in every
+    /// braking of 3 m/s². The filter estimates the scale (`speed_input_scale`) from the turns
+    /// (`v ω_z`) and the changes of speed, and keeps it through a `reset`.
+    pub speed_scale_sigma_pct: f64,
 }
 
 /// An unsigned speed input below this is taken as "slower than this", not as a speed, m/s: its
@@ -161,6 +167,20 @@ pub(super) const REST_EXIT_MOST: f64 = 4.0;
 /// it moves — pulling away, braking, creeping, turning — is slower than 3 Hz and passes nearly
 /// whole.
 pub const REST_LOW_PASS_S: f64 = 0.05;
+
+/// The speed input's scale (`speed_scale_sigma_pct`) is measured only where the estimate is at
+/// least this fast, m/s.
+pub const SPEED_SCALE_MIN_SPEED_M_S: f64 = 1.0;
+
+/// A speed input's information per time: a wheel speed's errors (its resolution, the tyres'
+/// deformation, the bus's timing) last tens of milliseconds, so inputs faster than one per this
+/// are not independent; each counts with its noise times `SPEED_STEP_S / interval`, s.
+pub const SPEED_STEP_S: f64 = 0.05;
+
+/// The scale estimate stays within this many σ of its prior (`speed_scale_sigma_pct`) of 1: a
+/// `k v` fed an input far from what the IMU shows (a stale or wrong source) would otherwise fit
+/// it by any scale.
+pub const SPEED_SCALE_MOST_SIGMA: f64 = 3.0;
 
 /// A speed input counts as present this long after the last one, s (GNSS dropouts of a few
 /// seconds included).
@@ -219,6 +239,7 @@ impl Default for VehicleTiltParams {
             lever_arm_sigma_m: 1.5,
             rest_exit_gyro_deg_s: 0.3,
             accel_offset_sigma_m_s2: 0.05,
+            speed_scale_sigma_pct: 5.0,
         }
     }
 }
@@ -247,6 +268,7 @@ crate::param_table!(VehicleTiltParams {
     lever_arm_sigma_m => Param::new("lever_arm_sigma_m", "initial 1σ of that distance, m (0: known)");
     rest_exit_gyro_deg_s => Param::new("rest_exit_gyro_deg_s", "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)");
     accel_offset_sigma_m_s2 => Param::new("accel_offset_sigma_m_s2", "the accelerometer offset its calibration left, 1σ, m/s²: part of the reported tilt 1σ");
+    speed_scale_sigma_pct => Param::new("speed_scale_sigma_pct", "initial 1σ of a speed input's scale error (tyres, a speedometer reading high), % (0: exact)");
     speed_signed as flag => Param::new("speed_signed", "1: a speed input carries its sign; 0: unsigned (GNSS, OBD), signed by the estimate").at_most(1.0, false);
     rest_gyro_deg_s => Param::new("rest_gyro_deg_s", "rest detection: deviation of the gyro (low-passed twice over 0.05 s) from its 0.5 s mean, °/s");
     rest_accel_m_s2 => Param::new("rest_accel_m_s2", "rest detection: deviation of the accelerometer (low-passed over 0.05 s) from its 0.5 s mean, m/s²");

@@ -722,6 +722,62 @@ fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
     );
 }
 
+/// Worst tilt error, °, and the final scale estimate over a stop-and-go drive with turns on a
+/// tilted road, fed an unsigned speed at 20 Hz that reads `scale` times the truth.
+fn stop_and_go_with_a_scaled_speed(scale: f64, params: VehicleTiltParams) -> (f64, f64) {
+    let mut f = VehicleTilt::new(params);
+    // Four trips, 50 s apart: 2 m/s² to 10 m/s, 25 s of cruising with a left and a right
+    // turn (3 m/s²), 2 m/s² back to a stop.
+    let v = |t: f64| {
+        let x = (t - 5.0).rem_euclid(50.0);
+        match x {
+            _ if t < 5.0 => (0.0, 0.0),
+            x if x < 5.0 => (2.0 * x, 2.0),
+            x if x < 30.0 => (10.0, 0.0),
+            x if x < 35.0 => (10.0 - 2.0 * (x - 30.0), -2.0),
+            _ => (0.0, 0.0),
+        }
+    };
+    let r = |t: f64| {
+        let trip = ((t - 5.0) / 50.0).floor() * 50.0 + 5.0;
+        let (a, da) = pulse(t, trip + 8.0, 8.0, 0.3);
+        let (b, db) = pulse(t, trip + 19.0, 8.0, -0.3);
+        (a + b, da + db)
+    };
+    let mut worst = 0.0f64;
+    for (i, (t, s, c, speed)) in road_drive(20_000, (0.04, -0.06), 0.0, v, r).enumerate() {
+        if i % 5 == 0 {
+            f.set_speed(scale * speed.abs());
+        }
+        f.update(&s, if i == 0 { 0.0 } else { DT });
+        if t > 10.0 {
+            let err = inclination_error_rad(&f.attitude(), &quaternion_from_dcm(&c));
+            worst = worst.max(err.to_degrees());
+        }
+    }
+    (worst, f.state().speed_input_scale)
+}
+
+#[test]
+fn a_speed_input_that_reads_high_is_rescaled_from_the_turns_and_stops() {
+    // A speed reading 6 % high, taken as exact, puts 6 % of every change of speed and of
+    // every turn's `v ω_z` into the tilt.
+    let (worst, k) = stop_and_go_with_a_scaled_speed(1.06, VehicleTiltParams::default());
+    let exact = VehicleTiltParams {
+        speed_scale_sigma_pct: 0.0,
+        ..VehicleTiltParams::default()
+    };
+    let (worst_taken_as_exact, _) = stop_and_go_with_a_scaled_speed(1.06, exact);
+    let (worst_true_speed, _) = stop_and_go_with_a_scaled_speed(1.0, VehicleTiltParams::default());
+    // Measured: 0.030° at worst and the scale 1.0597; 0.77° taken as exact; 0.021° with the
+    // true speed.
+    assert!((k - 1.06).abs() < 0.005, "scale estimate {k}");
+    assert!(
+        worst < 0.05 && worst < 2.0 * worst_true_speed + 0.01 && worst_taken_as_exact > 0.5,
+        "worst tilt {worst}° (the input taken as exact {worst_taken_as_exact}°, a true one {worst_true_speed}°)"
+    );
+}
+
 #[test]
 fn the_speed_history_interpolates_and_holds_at_its_ends() {
     let mut h = SpeedHistory::new();
@@ -758,13 +814,16 @@ fn a_speed_input_is_used_and_nan_or_saturation_never_breaks_the_state() {
             if i == 0 { 0.0 } else { DT },
         );
     }
-    // A speed input of 3 m/s while the accelerometer says nothing happened.
+    // A speed input of 3 m/s while the accelerometer says nothing happened: the speed follows
+    // it, and the input's scale takes up part of the disagreement (at most 3σ of its prior).
     for _ in 0..300 {
         f.set_speed(3.0);
         f.update(&ImuSample::new(Vector3::new(0.0, 0.0, 0.2), up), DT);
     }
+    let k = f.state().speed_input_scale;
+    assert!(k <= 1.15 + 1e-12, "scale {k}");
     assert!(
-        (f.state().speed_m_s - 3.0).abs() < 0.1,
+        (f.state().speed_m_s * k - 3.0).abs() < 0.1,
         "{}",
         f.state().speed_m_s
     );
