@@ -83,11 +83,22 @@ pub struct RoadParams {
     pub vibration_deg: f64,
     /// Suspension bounce, m/s², at full speed.
     pub bounce_m_s2: f64,
-    /// The body's pitching on its suspension as the road moves it, degrees at 1.4 Hz, at full
-    /// speed (with 0.45 of it at 2.4 Hz, and rolling at 1.1 Hz by two thirds of it; default 0:
-    /// the real highway drive's phone, 1.0 and 0.74 °/s RMS of pitch rate at 1–2 and 2–3 Hz, is
-    /// `0.18`).
+    /// The body's own pitching on its suspension, which the path does not follow, degrees at
+    /// 1.4 Hz, at full speed (with 0.45 of it at 2.4 Hz, and rolling at 1.1 Hz by two thirds of
+    /// it; default 0). `0.18` alone gives the real highway drive's phone's pitch rate at 1–3 Hz,
+    /// but none of the real drive's agreement of the vertical accelerometer with `−v ω_y` there:
+    /// most of a real body's pitch follows the road (`undulation_deg`).
     pub pitching_deg: f64,
+    /// The road's waves, degrees of grade (default 0; see [`UNDULATIONS`]): ripples of 12 to
+    /// 150 m that the wheels, and so the car's path, follow: the body pitches with them and the
+    /// vertical accelerometer sees `−v ω_y`, as over a real road. With `pitching_deg` the other
+    /// part of a real body's pitch, which the path does not follow: the real highway drive's
+    /// phone (`data/vehicle`) pitches at 0.31, 0.24, 0.65 and 0.53 °/s RMS in 0.1–0.5, 0.5–1,
+    /// 1–2 and 2–3 Hz, and its band-passed vertical specific force follows `−v ω_y` with a
+    /// slope of 0.91 below 0.3 Hz, 0.62 at 0.5–2 Hz and 0.33 at 2–5 Hz; `undulation_deg = 0.2`
+    /// with `pitching_deg = 0.08` gives 0.27, 0.33, 0.66, 0.38 °/s and slopes 0.82, 0.49, 0.12
+    /// on the simulated highway.
+    pub undulation_deg: f64,
     /// Engine vibration while it runs, m/s² per axis.
     pub engine_m_s2: f64,
     /// The engine's rotational shaking of the sensor while it runs, at the same tones, °/s
@@ -109,7 +120,7 @@ type RoadParam = (
 );
 
 /// The road model's parameters that [`RoadParams::set`] changes.
-pub const ROAD_PARAMS: [RoadParam; 10] = [
+pub const ROAD_PARAMS: [RoadParam; 11] = [
     (
         "slip_deg_per_m_s2",
         "side slip per lateral acceleration, °/(m/s²)",
@@ -158,6 +169,13 @@ pub const ROAD_PARAMS: [RoadParam; 10] = [
         0.0,
         5.0,
         |p, v| p.pitching_deg = v,
+    ),
+    (
+        "undulation_deg",
+        "the road's waves (12–150 m) that the car follows, ° of grade",
+        0.0,
+        3.0,
+        |p, v| p.undulation_deg = v,
     ),
     (
         "engine_m_s2",
@@ -216,6 +234,7 @@ impl RoadParams {
             vibration_deg: 0.05,
             bounce_m_s2: 0.5,
             pitching_deg: 0.0,
+            undulation_deg: 0.0,
             engine_m_s2: 0.12,
             engine_deg_s: 1.0,
             road_shake_m_s2: 0.4,
@@ -239,7 +258,22 @@ pub struct RoadDrive {
     seed: u64,
     route: Route,
     mount: Mount,
+    /// The distance the rear axle has travelled (signed: reversing takes it back), m, every
+    /// [`DISTANCE_STEP_S`] from 0 (for the road's waves, which are where the road is).
+    distance_m: Vec<f64>,
 }
+
+/// The interval of [`RoadDrive`]'s distance table, s.
+const DISTANCE_STEP_S: f64 = 0.01;
+
+/// The road's waves: wavelength, m, amplitude relative to `undulation_deg`, phase, rad (at
+/// 20 m/s they pass at 1.7, 0.8, 0.33 and 0.13 Hz).
+const UNDULATIONS: [(f64, f64, f64); 4] = [
+    (12.0, 0.4, 0.0),
+    (25.0, 0.5, 1.3),
+    (60.0, 0.8, 2.1),
+    (150.0, 1.0, 0.7),
+];
 
 /// The drive's channels, as the generator schedules them.
 #[derive(Debug, Clone)]
@@ -354,12 +388,56 @@ impl RoadDrive {
             Self::plan_town(&mut plan, &params);
         }
         let [r, p, y] = params.mount_deg;
+        // The distance travelled, by Simpson's rule over each step.
+        let n = (params.duration_s / DISTANCE_STEP_S).ceil() as usize + 2;
+        let mut distance_m = Vec::with_capacity(n);
+        let mut s = 0.0;
+        for i in 0..n {
+            distance_m.push(s);
+            let t = i as f64 * DISTANCE_STEP_S;
+            let v = |t: f64| plan.route.speed.eval(t).0;
+            s += DISTANCE_STEP_S / 6.0
+                * (v(t) + 4.0 * v(t + 0.5 * DISTANCE_STEP_S) + v(t + DISTANCE_STEP_S));
+        }
         Self {
             mount: Mount::from_degrees(r, p, y),
             seed,
             route: plan.route,
             params,
+            distance_m,
         }
+    }
+
+    /// The distance travelled at `t`, m: cubic Hermite between the table's entries with the
+    /// speed as the slope (smooth, so that the attitude's differences stay smooth).
+    fn distance_at(&self, t: f64) -> f64 {
+        let x = (t / DISTANCE_STEP_S).max(0.0);
+        let i = (x.floor() as usize).min(self.distance_m.len().saturating_sub(2));
+        let (Some(&s0), Some(&s1)) = (self.distance_m.get(i), self.distance_m.get(i + 1)) else {
+            return 0.0;
+        };
+        let (t0, h) = (i as f64 * DISTANCE_STEP_S, DISTANCE_STEP_S);
+        let u = (t - t0) / h;
+        let (v0, v1) = (self.route.speed.eval(t0).0, self.route.speed.eval(t0 + h).0);
+        let (u2, u3) = (u * u, u * u * u);
+        (2.0 * u3 - 3.0 * u2 + 1.0) * s0
+            + (u3 - 2.0 * u2 + u) * h * v0
+            + (-2.0 * u3 + 3.0 * u2) * s1
+            + (u3 - u2) * h * v1
+    }
+
+    /// The road's waves under the car at `t`, rad of grade (see `undulation_deg`).
+    fn undulation_rad(&self, t: f64) -> f64 {
+        let a = self.params.undulation_deg.to_radians();
+        if a == 0.0 {
+            return 0.0;
+        }
+        let s = self.distance_at(t);
+        UNDULATIONS
+            .iter()
+            .map(|&(wavelength, share, phase)| share * (2.0 * PI * s / wavelength + phase).sin())
+            .sum::<f64>()
+            * a
     }
 
     /// The largest grade and bank of a variant's roads, degrees.
@@ -551,6 +629,7 @@ impl RoadDrive {
         let (v, _) = self.route.speed.eval(t);
         let (psi, _) = self.route.heading.eval(t);
         let (grade, _) = self.route.grade.eval(t);
+        let grade = grade + self.undulation_rad(t);
         let (bank, _) = self.route.bank.eval(t);
         let (a_x, _) = Self::pulses(&self.route.dive, t);
         let (a_y, _) = Self::pulses(&self.route.sway, t);
@@ -667,6 +746,55 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_road_waves_are_where_the_road_is_and_the_car_follows_them() {
+        // Nothing but the waves: the sensor's vertical specific force less gravity's is the
+        // path's `−v ω_y` (and the lever arm's share), and a standing car does not pitch.
+        let mut params = RoadParams::variant("town").unwrap();
+        for name in [
+            "vibration_deg",
+            "bounce_m_s2",
+            "engine_m_s2",
+            "engine_deg_s",
+            "road_shake_m_s2",
+            "dive_deg_per_m_s2",
+            "body_roll_deg_per_m_s2",
+        ] {
+            params.set(name, 0.0).unwrap();
+        }
+        params.set("undulation_deg", 0.5).unwrap();
+        let d = RoadDrive::new(params, 2);
+        let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+        let mut t = 0.0;
+        let mut standing: Option<Vector3<f64>> = None;
+        while t < d.duration_s() {
+            let s = d.state(t);
+            let v = s.speed_m_s.unwrap_or(0.0);
+            let up = s.c_level_from_body.transpose() * Vector3::z();
+            let (x, y) = (-v * s.gyro_rad_s.y, s.accel_m_s2.z - G * up.z);
+            if d.route.speed.eval(t) == (0.0, 0.0) {
+                // (The same stop: the attitude holds.)
+                match standing {
+                    Some(u) => assert!((u - up).norm() < 1e-9, "at {t} s"),
+                    None => standing = Some(up),
+                }
+            } else {
+                standing = None;
+                if v.abs() > 5.0 {
+                    (sxy, sxx, syy) = (sxy + x * y, sxx + x * x, syy + y * y);
+                }
+            }
+            t += 0.01;
+        }
+        let corr = sxy / (sxx * syy).sqrt();
+        let slope = sxy / sxx;
+        // Measured: corr 0.89 (the turns and the lever arm add their own), slope 1.000.
+        assert!(
+            corr > 0.85 && (slope - 1.0).abs() < 0.05,
+            "corr {corr}, slope {slope}"
+        );
     }
 
     #[test]

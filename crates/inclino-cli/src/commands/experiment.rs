@@ -175,7 +175,7 @@ pub struct VehicleArgs {
     pub mount_deg: Option<String>,
     /// Road drives: a parameter of the road model, `NAME=VALUE` (repeatable): slip_deg_per_m_s2,
     /// dive_deg_per_m_s2, body_roll_deg_per_m_s2, lever_arm_m, vibration_deg, bounce_m_s2,
-    /// pitching_deg, engine_m_s2, engine_deg_s, road_shake_m_s2 (a car unlike the model's, or
+    /// pitching_deg, undulation_deg, engine_m_s2, engine_deg_s, road_shake_m_s2 (a car unlike the model's, or
     /// how much the filters depend on it)
     #[arg(
         long = "road",
