@@ -59,6 +59,55 @@ pub struct Summary {
     /// Lines where the time came back to before the last gap (its stamp was corrupt; filter
     /// re-aligned).
     pub resumed: Vec<u64>,
+    /// What the filter made of its speed input at the end (see [`SpeedScale`]).
+    pub speed_scale: Option<SpeedScale>,
+}
+
+/// A speed input's scale this many σ of its prior from 1 is suspect (see [`SpeedScale`]).
+pub const SUSPECT_SCALE_SIGMA: f64 = 2.5;
+
+/// A speed input's scale as the filter estimated it (`vehicle`): what the input reads for a
+/// true speed of 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedScale {
+    /// The estimate.
+    pub scale: f64,
+    /// Its 1σ.
+    pub sigma: f64,
+    /// Whether it stands [`SUSPECT_SCALE_SIGMA`] σ of its prior or more from 1 (12.5 % with
+    /// the default prior; a speedometer may read up to 10 % high): the input disagrees with the
+    /// motion by more than tyres or a speedometer do — a speed in km/h or mph given as m/s
+    /// reads 3.6 or 2.24 times, and the estimate stops at 3σ.
+    pub suspect: bool,
+}
+
+impl SpeedScale {
+    /// The scale the filter `f` (built from `spec`) estimated, where it estimates one and was
+    /// given a speed input.
+    pub fn of(f: &dyn Filter, spec: &FilterSpec) -> Option<Self> {
+        let (scale, sigma) = f.speed_aided()?.speed_input_scale()?;
+        let prior = spec.params.get("speed_scale_sigma_pct").copied()? / 100.0;
+        let far = SUSPECT_SCALE_SIGMA * prior;
+        Some(Self {
+            scale,
+            sigma,
+            suspect: far > 0.0 && (scale - 1.0).abs() >= far,
+        })
+    }
+
+    /// The line for stderr.
+    pub fn line(&self, file: &str) -> String {
+        let mut s = format!(
+            "{file}: the speed input reads {:.3} × the speed (1σ {:.3}; the vehicle profile's estimate)",
+            self.scale, self.sigma
+        );
+        if self.suspect {
+            s += ", far beyond its prior: the input disagrees with the motion by more than \
+                  tyres or a speedometer do; check its unit (km/h or mph given as m/s?) and its source, \
+                  or run without it (--no-speed)";
+        }
+        s
+    }
 }
 
 impl Summary {
@@ -124,6 +173,10 @@ impl Summary {
         }
         if self.gaps.len() > 5 {
             let _ = writeln!(s, "{file}: {} more gaps", self.gaps.len() - 5);
+        }
+        // (Only a wrong input is news; the scale itself `run` prints.)
+        if let Some(scale) = self.speed_scale.filter(|k| k.suspect) {
+            let _ = writeln!(s, "{}", scale.line(file));
         }
         s
     }
@@ -285,6 +338,7 @@ fn run_causal(
     if feed.summary.rows == 0 {
         anyhow::bail!("no data rows (the file has a header only)");
     }
+    feed.summary.speed_scale = SpeedScale::of(feed.filter(), spec);
     Ok(feed.summary)
 }
 

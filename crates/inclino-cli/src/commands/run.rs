@@ -947,8 +947,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if let Some(w) = log.take() {
         w.finish().context("cannot finish the log")?;
     }
-    let summary = feed.summary();
+    let mut summary = feed.summary().clone();
+    summary.speed_scale = inclino_runner::SpeedScale::of(feed.filter(), &spec);
     eprint!("{}", summary.report(&src_name));
+    // (The instrument says what it made of its speed input, right or wrong.)
+    if let Some(k) = summary.speed_scale.filter(|k| !k.suspect) {
+        eprintln!("{}", k.line(&src_name));
+    }
     if summary.rows == 0 && args.replay.is_some() && result.is_ok() {
         anyhow::bail!("{src_name}: no data rows (the file has a header only)");
     }

@@ -85,6 +85,53 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
 }
 
+/// A speed in km/h given as m/s (3.6 times the speed) makes the vehicle profile's estimate of the
+/// input's scale run far from 1, and `evaluate` says so, naming the file and what to check; the
+/// real CAN speed as it is draws no such line.
+#[test]
+fn a_speed_in_the_wrong_unit_is_reported() {
+    use std::io::BufRead;
+    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
+    let file = std::io::BufReader::new(std::fs::File::open(&drive).unwrap());
+    let text = inclino_io::log_csv::decompress_if_gz(file, Default::default()).unwrap();
+    let mut lines = text.lines().map(Result::unwrap);
+    let header = lines.next().unwrap();
+    let speed = header.split(',').position(|h| h == "speed_m_s").unwrap();
+    let mut out = header + "\n";
+    for line in lines {
+        let fields: Vec<String> = line
+            .split(',')
+            .enumerate()
+            .map(|(j, f)| match (j == speed, f.parse::<f64>()) {
+                (true, Ok(v)) => format!("{}", v * 3.6),
+                _ => f.to_string(),
+            })
+            .collect();
+        out += &fields.join(",");
+        out.push('\n');
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let kmh = dir.path().join("kmh.csv");
+    std::fs::write(&kmh, out).unwrap();
+    let warned = |log: &std::path::Path| {
+        let a = inclino()
+            .arg("evaluate")
+            .arg(log)
+            .args(["--motion-profile", "vehicle"])
+            .assert()
+            .success();
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    let e = warned(&kmh);
+    assert!(
+        e.contains("kmh.csv: the speed input reads") && e.contains("km/h"),
+        "{e}"
+    );
+    let e = warned(&drive);
+    assert!(!e.contains("the speed input reads"), "{e}");
+}
+
 /// A speed slower than the IMU, merged into its log with empty cells between its values (a
 /// 10 Hz CAN or GNSS speed in a 104 Hz log): the real drive with its speed kept on every tenth
 /// row only is read, and scores as with the speed on every row.

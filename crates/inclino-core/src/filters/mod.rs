@@ -145,6 +145,11 @@ pub trait SpeedAided {
     /// The filter's own estimate of the speed along body X, m/s, where it keeps one
     /// (`vehicle`); `None` where it only takes the input.
     fn speed_estimate_m_s(&self) -> Option<f64>;
+    /// What the speed input reads for a true speed of 1 as the filter estimates it, and its
+    /// 1σ, where it estimates one (`vehicle`, once given a speed input); `None` otherwise.
+    fn speed_input_scale(&self) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// A filter with a gyro bias estimate.

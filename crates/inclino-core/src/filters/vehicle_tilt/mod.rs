@@ -968,6 +968,16 @@ impl SpeedAided for VehicleTilt {
     fn speed_estimate_m_s(&self) -> Option<f64> {
         Some(self.state.time_sign * self.state.speed_m_s)
     }
+
+    fn speed_input_scale(&self) -> Option<(f64, f64)> {
+        let st = &self.state;
+        (st.speed_residuals.1 > 0).then(|| {
+            (
+                st.speed_input_scale,
+                libm::sqrt(st.covariance[(DK, DK)].max(0.0)),
+            )
+        })
+    }
 }
 
 impl BiasEstimating for VehicleTilt {

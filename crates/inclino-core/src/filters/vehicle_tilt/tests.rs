@@ -755,7 +755,11 @@ fn stop_and_go_with_a_scaled_speed(scale: f64, params: VehicleTiltParams) -> (f6
             worst = worst.max(err.to_degrees());
         }
     }
-    (worst, f.state().speed_input_scale)
+    let k = f.state().speed_input_scale;
+    // A re-alignment (after a gap in the samples) keeps it: it belongs to the vehicle.
+    f.reset();
+    assert_eq!(f.state().speed_input_scale, k);
+    (worst, k)
 }
 
 #[test]
