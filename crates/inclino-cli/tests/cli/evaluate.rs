@@ -85,32 +85,48 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
 }
 
-/// A speed in km/h given as m/s (3.6 times the speed) makes the vehicle profile's estimate of the
-/// input's scale run far from 1, and `evaluate` says so, naming the file and what to check; the
-/// real CAN speed as it is draws no such line.
-#[test]
-fn a_speed_in_the_wrong_unit_is_reported() {
+/// The vendored real drive.
+fn real_drive() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz")
+}
+
+/// The real drive as CSV text with each row's speed cell (row index, text) rewritten by `cell`.
+fn real_drive_with_speed(cell: impl Fn(usize, &str) -> String) -> String {
     use std::io::BufRead;
-    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
-    let file = std::io::BufReader::new(std::fs::File::open(&drive).unwrap());
+    let file = std::io::BufReader::new(std::fs::File::open(real_drive()).unwrap());
     let text = inclino_io::log_csv::decompress_if_gz(file, Default::default()).unwrap();
     let mut lines = text.lines().map(Result::unwrap);
     let header = lines.next().unwrap();
     let speed = header.split(',').position(|h| h == "speed_m_s").unwrap();
     let mut out = header + "\n";
-    for line in lines {
+    for (i, line) in lines.enumerate() {
         let fields: Vec<String> = line
             .split(',')
             .enumerate()
-            .map(|(j, f)| match (j == speed, f.parse::<f64>()) {
-                (true, Ok(v)) => format!("{}", v * 3.6),
-                _ => f.to_string(),
+            .map(|(j, f)| {
+                if j == speed {
+                    cell(i, f)
+                } else {
+                    f.to_string()
+                }
             })
             .collect();
         out += &fields.join(",");
         out.push('\n');
     }
+    out
+}
+
+/// A speed in km/h given as m/s (3.6 times the speed) makes the vehicle profile's estimate of the
+/// input's scale run far from 1, and `evaluate` says so, naming the file and what to check; the
+/// real CAN speed as it is draws no such line.
+#[test]
+fn a_speed_in_the_wrong_unit_is_reported() {
+    let out = real_drive_with_speed(|_, f| match f.parse::<f64>() {
+        Ok(v) => format!("{}", v * 3.6),
+        Err(_) => f.to_string(),
+    });
     let dir = tempfile::tempdir().unwrap();
     let kmh = dir.path().join("kmh.csv");
     std::fs::write(&kmh, out).unwrap();
@@ -128,7 +144,7 @@ fn a_speed_in_the_wrong_unit_is_reported() {
         e.contains("kmh.csv: the speed input reads") && e.contains("km/h"),
         "{e}"
     );
-    let e = warned(&drive);
+    let e = warned(&real_drive());
     assert!(!e.contains("the speed input reads"), "{e}");
 }
 
@@ -137,24 +153,13 @@ fn a_speed_in_the_wrong_unit_is_reported() {
 /// row only is read, and scores as with the speed on every row.
 #[test]
 fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() {
-    use std::io::BufRead;
-    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
-    let file = std::io::BufReader::new(std::fs::File::open(&drive).unwrap());
-    let text = inclino_io::log_csv::decompress_if_gz(file, Default::default()).unwrap();
-    let mut lines = text.lines().map(Result::unwrap);
-    let header = lines.next().unwrap();
-    let speed = header.split(',').position(|h| h == "speed_m_s").unwrap();
-    let mut out = header + "\n";
-    for (i, line) in lines.enumerate() {
-        let fields: Vec<&str> = line
-            .split(',')
-            .enumerate()
-            .map(|(j, f)| if j == speed && i % 10 != 0 { "" } else { f })
-            .collect();
-        out += &fields.join(",");
-        out.push('\n');
-    }
+    let out = real_drive_with_speed(|i, f| {
+        if i % 10 == 0 {
+            f.to_string()
+        } else {
+            String::new()
+        }
+    });
     let dir = tempfile::tempdir().unwrap();
     let sparse = dir.path().join("sparse.csv");
     std::fs::write(&sparse, out).unwrap();
