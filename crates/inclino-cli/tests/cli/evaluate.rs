@@ -80,7 +80,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
     assert!(
-        (got - 0.8377).abs() <= 0.01 * 0.8377,
+        (got - 0.7947).abs() <= 0.01 * 0.7947,
         "vehicle without speed: {got}"
     );
 }
@@ -172,7 +172,7 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
             .success(),
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
-    // (Measured 0.663°; every row 0.663°, without a speed 0.838°.)
+    // (Measured 0.663°; every row 0.663°, without a speed 0.795°.)
     assert!(
         (got - 0.6628).abs() < 0.02,
         "speed on every tenth row: {got}"

@@ -35,11 +35,15 @@ pub struct VehicleTiltParams {
     /// exceeds `lateral_noise_m_s2²`, s (default 5; 0: a fixed `lateral_noise_m_s2`).
     pub lateral_adapt_s: f64,
     /// 1σ of the rate of the side-slip angle `β̇`, °/s, taken as lateral model error while the
-    /// speed is unknown (default 3; 0: not used). With slip the lateral specific force is
+    /// speed is unknown (default 2; 0: not used). With slip the lateral specific force is
     /// `v (ω_z + β̇)`: the no-slip model is off by `v β̇`, which grows with the speed. Until the
     /// speed is known (`initialising`) the lateral channel is its one measurement, and a gentle
     /// curve of a switched-on-at-speed highway drive (`v ω_z` of 0.2 m/s²) would commit the
-    /// speed — and through it the pitch — to whatever slip the car had then.
+    /// speed — and through it the pitch — to whatever slip the car had then. Chosen on the real
+    /// highway minute and the simulated highway drives joined at speed (without a speed: 0,
+    /// 1, 2, 3 °/s give 0.708°, 0.743°, 0.795°, 0.838° inclination RMSE on the real one and
+    /// 0.769°, 0.770°, 0.842°, 0.919° pitch RMSE on the simulated ones), as large as still
+    /// holds that curve's pitch error to 1.5° (4.9° at 0, 3.2° at 1).
     pub unknown_speed_slip_rate_deg_s: f64,
     /// Accelerometer noise at rest, 1σ per axis, m/s² (default 0.05).
     pub rest_accel_noise_m_s2: f64,
@@ -216,7 +220,7 @@ impl Default for VehicleTiltParams {
             longitudinal_noise_m_s2_rt_hz: 0.05,
             lateral_noise_m_s2: 0.3,
             lateral_adapt_s: 5.0,
-            unknown_speed_slip_rate_deg_s: 3.0,
+            unknown_speed_slip_rate_deg_s: 2.0,
             rest_accel_noise_m_s2: 0.05,
             speed_noise_m_s: 0.05,
             speed_delay_s: 0.0,

@@ -164,7 +164,8 @@ fn while_the_speed_is_unknown_a_curves_side_slip_does_not_commit_it() {
         }
         worst
     };
-    let (without, with) = (worst_pitch_error(0.0), worst_pitch_error(3.0));
+    let with_rate = VehicleTiltParams::default().unknown_speed_slip_rate_deg_s;
+    let (without, with) = (worst_pitch_error(0.0), worst_pitch_error(with_rate));
     assert!(
         with < 0.5 * without,
         "pitch error after the curve: {with}° with the slip's rate, {without}° without"
@@ -183,7 +184,7 @@ fn while_the_speed_is_unknown_a_curves_side_slip_does_not_commit_it() {
             })
             .last()
     };
-    let (a, b) = (run(0.0).unwrap(), run(3.0).unwrap());
+    let (a, b) = (run(0.0).unwrap(), run(with_rate).unwrap());
     let d = inclination_error_rad(&a, &b).to_degrees();
     assert!(d < 1e-6, "from rest the estimates differ by {d}°");
 }
