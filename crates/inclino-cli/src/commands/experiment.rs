@@ -190,8 +190,8 @@ pub struct VehicleArgs {
     #[arg(long, value_name = "PROFILE", value_parser = clap::builder::PossibleValuesParser::new(TEMPERATURE_PROFILES))]
     pub temperature: Option<String>,
     /// What the wheel-speed sources (CAN, OBD-II) read for a true speed of 1: tyres worn or
-    /// not of the car's size, a speedometer that reads high (default 1: exact; GNSS and the
-    /// exact signed speed stay exact).
+    /// not of the car's size, a speedometer that reads high (default 1: exact; within 0.5–2;
+    /// GNSS and the exact signed speed stay exact).
     #[arg(long, value_name = "FACTOR", default_value_t = 1.0, value_parser = crate::number_arg::finite)]
     pub speed_scale: f64,
     #[command(flatten)]
@@ -398,6 +398,12 @@ fn run_vehicle(a: &VehicleArgs) -> Result<()> {
         Some(t) => parse_seeds(t)?,
         None => vec![c.seed],
     };
+    if !(0.5..=2.0).contains(&a.speed_scale) {
+        bail!(
+            "--speed-scale is what a wheel speed reads for a true speed of 1 (tyres, a speedometer: 0.9–1.1), within 0.5–2, got {}",
+            a.speed_scale
+        );
+    }
     let road_params = a
         .road
         .iter()

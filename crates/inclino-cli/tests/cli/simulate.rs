@@ -169,6 +169,15 @@ fn the_road_model_takes_its_parameters_by_name_and_refuses_the_rest() {
         "engine_m_s2=1",
     ]);
     assert!(e.contains("--road are options of the road drives"), "{e}");
+    // A wheel speed off by more than a factor of 2 is no scale error.
+    let e = err(&[
+        "experiment",
+        "vehicle",
+        "--variant",
+        "town",
+        "--speed-scale=0",
+    ]);
+    assert!(e.contains("--speed-scale") && e.contains("0.5–2"), "{e}");
 }
 
 #[test]
