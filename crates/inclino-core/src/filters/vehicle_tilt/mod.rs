@@ -593,7 +593,8 @@ impl VehicleTilt {
         st.lever_arm_m += dx[DL];
         // (No source is off by more than 3σ of the prior: beyond, the disagreement is the
         // input's, not its scale's.)
-        let most = SPEED_SCALE_MOST_SIGMA * self.params.speed_scale_sigma_pct / 100.0;
+        // (`max`: a negative or NaN setting must not make `clamp` panic.)
+        let most = (SPEED_SCALE_MOST_SIGMA * self.params.speed_scale_sigma_pct / 100.0).max(0.0);
         st.speed_input_scale = (st.speed_input_scale + dx[DK]).clamp(1.0 - most, 1.0 + most);
         let sym = (st.covariance + st.covariance.transpose()) * 0.5;
         st.covariance = sym;

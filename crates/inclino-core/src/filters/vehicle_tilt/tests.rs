@@ -807,6 +807,23 @@ fn the_speed_history_interpolates_and_holds_at_its_ends() {
 }
 
 #[test]
+fn a_nonsense_speed_scale_setting_does_not_panic() {
+    // The parameter table refuses these; a program that builds the settings itself may not.
+    for pct in [-5.0, f64::NAN, f64::INFINITY] {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            speed_scale_sigma_pct: pct,
+            ..Default::default()
+        });
+        for i in 0..300 {
+            f.set_speed(if i > 100 { 5.0 } else { 0.0 });
+            let s = ImuSample::new(Vector3::zeros(), Vector3::new(0.0, 0.0, G));
+            f.update(&s, if i == 0 { 0.0 } else { DT });
+        }
+        let _ = f.status();
+    }
+}
+
+#[test]
 fn a_speed_input_is_used_and_nan_or_saturation_never_breaks_the_state() {
     let mut f = VehicleTilt::new(VehicleTiltParams {
         accel_saturation_m_s2: 15.0,
