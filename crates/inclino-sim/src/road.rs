@@ -259,7 +259,8 @@ pub struct RoadDrive {
     route: Route,
     mount: Mount,
     /// The distance the rear axle has travelled (signed: reversing takes it back), m, every
-    /// [`DISTANCE_STEP_S`] from 0 (for the road's waves, which are where the road is).
+    /// [`DISTANCE_STEP_S`] from 0, for the road's waves, which are where the road is (empty on a
+    /// road without them).
     distance_m: Vec<f64>,
 }
 
@@ -388,8 +389,12 @@ impl RoadDrive {
             Self::plan_town(&mut plan, &params);
         }
         let [r, p, y] = params.mount_deg;
-        // The distance travelled, by Simpson's rule over each step.
-        let n = (params.duration_s / DISTANCE_STEP_S).ceil() as usize + 2;
+        // The distance travelled, by Simpson's rule over each step (only the waves need it).
+        let n = if params.undulation_deg == 0.0 {
+            0
+        } else {
+            (params.duration_s / DISTANCE_STEP_S).ceil() as usize + 2
+        };
         let mut distance_m = Vec::with_capacity(n);
         let mut s = 0.0;
         for i in 0..n {

@@ -319,6 +319,9 @@ pub struct VehicleTiltCoefficients {
     pub rest_exit_gyro_sq: f64,
     /// 1σ of the side slip's rate while the speed is unknown, rad/s.
     pub unknown_speed_slip_rate_rad_s: f64,
+    /// How far the speed input's scale estimate may stand from 1 ([`SPEED_SCALE_MOST_SIGMA`]
+    /// of its prior; never negative, so that the clamp cannot panic on a nonsense setting).
+    pub speed_scale_most: f64,
 }
 
 impl VehicleTiltCoefficients {
@@ -331,6 +334,7 @@ impl VehicleTiltCoefficients {
             bias_thermal_walk_rad_s_rt_c: p.bias_thermal_walk_deg_s_rt_c.to_radians(),
             rest_exit_gyro_sq: sq(p.rest_exit_gyro_deg_s.to_radians()),
             unknown_speed_slip_rate_rad_s: p.unknown_speed_slip_rate_deg_s.to_radians(),
+            speed_scale_most: (SPEED_SCALE_MOST_SIGMA * p.speed_scale_sigma_pct / 100.0).max(0.0),
         }
     }
 }
@@ -593,8 +597,7 @@ impl VehicleTilt {
         st.lever_arm_m += dx[DL];
         // (No source is off by more than 3σ of the prior: beyond, the disagreement is the
         // input's, not its scale's.)
-        // (`max`: a negative or NaN setting must not make `clamp` panic.)
-        let most = (SPEED_SCALE_MOST_SIGMA * self.params.speed_scale_sigma_pct / 100.0).max(0.0);
+        let most = self.coefficients.speed_scale_most;
         st.speed_input_scale = (st.speed_input_scale + dx[DK]).clamp(1.0 - most, 1.0 + most);
         let sym = (st.covariance + st.covariance.transpose()) * 0.5;
         st.covariance = sym;
