@@ -89,9 +89,19 @@ pub fn speed_source_experiment_filters(
 fn source_params(src: &inclino_sim::speed_sensor::SpeedSensor) -> Vec<String> {
     let mut params = vec![format!("speed_delay_s={}", src.delay_s)];
     if src.scale_exact {
-        params.push("speed_scale_sigma_pct=0".into());
+        params.extend(gnss_params());
     }
     params
+}
+
+/// [`GNSS_SPEED_DEFAULTS`] as `--param` settings.
+///
+/// [`GNSS_SPEED_DEFAULTS`]: inclino_runner::filter_choice::GNSS_SPEED_DEFAULTS
+fn gnss_params() -> Vec<String> {
+    inclino_runner::filter_choice::GNSS_SPEED_DEFAULTS
+        .iter()
+        .map(|(name, value)| format!("{name}={value}"))
+        .collect()
 }
 
 /// The moving-vehicle experiment's rows fed by a GNSS receiver's speed fixes (`gnss`) beside
@@ -109,7 +119,7 @@ pub fn gnss_experiment_filters(
             format!("{} + {source}, taken as current", vehicle.label()),
             // (Told its scale is exact, as `run --gnss` tells it.)
             FilterChoice {
-                params: vec!["speed_scale_sigma_pct=0".into()],
+                params: gnss_params(),
                 ..vehicle
             },
         ),

@@ -332,6 +332,11 @@ struct ConfigFile {
     params: BTreeMap<String, f64>,
 }
 
+/// What a GNSS receiver's speed tells a filter about itself, as [`FilterChoice::spec_with`]'s
+/// defaults: measured from the carrier's Doppler shift, it has no scale error to estimate,
+/// unlike a wheel speed (`run --gnss`, and the experiments' GNSS rows).
+pub const GNSS_SPEED_DEFAULTS: [(&str, f64); 1] = [("speed_scale_sigma_pct", 0.0)];
+
 /// A resolved filter setting: name and every parameter value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FilterSpec {
@@ -396,7 +401,8 @@ impl FilterChoice {
         self.spec_with(&[])
     }
 
-    /// [`spec`](Self::spec), with defaults of its own for some parameters, which the file and
+    /// [`spec`](Self::spec), with defaults of its own for some parameters (such as
+    /// [`GNSS_SPEED_DEFAULTS`]), which the file and
     /// the flags override: what the input tells about itself (a GNSS receiver's speed has no
     /// scale error). Names the filter does not have are ignored.
     pub fn spec_with(&self, input_defaults: &[(&str, f64)]) -> Result<FilterSpec> {

@@ -303,6 +303,15 @@ impl SampleFeed {
     pub fn summary(&self) -> &Summary {
         &self.summary
     }
+
+    /// At the end of a run: what was fed and skipped, and what the filter (built from `spec`)
+    /// made of its speed input.
+    pub fn final_summary(&self, spec: &FilterSpec) -> Summary {
+        Summary {
+            speed_scale: SpeedScale::of(self.filter(), spec),
+            ..self.summary.clone()
+        }
+    }
 }
 
 fn run_causal(
@@ -338,8 +347,7 @@ fn run_causal(
     if feed.summary.rows == 0 {
         anyhow::bail!("no data rows (the file has a header only)");
     }
-    feed.summary.speed_scale = SpeedScale::of(feed.filter(), spec);
-    Ok(feed.summary)
+    Ok(feed.final_summary(spec))
 }
 
 /// The clock's verdict on a row: `Some(dt)` to feed it (0 after a gap: re-align), `None` to skip.

@@ -828,10 +828,10 @@ fn keep_bias(path: &std::path::Path, filter: &dyn inclino_core::Filter) -> bool 
 /// Run `inclino run`.
 pub fn run(args: &RunArgs) -> Result<()> {
     check_args(args)?;
-    // A GNSS receiver's speed is measured from the carrier's Doppler shift: no scale error to
-    // estimate, unlike a wheel speed.
     let mut spec = match args.gnss {
-        Some(_) => args.filter.spec_with(&[("speed_scale_sigma_pct", 0.0)])?,
+        Some(_) => args
+            .filter
+            .spec_with(&inclino_runner::filter_choice::GNSS_SPEED_DEFAULTS)?,
         None => args.filter.spec()?,
     };
     let calibration = args.calibration.load()?;
@@ -947,8 +947,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if let Some(w) = log.take() {
         w.finish().context("cannot finish the log")?;
     }
-    let mut summary = feed.summary().clone();
-    summary.speed_scale = inclino_runner::SpeedScale::of(feed.filter(), &spec);
+    let summary = feed.final_summary(&spec);
     eprint!("{}", summary.report(&src_name));
     // (The instrument says what it made of its speed input, right or wrong.)
     if let Some(k) = summary.speed_scale.filter(|k| !k.suspect) {
