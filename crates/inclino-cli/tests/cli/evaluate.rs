@@ -50,7 +50,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     // `compare` feeds the log's CAN speed to the filters that take one (default, vehicle).
     let pins = [
-        ("vehicle", 0.6628),
+        ("vehicle", 0.6280),
         ("default", 0.9211),
         ("default:offline", 0.6131),
         ("madgwick", 2.6875),
@@ -80,7 +80,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
     assert!(
-        (got - 0.7947).abs() <= 0.01 * 0.7947,
+        (got - 0.7807).abs() <= 0.01 * 0.7807,
         "vehicle without speed: {got}"
     );
 }
@@ -172,9 +172,9 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
             .success(),
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
-    // (Measured 0.663°; every row 0.663°, without a speed 0.795°.)
+    // (Measured 0.628°; every row 0.628°, without a speed 0.781°.)
     assert!(
-        (got - 0.6628).abs() < 0.02,
+        (got - 0.6280).abs() < 0.02,
         "speed on every tenth row: {got}"
     );
 }
@@ -280,7 +280,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.8012, 31.9914, 0.9153]),
+        ("vehicle", [0.7561, 27.9898, 0.9304]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

@@ -25,20 +25,29 @@
 //! ## The estimator
 //! An error-state Kalman filter (nominal attitude `q` body → level, signed forward speed `v`, gyro
 //! bias `b`, the mount's yaw misalignment `ψ` — the velocity in sensor axes is `v [1, ψ, 0]` to
-//! first order — the lever arm `L`, the mount's pitch `ϑ` and a speed input's scale `k`; error
-//! state `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL, δϑ, δk]`, with
-//! `C_true = exp([δθ×]) Ĉ`):
-//! * propagation: `q ← q ⊗ exp((ω − b) h)`, `v ← v + (f_x + v ω_z ψ + L ω_z² − g u_x) h`;
-//!   `δθ̇ = −Ĉ δb`, `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ + ω_z² δL`, `δḃ` a random
-//!   walk, where `∂u/∂δθ = Ĉᵀ[e_z×]`;
+//! first order — the lever arm `L`, the mount's pitch `ϑ`, a speed input's scale `k`, and
+//! the sensor's own residual errors after its calibration: the accelerometer's offset `o` along
+//! body X and Y, the gyro's g-sensitivity `s` and its misalignment to Z `m` about X and Y (the X
+//! and Y gyros read `ω + b + s ⊙ f + m ω_z`); error state
+//! `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL, δϑ, δk, δo (2), δs (2), δm (2)]`, with
+//! `C_true = exp([δθ×]) Ĉ`; `f` below is the accelerometer less `ô`, `ω` the gyro less
+//! `b̂ + ŝ ⊙ f + m̂ ω_z`):
+//! * propagation: `q ← q ⊗ exp(ω h)`, `v ← v + (f_x + v ω_z ψ + L ω_z² − g u_x) h`;
+//!   `δθ̇ = −Ĉ (δb + f ⊙ δs + ω_z δm)`,
+//!   `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ + ω_z² δL − δo_x`, `δḃ` and `δȯ` random
+//!   walks, where `∂u/∂δθ = Ĉᵀ[e_z×]`. The offset is a body vector and a tilt error a level one:
+//!   at one heading the two look the same, and a turn tells them apart — if the gyro carries
+//!   the tilt through the turn, which is what `s` (a turn's lateral g about Y, a braking's about
+//!   X) and `m` (a share of the yaw rate) would spoil;
 //! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂ − L̂ ω̇_z`
 //!   (`a_x` the longitudinal acceleration: a misaligned mount sees part of it sideways), with
-//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z]` and noise `lateral_noise_m_s2` (side slip,
+//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z, …, 1 (δo_y)]` and noise `lateral_noise_m_s2` (side slip,
 //!   vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough ground,
 //!   and, while the speed is unknown, by the side slip's rate times the speed
 //!   (`unknown_speed_slip_rate_deg_s`);
 //!   and every [`VERTICAL_STEP_S`] the band-passed vertical residual, `H[δv] = −ω_y` (band);
-//! * at rest: `v = 0` at every sample; gravity `f − g û` (3 measurements) and the bias `ω − b̂ = 0`
+//! * at rest: `v = 0` at every sample; gravity `f − g û` along X and Y (`H[δo] = 1`) and the
+//!   bias `ω − b̂ − ŝ ⊙ f = 0`
 //!   from the means of 0.5 s windows, each used one window late ([`REST_WINDOW_S`]);
 //! * with a speed input (see [`SpeedAided::set_speed`]): `k v` measured (`H[δv] = k̂`, and at
 //!   speed `H[δk] = v̂`), against the estimate of the input's own time where it is late, signed
@@ -90,7 +99,14 @@ const DM: usize = 7;
 const DL: usize = 8;
 const DP: usize = 9;
 const DK: usize = 10;
-const N: usize = 11;
+const DA: usize = 11;
+const DS: usize = 13;
+const DZ: usize = 15;
+const N: usize = 17;
+const _: () = assert!(
+    DZ + 2 == N,
+    "the sensor's error states are the last block, DA..N"
+);
 type Cov = SMatrix<f64, N, N>;
 type Row = SVector<f64, N>;
 
@@ -113,8 +129,13 @@ pub struct VehicleTiltState {
     /// What a speed input reads for a true speed of 1 (its scale: tyres, a speedometer that
     /// reads high; see `speed_scale_sigma_pct`).
     pub speed_input_scale: f64,
+    /// The accelerometer's offset along body X and Y, m/s² (Z is 0: only the band-passed
+    /// vertical channel reads it, and there a constant drops out). What the sensor reads is
+    /// `f + offset`; see `accel_offset_sigma_m_s2`.
+    pub accel_offset_m_s2: Vector3<f64>,
     /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad), δL (m), δϑ
-    /// (rad), δk (the speed input's scale)]`.
+    /// (rad), δk (the speed input's scale), δo (m/s², body X and Y), δs (rad/s per m/s²), δm
+    /// (rad/rad)]`.
     pub covariance: Cov,
     /// Mean square of the lateral residual over `lateral_adapt_s`, (m/s²)².
     pub lateral_residual_mean_square: f64,
@@ -135,6 +156,13 @@ pub struct VehicleTiltState {
     pub model_error: (f64, f64),
     /// The sensor's distance ahead of the rear axle, m.
     pub lever_arm_m: f64,
+    /// The gyro's sensitivity to the specific force about body X and Y, rad/s per m/s²: they
+    /// read `s ⊙ f` more (Z's share, under a constant 1 g, is part of the bias); see
+    /// `gyro_g_sensitivity_sigma_deg_s_per_g`.
+    pub gyro_g_sensitivity: [f64; 2],
+    /// How much of the yaw rate the X and Y gyros read (their misalignment to Z), rad/rad; see
+    /// `gyro_yaw_coupling_sigma_deg`.
+    pub gyro_yaw_coupling: [f64; 2],
     /// The yaw rate low-passed over [`YAW_RATE_TAU_S`], rad/s (the car's turn, not the sensor's
     /// vibration), for the lever arm's `−L ω_z²` along X.
     pub yaw_rate_lp: f64,
@@ -322,6 +350,13 @@ pub struct VehicleTiltCoefficients {
     /// How far the speed input's scale estimate may stand from 1 ([`SPEED_SCALE_MOST_SIGMA`]
     /// of its prior; never negative, so that the clamp cannot panic on a nonsense setting).
     pub speed_scale_most: f64,
+    /// How far the accelerometer offset's estimate may stand from 0, m/s²
+    /// ([`SENSOR_ERROR_MOST_SIGMA`] of its prior; never negative).
+    pub accel_offset_most_m_s2: f64,
+    /// The same for the gyro's g-sensitivity, rad/s per m/s².
+    pub g_sensitivity_most: f64,
+    /// The same for the gyros' misalignment to Z, rad.
+    pub yaw_coupling_most: f64,
 }
 
 impl VehicleTiltCoefficients {
@@ -335,6 +370,14 @@ impl VehicleTiltCoefficients {
             rest_exit_gyro_sq: sq(p.rest_exit_gyro_deg_s.to_radians()),
             unknown_speed_slip_rate_rad_s: p.unknown_speed_slip_rate_deg_s.to_radians(),
             speed_scale_most: (SPEED_SCALE_MOST_SIGMA * p.speed_scale_sigma_pct / 100.0).max(0.0),
+            accel_offset_most_m_s2: (SENSOR_ERROR_MOST_SIGMA * p.accel_offset_sigma_m_s2).max(0.0),
+            g_sensitivity_most: (SENSOR_ERROR_MOST_SIGMA
+                * p.gyro_g_sensitivity_sigma_deg_s_per_g.to_radians()
+                / G)
+                .max(0.0),
+            yaw_coupling_most: (SENSOR_ERROR_MOST_SIGMA
+                * p.gyro_yaw_coupling_sigma_deg.to_radians())
+            .max(0.0),
         }
     }
 }
@@ -363,6 +406,7 @@ impl VehicleTilt {
                 mount_yaw_rad: 0.0,
                 mount_pitch_rad: 0.0,
                 speed_input_scale: 1.0,
+                accel_offset_m_s2: Vector3::zeros(),
                 covariance: Self::initial_covariance(&params, None),
                 lateral_residual_mean_square: 0.0,
                 speed_residuals: (0.0, 0),
@@ -370,6 +414,8 @@ impl VehicleTilt {
                 vertical_clock_s: 0.0,
                 model_error: (0.0, 0.0),
                 lever_arm_m: params.lever_arm_m,
+                gyro_g_sensitivity: [0.0; 2],
+                gyro_yaw_coupling: [0.0; 2],
                 yaw_rate_lp: 0.0,
                 lateral_low_pass: [FirstOrder::new(LATERAL_LOW_PASS_S); 2],
                 alignment: Alignment::new(params.alignment_s),
@@ -418,6 +464,11 @@ impl VehicleTilt {
         c[(DL, DL)] = sq(p.lever_arm_sigma_m);
         c[(DP, DP)] = sq(p.mount_pitch_sigma_deg.to_radians());
         c[(DK, DK)] = sq(p.speed_scale_sigma_pct / 100.0);
+        for i in 0..2 {
+            c[(DA + i, DA + i)] = sq(p.accel_offset_sigma_m_s2);
+            c[(DS + i, DS + i)] = sq(p.gyro_g_sensitivity_sigma_deg_s_per_g.to_radians() / G);
+            c[(DZ + i, DZ + i)] = sq(p.gyro_yaw_coupling_sigma_deg.to_radians());
+        }
         c
     }
 
@@ -470,6 +521,10 @@ impl VehicleTilt {
             for j in 0..3 {
                 phi[(i, DB + j)] = -c[(i, j)] * dt;
             }
+            for j in 0..2 {
+                phi[(i, DS + j)] = -c[(i, j)] * f[j] * dt;
+                phi[(i, DZ + j)] = -c[(i, j)] * w.z * dt;
+            }
         }
         phi[(DV, 0)] = -G * c[(1, 0)] * dt;
         phi[(DV, 1)] = G * c[(0, 0)] * dt;
@@ -481,7 +536,12 @@ impl VehicleTilt {
         // (The car's yaw, not the sensor's vibration: the low-passed rate.)
         let yaw_sq = sq(st.yaw_rate_lp);
         phi[(DV, DL)] = yaw_sq * dt;
+        phi[(DV, DA)] = -dt;
         st.covariance = sandwich(&phi, &st.covariance);
+        let offset_walk = sq(p.accel_offset_walk_m_s2_rt_s) * dt;
+        for i in 0..2 {
+            st.covariance[(DA + i, DA + i)] += offset_walk;
+        }
         let (arw, walk) = (co.gyro_noise_rad_s_rt_hz, co.bias_walk_rad_s_rt_s);
         let thermal = st.thermal_walk.step(dt, co.bias_thermal_walk_rad_s_rt_c);
         for i in 0..3 {
@@ -582,7 +642,22 @@ impl VehicleTilt {
         st.q.renormalize_fast();
         // A correction of the attitude is no vertical or longitudinal acceleration: both
         // low-passes of each residual move with it, so the band does not see it.
-        let shift = -G * (dcm_from_quaternion(&st.q).row(2) - up);
+        // (The sensor's own errors, like the speed input's scale, are held within
+        // `SENSOR_ERROR_MOST_SIGMA` of their priors: beyond, the disagreement is the model's — a
+        // motion that is no vehicle's — not the sensor's.)
+        let co = &self.coefficients;
+        let before = st.accel_offset_m_s2;
+        for i in 0..2 {
+            st.accel_offset_m_s2[i] = (before[i] + dx[DA + i])
+                .clamp(-co.accel_offset_most_m_s2, co.accel_offset_most_m_s2);
+            st.gyro_g_sensitivity[i] = (st.gyro_g_sensitivity[i] + dx[DS + i])
+                .clamp(-co.g_sensitivity_most, co.g_sensitivity_most);
+            st.gyro_yaw_coupling[i] = (st.gyro_yaw_coupling[i] + dx[DZ + i])
+                .clamp(-co.yaw_coupling_most, co.yaw_coupling_most);
+        }
+        let offset = st.accel_offset_m_s2 - before;
+        // (So is a correction of the offset: the signals are the accelerometer less it.)
+        let shift = -G * (dcm_from_quaternion(&st.q).row(2) - up) - offset.transpose();
         let b = &mut st.vertical_band;
         for (i, j) in [(0, 2), (1, 2), (4, 0), (5, 0)] {
             b[i] += shift[j];
@@ -675,11 +750,12 @@ impl VehicleTilt {
             &self.state.rest.mean_gyro_rad_s(),
         );
         let gap = step == StepKind::Gap;
+        let offset = self.state.accel_offset_m_s2;
         let f_step = if gap {
             self.state.rest.mean_accel_m_s2()
         } else {
             sample.accel_m_s2
-        };
+        } - offset;
         let at_rest = self.update_rest(sample, dt_s);
         if !at_rest {
             self.state.rest_windows.clear();
@@ -688,7 +764,10 @@ impl VehicleTilt {
         self.state.status.accel_rejected = saturated;
         self.state.status.accel_weight = if saturated { 0.0 } else { 1.0 };
         if !self.state.aligned {
-            let (done, q) = self.state.alignment.step(&sample.accel_m_s2, dt_s);
+            let (done, q) = self
+                .state
+                .alignment
+                .step(&(sample.accel_m_s2 - offset), dt_s);
             if let Some(q) = q {
                 self.state.q = q;
             }
@@ -702,10 +781,17 @@ impl VehicleTilt {
         // Initialising until the speed has once been known (its 1σ tells the rest).
         self.state.speed_known |= self.state.covariance[(DV, DV)] <= sq(SPEED_KNOWN_SIGMA_M_S);
         self.state.status.initialising = !self.state.speed_known;
-        let f = sample.accel_m_s2;
+        let f = sample.accel_m_s2 - offset;
         let c = dcm_from_quaternion(&self.state.q);
+        let gs = self.state.gyro_g_sensitivity;
+        let mz = self.state.gyro_yaw_coupling;
+        let g_rate = |f: &Vector3<f64>, w: &Vector3<f64>| {
+            Vector3::new(gs[0] * f.x + mz[0] * w.z, gs[1] * f.y + mz[1] * w.z, 0.0)
+        };
         let w = sample.gyro_rad_s - self.state.bias_rad_s;
+        let w = w - g_rate(&f, &w);
         let w_step = rate - self.state.bias_rad_s;
+        let w_step = w_step - g_rate(&f_step, &w_step);
         self.propagate(&w_step, &f_step, &c, dt_s, !saturated);
         if gap {
             // The means carried the state over the gap: what the rates and the acceleration
@@ -755,20 +841,32 @@ impl VehicleTilt {
             let seen = self.state.rest_input();
             if let Some(w) = self.state.rest_windows.add(&seen, saturated, dt_s) {
                 let var = sq(p.rest_accel_noise_m_s2) * w.sample_s / w.length_s;
+                // (X and Y: at a vehicle's tilts Z's gravity says next to nothing of the tilt,
+                // and Z's own offset and scale, which the model leaves out, would pull the
+                // tilt, and with it the offset, by a little at every window.)
                 if let Some(mean_f) = w.accel_m_s2 {
-                    for j in 0..3 {
+                    for j in 0..2 {
                         let (a, b) = du(j);
                         let mut h = Row::zeros();
                         h[0] = G * a;
                         h[1] = G * b;
-                        self.measure(&mut dx, &h, mean_f[j] - G * c[(2, j)], var);
+                        h[DA + j] = 1.0;
+                        let r = mean_f[j] - offset[j] - G * c[(2, j)];
+                        self.measure(&mut dx, &h, r, var);
                     }
                 }
                 let var = sq(p.gyro_noise_deg_s_rt_hz.to_radians()) / w.length_s;
+                // (The rate at rest is the bias and the g-sensitivity's share of gravity.)
+                let mean_f = w.accel_m_s2.unwrap_or(f) - offset;
                 for j in 0..3 {
                     let mut h = Row::zeros();
                     h[DB + j] = 1.0;
-                    self.measure(&mut dx, &h, w.gyro_rad_s[j] - self.state.bias_rad_s[j], var);
+                    let mut r = w.gyro_rad_s[j] - self.state.bias_rad_s[j];
+                    if j < 2 {
+                        h[DS + j] = mean_f[j];
+                        r -= gs[j] * mean_f[j];
+                    }
+                    self.measure(&mut dx, &h, r, var);
                 }
             }
         } else if !saturated && !gap {
@@ -782,6 +880,7 @@ impl VehicleTilt {
             h[DM] = a_x_lp;
             h[DL] = yaw_accel;
             h[DP] = -v * w_x;
+            h[DA + 1] = 1.0;
             let r = e_y - v * w_z - a_x_lp * psi - lever * yaw_accel;
             // The model error is what the residuals show, where they show more than the setting
             // (rough ground: bounce and body roll).
@@ -898,9 +997,7 @@ impl Filter for VehicleTilt {
         let (s, co) = (libm::sin(psi), libm::cos(psi));
         let p = &self.state.covariance;
         let (xx, xy, yy) = (p[(0, 0)], p[(0, 1)], p[(1, 1)]);
-        let model = (MODEL_ERROR_SCALE_SQ * self.state.model_error.1
-            + sq(self.params.accel_offset_sigma_m_s2))
-            / (G * G);
+        let model = MODEL_ERROR_SCALE_SQ * self.state.model_error.1 / (G * G);
         let roll = co * co * xx + 2.0 * co * s * xy + s * s * yy + model;
         let pitch = s * s * xx - 2.0 * co * s * xy + co * co * yy + model;
         FilterStatus {
@@ -926,6 +1023,17 @@ impl Filter for VehicleTilt {
         let bias_var = self.state.covariance[(DB, DB)]
             .max(self.state.covariance[(DB + 1, DB + 1)])
             .max(self.state.covariance[(DB + 2, DB + 2)]);
+        // (The sensor's error states are the last block, `DA..N`.)
+        let (offset, g_sensitivity, yaw_coupling) = (
+            self.state.accel_offset_m_s2,
+            self.state.gyro_g_sensitivity,
+            self.state.gyro_yaw_coupling,
+        );
+        let sensor_cov = self
+            .state
+            .covariance
+            .fixed_view::<{ N - DA }, { N - DA }>(DA, DA)
+            .into_owned();
         let (residuals, thermal_walk) = (self.state.speed_residuals, self.state.thermal_walk);
         *self = Self::new(self.params);
         self.state.thermal_walk = thermal_walk;
@@ -944,6 +1052,15 @@ impl Filter for VehicleTilt {
         // And the speed input's scale: it belongs to the vehicle.
         self.state.speed_input_scale = scale;
         self.state.covariance[(DK, DK)] = scale_var;
+        // And the accelerometer's offset and the gyro's g-sensitivity and misalignment: they
+        // belong to the sensor.
+        self.state.accel_offset_m_s2 = offset;
+        self.state.gyro_g_sensitivity = g_sensitivity;
+        self.state.gyro_yaw_coupling = yaw_coupling;
+        self.state
+            .covariance
+            .fixed_view_mut::<{ N - DA }, { N - DA }>(DA, DA)
+            .copy_from(&sensor_cov);
         self.state.time_sign = sign;
     }
 

@@ -41,8 +41,8 @@ pub struct VehicleTiltParams {
     /// curve of a switched-on-at-speed highway drive (`v ω_z` of 0.2 m/s²) would commit the
     /// speed — and through it the pitch — to whatever slip the car had then. Chosen on the real
     /// highway minute and the simulated highway drives joined at speed (without a speed: 0,
-    /// 1, 2, 3 °/s give 0.708°, 0.743°, 0.795°, 0.838° inclination RMSE on the real one and
-    /// 0.769°, 0.770°, 0.842°, 0.919° pitch RMSE on the simulated ones), as large as still
+    /// 1, 2, 3 °/s give 0.696°, 0.729°, 0.781°, 0.823° inclination RMSE on the real one and
+    /// 0.758°, 0.760°, 0.833°, 0.910° pitch RMSE on the simulated ones), as large as still
     /// holds that curve's pitch error to 1.5° (4.9° at 0, 3.2° at 1).
     pub unknown_speed_slip_rate_deg_s: f64,
     /// Accelerometer noise at rest, 1σ per axis, m/s² (default 0.05).
@@ -135,10 +135,27 @@ pub struct VehicleTiltParams {
     /// car pulling away squats before it has moved far; the rest's bias measurement would take
     /// that pitch rate for gyro bias.
     pub rest_exit_gyro_deg_s: f64,
-    /// The accelerometer's offset that its calibration left, 1σ per axis, m/s² (default 0.05:
-    /// an MPU6050's zero-g drift of 0.5 mg/°C over 10 °C). At one heading no filter can tell it
-    /// from a tilt, so it is part of the reported 1σ (it does not change the estimate).
+    /// The accelerometer's offset that its calibration left, initial 1σ per axis (body X and
+    /// Y), m/s² (default 0.05: an MPU6050's zero-g drift of 0.5 mg/°C over 10 °C). At one
+    /// heading no filter can tell it from a tilt, and the reported 1σ includes it; the turns of
+    /// a drive tell the two apart (a tilt error stays with the level, an offset turns with the
+    /// body), and the filter estimates it (`accel_offset_m_s2`, kept through a `reset`).
     pub accel_offset_sigma_m_s2: f64,
+    /// Random walk of that offset, m/s²/√s (default 1e-4: 0.6 mg in an hour, the zero-g drift
+    /// of a die that warms by about a degree).
+    pub accel_offset_walk_m_s2_rt_s: f64,
+    /// Initial 1σ of the gyro's g-sensitivity about body X and Y, °/s per g (default 0.1: the
+    /// MPU6050's datasheet figure; 0: none). A gyro reads part of the specific force as rate:
+    /// under a turn's 0.3 g a rate error of 0.03 °/s about Y for as long as the turn lasts, a
+    /// tenth of a degree of pitch in every corner. The filter estimates it
+    /// (`gyro_g_sensitivity`, kept through a `reset`); Z's share under the constant 1 g is part of
+    /// the bias.
+    pub gyro_g_sensitivity_sigma_deg_s_per_g: f64,
+    /// Initial 1σ of the X and Y gyros' misalignment to Z, degrees (default 0.2: what a
+    /// calibration leaves): each then reads that share of the yaw rate, 0.3° of tilt error in
+    /// a 90° turn at 0.2°. The filter estimates it (`gyro_yaw_coupling`, kept through a
+    /// `reset`).
+    pub gyro_yaw_coupling_sigma_deg: f64,
     /// Initial 1σ of a speed input's scale error, % (default 5; 0: the input is exact). A wheel
     /// speed is off by the tyres' wear, pressure and size (a few per cent), a speedometer's
     /// reading may be up to 10 % high; taken as exact, 3 % reads as 0.2° of pitch in every
@@ -185,6 +202,12 @@ pub const SPEED_STEP_S: f64 = 0.05;
 /// `k v` fed an input far from what the IMU shows (a stale or wrong source) would otherwise fit
 /// it by any scale.
 pub const SPEED_SCALE_MOST_SIGMA: f64 = 3.0;
+
+/// The estimates of the sensor's own errors (the accelerometer's offset, the gyro's
+/// g-sensitivity and its misalignment to Z) stay within this many σ of their priors of 0: a
+/// motion that breaks the vehicle's constraint (a sensor carried by hand) would otherwise fit
+/// any of them, and its errors would outlast it.
+pub const SENSOR_ERROR_MOST_SIGMA: f64 = 3.0;
 
 /// A speed input counts as present this long after the last one, s (GNSS dropouts of a few
 /// seconds included).
@@ -243,6 +266,9 @@ impl Default for VehicleTiltParams {
             lever_arm_sigma_m: 1.5,
             rest_exit_gyro_deg_s: 0.3,
             accel_offset_sigma_m_s2: 0.05,
+            accel_offset_walk_m_s2_rt_s: 1e-4,
+            gyro_g_sensitivity_sigma_deg_s_per_g: 0.1,
+            gyro_yaw_coupling_sigma_deg: 0.2,
             speed_scale_sigma_pct: 5.0,
         }
     }
@@ -271,7 +297,10 @@ crate::param_table!(VehicleTiltParams {
     lever_arm_m => Param::new("lever_arm_m", "the sensor's distance ahead of the rear axle, m (the estimate's start)");
     lever_arm_sigma_m => Param::new("lever_arm_sigma_m", "initial 1σ of that distance, m (0: known)");
     rest_exit_gyro_deg_s => Param::new("rest_exit_gyro_deg_s", "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)");
-    accel_offset_sigma_m_s2 => Param::new("accel_offset_sigma_m_s2", "the accelerometer offset its calibration left, 1σ, m/s²: part of the reported tilt 1σ");
+    accel_offset_sigma_m_s2 => Param::new("accel_offset_sigma_m_s2", "initial 1σ of the accelerometer offset its calibration left (body X, Y), m/s²; estimated through turns (0: none)");
+    accel_offset_walk_m_s2_rt_s => Param::new("accel_offset_walk_m_s2_rt_s", "random walk of that offset, m/s²/√s");
+    gyro_g_sensitivity_sigma_deg_s_per_g => Param::new("gyro_g_sensitivity_sigma_deg_s_per_g", "initial 1σ of the gyro's g-sensitivity about body X and Y, °/s per g; estimated (0: none)");
+    gyro_yaw_coupling_sigma_deg => Param::new("gyro_yaw_coupling_sigma_deg", "initial 1σ of the X and Y gyros' misalignment to Z, °; estimated through turns (0: none)");
     speed_scale_sigma_pct => Param::new("speed_scale_sigma_pct", "initial 1σ of a speed input's scale error (tyres, a speedometer reading high), % (0: exact)");
     speed_signed as flag => Param::new("speed_signed", "1: a speed input carries its sign; 0: unsigned (GNSS, OBD), signed by the estimate").at_most(1.0, false);
     rest_gyro_deg_s => Param::new("rest_gyro_deg_s", "rest detection: deviation of the gyro (low-passed twice over 0.05 s) from its 0.5 s mean, °/s");

@@ -189,7 +189,8 @@ impl VehicleTilt {
             return true;
         }
         let c = dcm_from_quaternion(&self.state.q);
-        let gravity = Vector3::new(c[(2, 0)], c[(2, 1)], c[(2, 2)]) * G;
+        let gravity =
+            Vector3::new(c[(2, 0)], c[(2, 1)], c[(2, 2)]) * G + self.state.accel_offset_m_s2;
         let miss_sq = (self.state.rest.mean_accel_m_s2() - gravity).norm_squared();
         miss_sq <= 9.0 * G * G * (p[(0, 0)] + p[(1, 1)]) + sq(self.params.rest_gate_m_s2)
     }
