@@ -496,7 +496,8 @@ impl VehicleTilt {
         let k = ph / s;
         let innovation = r - h.dot(dx);
         *dx += k * innovation;
-        *p -= k * ph.transpose();
+        // (In place: `P − k (P h)ᵀ` without a 17 × 17 temporary.)
+        p.ger(-1.0, &k, &ph, 1.0);
         if self.state.since_sign_test_s.is_finite() {
             // Robust: one measurement far off (a transient, an outlier) counts as 3σ.
             let z2 = (innovation * innovation / s).min(SIGN_TEST_Z2_MAX);
@@ -674,8 +675,15 @@ impl VehicleTilt {
         // input's, not its scale's.)
         let most = self.coefficients.speed_scale_most;
         st.speed_input_scale = (st.speed_input_scale + dx[DK]).clamp(1.0 - most, 1.0 + most);
-        let sym = (st.covariance + st.covariance.transpose()) * 0.5;
-        st.covariance = sym;
+        // Symmetric again, in place.
+        let p = &mut st.covariance;
+        for i in 0..N {
+            for j in 0..i {
+                let m = (p[(i, j)] + p[(j, i)]) * 0.5;
+                p[(i, j)] = m;
+                p[(j, i)] = m;
+            }
+        }
     }
 }
 
