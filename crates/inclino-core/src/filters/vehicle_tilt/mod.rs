@@ -641,11 +641,9 @@ impl VehicleTilt {
         let up = dcm_from_quaternion(&st.q).row(2).into_owned();
         st.q = quaternion_from_rotation_vector(&dtheta) * st.q;
         st.q.renormalize_fast();
-        // A correction of the attitude is no vertical or longitudinal acceleration: both
-        // low-passes of each residual move with it, so the band does not see it.
-        // (The sensor's own errors, like the speed input's scale, are held within
-        // `SENSOR_ERROR_MOST_SIGMA` of their priors: beyond, the disagreement is the model's — a
-        // motion that is no vehicle's — not the sensor's.)
+        // The sensor's own errors, like the speed input's scale, are held within
+        // `SENSOR_ERROR_MOST_SIGMA` of their priors: beyond, the disagreement is the model's (a
+        // motion that is no vehicle's), not the sensor's.
         let co = &self.coefficients;
         let before = st.accel_offset_m_s2;
         for i in 0..2 {
@@ -657,7 +655,9 @@ impl VehicleTilt {
                 .clamp(-co.yaw_coupling_most, co.yaw_coupling_most);
         }
         let offset = st.accel_offset_m_s2 - before;
-        // (So is a correction of the offset: the signals are the accelerometer less it.)
+        // A correction of the attitude is no vertical or longitudinal acceleration: both
+        // low-passes of each residual move with it, so the band does not see it. So is a
+        // correction of the offset (the signals are the accelerometer less it).
         let shift = -G * (dcm_from_quaternion(&st.q).row(2) - up) - offset.transpose();
         let b = &mut st.vertical_band;
         for (i, j) in [(0, 2), (1, 2), (4, 0), (5, 0)] {
