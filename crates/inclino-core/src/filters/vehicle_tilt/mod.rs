@@ -865,7 +865,8 @@ impl VehicleTilt {
                 }
                 let var = sq(p.gyro_noise_deg_s_rt_hz.to_radians()) / w.length_s;
                 // (The rate at rest is the bias and the g-sensitivity's share of gravity.)
-                let mean_f = w.accel_m_s2.unwrap_or(f) - offset;
+                // (`f` is the accelerometer less the offset already.)
+                let mean_f = w.accel_m_s2.map_or(f, |a| a - offset);
                 for j in 0..3 {
                     let mut h = Row::zeros();
                     h[DB + j] = 1.0;
