@@ -350,6 +350,10 @@ pub struct VehicleTiltCoefficients {
     /// How far the speed input's scale estimate may stand from 1 ([`SPEED_SCALE_MOST_SIGMA`]
     /// of its prior; never negative, so that the clamp cannot panic on a nonsense setting).
     pub speed_scale_most: f64,
+    /// The prior 1σ of the gyro's g-sensitivity, rad/s per m/s² (the state's unit).
+    pub g_sensitivity_sigma: f64,
+    /// The prior 1σ of the gyros' misalignment to Z, rad.
+    pub yaw_coupling_sigma_rad: f64,
     /// How far the accelerometer offset's estimate may stand from 0, m/s²
     /// ([`SENSOR_ERROR_MOST_SIGMA`] of its prior; never negative).
     pub accel_offset_most_m_s2: f64,
@@ -362,6 +366,9 @@ pub struct VehicleTiltCoefficients {
 impl VehicleTiltCoefficients {
     /// From the settings.
     pub fn new(p: &VehicleTiltParams) -> Self {
+        let g_sensitivity_sigma = p.gyro_g_sensitivity_sigma_deg_s_per_g.to_radians() / G;
+        let yaw_coupling_sigma_rad = p.gyro_yaw_coupling_sigma_deg.to_radians();
+        let most = |sigma: f64| (SENSOR_ERROR_MOST_SIGMA * sigma).max(0.0);
         Self {
             gyro_noise_rad_s_rt_hz: p.gyro_noise_deg_s_rt_hz.to_radians(),
             bias_walk_rad_s_rt_s: p.bias_walk_deg_s_rt_s.to_radians(),
@@ -370,14 +377,11 @@ impl VehicleTiltCoefficients {
             rest_exit_gyro_sq: sq(p.rest_exit_gyro_deg_s.to_radians()),
             unknown_speed_slip_rate_rad_s: p.unknown_speed_slip_rate_deg_s.to_radians(),
             speed_scale_most: (SPEED_SCALE_MOST_SIGMA * p.speed_scale_sigma_pct / 100.0).max(0.0),
-            accel_offset_most_m_s2: (SENSOR_ERROR_MOST_SIGMA * p.accel_offset_sigma_m_s2).max(0.0),
-            g_sensitivity_most: (SENSOR_ERROR_MOST_SIGMA
-                * p.gyro_g_sensitivity_sigma_deg_s_per_g.to_radians()
-                / G)
-                .max(0.0),
-            yaw_coupling_most: (SENSOR_ERROR_MOST_SIGMA
-                * p.gyro_yaw_coupling_sigma_deg.to_radians())
-            .max(0.0),
+            g_sensitivity_sigma,
+            yaw_coupling_sigma_rad,
+            accel_offset_most_m_s2: most(p.accel_offset_sigma_m_s2),
+            g_sensitivity_most: most(g_sensitivity_sigma),
+            yaw_coupling_most: most(yaw_coupling_sigma_rad),
         }
     }
 }
@@ -396,9 +400,10 @@ pub struct VehicleTilt {
 impl VehicleTilt {
     /// A filter with the given settings.
     pub fn new(params: VehicleTiltParams) -> Self {
+        let coefficients = VehicleTiltCoefficients::new(&params);
         Self {
             params,
-            coefficients: VehicleTiltCoefficients::new(&params),
+            coefficients,
             state: VehicleTiltState {
                 q: UnitQuaternion::identity(),
                 speed_m_s: 0.0,
@@ -407,7 +412,7 @@ impl VehicleTilt {
                 mount_pitch_rad: 0.0,
                 speed_input_scale: 1.0,
                 accel_offset_m_s2: Vector3::zeros(),
-                covariance: Self::initial_covariance(&params, None),
+                covariance: Self::initial_covariance(&params, &coefficients, None),
                 lateral_residual_mean_square: 0.0,
                 speed_residuals: (0.0, 0),
                 vertical_band: [0.0; 6],
@@ -449,7 +454,11 @@ impl VehicleTilt {
         }
     }
 
-    fn initial_covariance(p: &VehicleTiltParams, bias_var: Option<f64>) -> Cov {
+    fn initial_covariance(
+        p: &VehicleTiltParams,
+        co: &VehicleTiltCoefficients,
+        bias_var: Option<f64>,
+    ) -> Cov {
         let mut c = Cov::zeros();
         let tilt = sq(p.initial_tilt_sigma_deg.to_radians());
         c[(0, 0)] = tilt;
@@ -466,8 +475,8 @@ impl VehicleTilt {
         c[(DK, DK)] = sq(p.speed_scale_sigma_pct / 100.0);
         for i in 0..2 {
             c[(DA + i, DA + i)] = sq(p.accel_offset_sigma_m_s2);
-            c[(DS + i, DS + i)] = sq(p.gyro_g_sensitivity_sigma_deg_s_per_g.to_radians() / G);
-            c[(DZ + i, DZ + i)] = sq(p.gyro_yaw_coupling_sigma_deg.to_radians());
+            c[(DS + i, DS + i)] = sq(co.g_sensitivity_sigma);
+            c[(DZ + i, DZ + i)] = sq(co.yaw_coupling_sigma_rad);
         }
         c
     }
@@ -1050,7 +1059,8 @@ impl Filter for VehicleTilt {
         self.state.speed_residuals = residuals;
         // The gyro bias survives a re-alignment: it belongs to the sensor, not the motion.
         self.state.bias_rad_s = bias;
-        self.state.covariance = Self::initial_covariance(&self.params, Some(bias_var));
+        self.state.covariance =
+            Self::initial_covariance(&self.params, &self.coefficients, Some(bias_var));
         // So does the mount's misalignment: it belongs to the installation.
         self.state.mount_yaw_rad = yaw;
         self.state.covariance[(DM, DM)] = yaw_var;
