@@ -78,6 +78,18 @@ fn road_drive_sampled(
     })
 }
 
+/// Stop-and-go trips from 5 s on, one every `trip_s`: 2 m/s² to 10 m/s, `cruise_s` at 10 m/s,
+/// 2 m/s² back to a stop, then standing (speed, acceleration).
+fn stop_and_go_speed(t: f64, trip_s: f64, cruise_s: f64) -> (f64, f64) {
+    match (t - 5.0).rem_euclid(trip_s) {
+        _ if t < 5.0 => (0.0, 0.0),
+        x if x < 5.0 => (2.0 * x, 2.0),
+        x if x < 5.0 + cruise_s => (10.0, 0.0),
+        x if x < 10.0 + cruise_s => (10.0 - 2.0 * (x - (5.0 + cruise_s)), -2.0),
+        _ => (0.0, 0.0),
+    }
+}
+
 /// A smooth pulse of `peak` over `[t0, t0 + len]` (value, derivative).
 fn pulse(t: f64, t0: f64, len: f64, peak: f64) -> (f64, f64) {
     let x = (t - t0) / len;
@@ -730,16 +742,7 @@ fn stop_and_go_with_a_scaled_speed(scale: f64, params: VehicleTiltParams) -> (f6
     let mut f = VehicleTilt::new(params);
     // Four trips, 50 s apart: 2 m/s² to 10 m/s, 25 s of cruising with a left and a right
     // turn (3 m/s²), 2 m/s² back to a stop.
-    let v = |t: f64| {
-        let x = (t - 5.0).rem_euclid(50.0);
-        match x {
-            _ if t < 5.0 => (0.0, 0.0),
-            x if x < 5.0 => (2.0 * x, 2.0),
-            x if x < 30.0 => (10.0, 0.0),
-            x if x < 35.0 => (10.0 - 2.0 * (x - 30.0), -2.0),
-            _ => (0.0, 0.0),
-        }
-    };
+    let v = |t: f64| stop_and_go_speed(t, 50.0, 25.0);
     let r = |t: f64| {
         let trip = ((t - 5.0) / 50.0).floor() * 50.0 + 5.0;
         let (a, da) = pulse(t, trip + 8.0, 8.0, 0.3);
@@ -1031,13 +1034,7 @@ fn town_loop_with_sensor_errors(
     g_rad_s_per_m_s2: [f64; 2],
     params: VehicleTiltParams,
 ) -> (f64, VehicleTilt) {
-    let v = |t: f64| match (t - 5.0).rem_euclid(40.0) {
-        _ if t < 5.0 => (0.0, 0.0),
-        x if x < 5.0 => (2.0 * x, 2.0),
-        x if x < 25.0 => (10.0, 0.0),
-        x if x < 30.0 => (10.0 - 2.0 * (x - 25.0), -2.0),
-        _ => (0.0, 0.0),
-    };
+    let v = |t: f64| stop_and_go_speed(t, 40.0, 20.0);
     let r = |t: f64| {
         let k = ((t - 5.0) / 40.0).floor();
         let trip = k * 40.0 + 5.0;
