@@ -280,7 +280,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.7561, 27.9898, 0.9304]),
+        ("vehicle", [0.747, 26.7815, 0.9274]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

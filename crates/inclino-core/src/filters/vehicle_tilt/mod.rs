@@ -20,28 +20,32 @@
 //!
 //! A car turns about a point on its rear axle; a sensor `L` ahead of it moves sideways in a turn
 //! and sees `L ω̇_z` sideways and `−L ω_z²` along X (with the car's yaw rate, low-passed: the
-//! sensor's own vibration is no turn of the car).
+//! sensor's own vibration is no turn of the car); one `L_y` left of the axle's centre moves
+//! slower than the car (`v − L_y ω_z`) and sees `−L_y ω̇_z` along X and `−L_y ω_z²` sideways.
 //!
 //! ## The estimator
 //! An error-state Kalman filter (nominal attitude `q` body → level, signed forward speed `v`, gyro
 //! bias `b`, the mount's yaw misalignment `ψ` — the velocity in sensor axes is `v [1, ψ, 0]` to
-//! first order — the lever arm `L`, the mount's pitch `ϑ`, a speed input's scale `k`, and
+//! first order — the lever arm `L` and its lateral part `L_y`, the mount's pitch `ϑ`, a speed
+//! input's scale `k`, and
 //! the sensor's own residual errors after its calibration: the accelerometer's offset `o` along
 //! body X and Y, the gyro's g-sensitivity `s` and its misalignment to Z `m` about X and Y (the X
 //! and Y gyros read `ω + b + s ⊙ f + m ω_z`); error state
-//! `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL, δϑ, δk, δo (2), δs (2), δm (2)]`, with
+//! `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL, δϑ, δk, δL_y, δo (2), δs (2), δm (2)]`, with
 //! `C_true = exp([δθ×]) Ĉ`; `f` below is the accelerometer less `ô`, `ω` the gyro less
 //! `b̂ + ŝ ⊙ f + m̂ ω_z`):
-//! * propagation: `q ← q ⊗ exp(ω h)`, `v ← v + (f_x + v ω_z ψ + L ω_z² − g u_x) h`;
+//! * propagation: `q ← q ⊗ exp(ω h)`, `v ← v + (f_x + v ω_z ψ + L ω_z² + L_y ω̇_z − g u_x) h`;
 //!   `δθ̇ = −Ĉ (δb + f ⊙ δs + ω_z δm)`,
-//!   `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ + ω_z² δL − δo_x`, `δḃ` and `δȯ` random
+//!   `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ + ω_z² δL + ω̇_z δL_y − δo_x`, `δḃ` and `δȯ`
+//!   random
 //!   walks, where `∂u/∂δθ = Ĉᵀ[e_z×]`. The offset is a body vector and a tilt error a level one:
 //!   at one heading the two look the same, and a turn tells them apart — if the gyro carries
 //!   the tilt through the turn, which is what `s` (a turn's lateral g about Y, a braking's about
 //!   X) and `m` (a share of the yaw rate) would spoil;
-//! * in motion, one scalar measurement per sample: `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂ − L̂ ω̇_z`
+//! * in motion, one scalar measurement per sample:
+//!   `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂ − L̂ ω̇_z + L̂_y ω̂_z²`
 //!   (`a_x` the longitudinal acceleration: a misaligned mount sees part of it sideways), with
-//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z, …, 1 (δo_y)]` and noise `lateral_noise_m_s2` (side slip,
+//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z, …, −ω̂_z² (δL_y), 1 (δo_y)]` and noise `lateral_noise_m_s2` (side slip,
 //!   vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough ground,
 //!   and, while the speed is unknown, by the side slip's rate times the speed
 //!   (`unknown_speed_slip_rate_deg_s`);
@@ -99,10 +103,11 @@ const DM: usize = 7;
 const DL: usize = 8;
 const DP: usize = 9;
 const DK: usize = 10;
-const DA: usize = 11;
-const DS: usize = 13;
-const DZ: usize = 15;
-const N: usize = 17;
+const DLY: usize = 11;
+const DA: usize = 12;
+const DS: usize = 14;
+const DZ: usize = 16;
+const N: usize = 18;
 const _: () = assert!(
     DZ + 2 == N,
     "the sensor's error states are the last block, DA..N"
@@ -134,8 +139,8 @@ pub struct VehicleTiltState {
     /// `f + offset`; see `accel_offset_sigma_m_s2`.
     pub accel_offset_m_s2: Vector3<f64>,
     /// Covariance of `[δθ (rad, level frame), δv (m/s), δb (rad/s), δψ (rad), δL (m), δϑ
-    /// (rad), δk (the speed input's scale), δo (m/s², body X and Y), δs (rad/s per m/s²), δm
-    /// (rad/rad)]`.
+    /// (rad), δk (the speed input's scale), δL_y (m), δo (m/s², body X and Y), δs (rad/s per
+    /// m/s²), δm (rad/rad)]`.
     pub covariance: Cov,
     /// Mean square of the lateral residual over `lateral_adapt_s`, (m/s²)².
     pub lateral_residual_mean_square: f64,
@@ -156,6 +161,12 @@ pub struct VehicleTiltState {
     pub model_error: (f64, f64),
     /// The sensor's distance ahead of the rear axle, m.
     pub lever_arm_m: f64,
+    /// The sensor's distance left of the rear axle's centre, m (see `lever_arm_left_m` of the
+    /// settings).
+    pub lever_arm_left_m: f64,
+    /// The yaw acceleration of the lateral channel (its low-passed yaw rate's rate), rad/s²,
+    /// of the last sample: the `L_y ω̇_z` along X of the next.
+    pub yaw_accel_rad_s2: f64,
     /// The gyro's sensitivity to the specific force about body X and Y, rad/s per m/s²: they
     /// read `s ⊙ f` more (Z's share, under a constant 1 g, is part of the bias); see
     /// `gyro_g_sensitivity_sigma_deg_s_per_g`.
@@ -273,12 +284,16 @@ fn sign_unknown(sigma_v_m_s: f64, estimate_m_s: f64) -> bool {
 
 impl VehicleTiltState {
     /// The rate of the speed the state implies, m/s²:
-    /// `v̇ = f_x + v (ω_z ψ − ω_y ϑ) + L ω_z² − g u_x` (the velocity `v [1, ψ, ϑ]` turning with
-    /// the body; the sensor `L` ahead of the axle, with the low-passed yaw rate: the car's turn,
+    /// `v̇ = f_x + v (ω_z ψ − ω_y ϑ) + L ω_z² + L_y ω̇_z − g u_x` (the velocity `v [1, ψ, ϑ]`
+    /// turning with the body; the sensor `L` ahead of the axle and `L_y` left of its centre,
+    /// with the low-passed yaw rate and the lateral channel's yaw acceleration: the car's turn,
     /// not the sensor's vibration; `u` the third row of `c`).
     fn speed_rate_m_s2(&self, f: &Vector3<f64>, w: &Vector3<f64>, c: &Matrix3<f64>) -> f64 {
         let turn = self.speed_m_s * (w.z * self.mount_yaw_rad - w.y * self.mount_pitch_rad);
-        f.x + turn + self.lever_arm_m * sq(self.yaw_rate_lp) - G * c[(2, 0)]
+        f.x + turn
+            + self.lever_arm_m * sq(self.yaw_rate_lp)
+            + self.lever_arm_left_m * self.yaw_accel_rad_s2
+            - G * c[(2, 0)]
     }
 
     /// The sensor's yaw in the vehicle this estimate implies, rad (the `yaw` of a
@@ -419,6 +434,8 @@ impl VehicleTilt {
                 vertical_clock_s: 0.0,
                 model_error: (0.0, 0.0),
                 lever_arm_m: params.lever_arm_m,
+                lever_arm_left_m: params.lever_arm_left_m,
+                yaw_accel_rad_s2: 0.0,
                 gyro_g_sensitivity: [0.0; 2],
                 gyro_yaw_coupling: [0.0; 2],
                 yaw_rate_lp: 0.0,
@@ -473,6 +490,7 @@ impl VehicleTilt {
         c[(DL, DL)] = sq(p.lever_arm_sigma_m);
         c[(DP, DP)] = sq(p.mount_pitch_sigma_deg.to_radians());
         c[(DK, DK)] = sq(p.speed_scale_sigma_pct / 100.0);
+        c[(DLY, DLY)] = sq(p.lever_arm_left_sigma_m);
         for i in 0..2 {
             c[(DA + i, DA + i)] = sq(p.accel_offset_sigma_m_s2);
             c[(DS + i, DS + i)] = sq(co.g_sensitivity_sigma);
@@ -546,6 +564,7 @@ impl VehicleTilt {
         // (The car's yaw, not the sensor's vibration: the low-passed rate.)
         let yaw_sq = sq(st.yaw_rate_lp);
         phi[(DV, DL)] = yaw_sq * dt;
+        phi[(DV, DLY)] = st.yaw_accel_rad_s2 * dt;
         phi[(DV, DA)] = -dt;
         st.covariance = sandwich(&phi, &st.covariance);
         let offset_walk = sq(p.accel_offset_walk_m_s2_rt_s) * dt;
@@ -680,6 +699,7 @@ impl VehicleTilt {
         st.mount_yaw_rad += dx[DM];
         st.mount_pitch_rad += dx[DP];
         st.lever_arm_m += dx[DL];
+        st.lever_arm_left_m += dx[DLY];
         // (No source is off by more than 3σ of the prior: beyond, the disagreement is the
         // input's, not its scale's.)
         let most = self.coefficients.speed_scale_most;
@@ -845,6 +865,7 @@ impl VehicleTilt {
             Some(before) if dt_s > 0.0 => (w_z - before) / dt_s,
             _ => 0.0,
         };
+        self.state.yaw_accel_rad_s2 = yaw_accel;
         if at_rest {
             if self.state.speed_input_m_s.is_none() {
                 // Zero-velocity update (a speed input, where there is one, knows better).
@@ -897,9 +918,11 @@ impl VehicleTilt {
             h[DB + 2] = -v;
             h[DM] = a_x_lp;
             h[DL] = yaw_accel;
+            h[DLY] = -sq(w_z);
             h[DP] = -v * w_x;
             h[DA + 1] = 1.0;
-            let r = e_y - v * w_z - a_x_lp * psi - lever * yaw_accel;
+            let r = e_y - v * w_z - a_x_lp * psi - lever * yaw_accel
+                + self.state.lever_arm_left_m * sq(w_z);
             // The model error is what the residuals show, where they show more than the setting
             // (rough ground: bounce and body roll).
             let mut var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
@@ -1034,6 +1057,10 @@ impl Filter for VehicleTilt {
         let yaw_var = self.state.covariance[(DM, DM)];
         let (pitch, pitch_var) = (self.state.mount_pitch_rad, self.state.covariance[(DP, DP)]);
         let (lever, lever_var) = (self.state.lever_arm_m, self.state.covariance[(DL, DL)]);
+        let (left, left_var) = (
+            self.state.lever_arm_left_m,
+            self.state.covariance[(DLY, DLY)],
+        );
         let (scale, scale_var) = (
             self.state.speed_input_scale,
             self.state.covariance[(DK, DK)],
@@ -1068,6 +1095,8 @@ impl Filter for VehicleTilt {
         self.state.covariance[(DP, DP)] = pitch_var;
         self.state.lever_arm_m = lever;
         self.state.covariance[(DL, DL)] = lever_var;
+        self.state.lever_arm_left_m = left;
+        self.state.covariance[(DLY, DLY)] = left_var;
         // And the speed input's scale: it belongs to the vehicle.
         self.state.speed_input_scale = scale;
         self.state.covariance[(DK, DK)] = scale_var;

@@ -162,6 +162,15 @@ pub struct VehicleTiltParams {
     /// braking of 3 m/s². The filter estimates the scale (`speed_input_scale`) from the turns
     /// (`v ω_z`) and the changes of speed, and keeps it through a `reset`.
     pub speed_scale_sigma_pct: f64,
+    /// The sensor's distance left of the rear axle's centre, m (default 0: on the centreline;
+    /// the estimate starts here). A sensor off the centreline moves faster than the car on the
+    /// outside of a turn and slower on the inside: it sees `−L_y ω_z²` sideways through the turn
+    /// and `−L_y ω̇_z` along X at its entry and exit, which with a speed input would read as
+    /// pitch (a box 0.3 m right of the centre at a town corner's 0.5 rad/s² shows 0.15 m/s², 0.9°).
+    pub lever_arm_left_m: f64,
+    /// Initial 1σ of that distance, m (default 0.3: a box in the cabin, within a seat of the
+    /// centreline; 0: `lever_arm_left_m` is known). Turns make it observable, with a speed input.
+    pub lever_arm_left_sigma_m: f64,
 }
 
 /// An unsigned speed input below this is taken as "slower than this", not as a speed, m/s: its
@@ -270,6 +279,8 @@ impl Default for VehicleTiltParams {
             gyro_g_sensitivity_sigma_deg_s_per_g: 0.1,
             gyro_yaw_coupling_sigma_deg: 0.2,
             speed_scale_sigma_pct: 5.0,
+            lever_arm_left_m: 0.0,
+            lever_arm_left_sigma_m: 0.3,
         }
     }
 }
@@ -296,6 +307,8 @@ crate::param_table!(VehicleTiltParams {
     vertical_noise_m_s2 => Param::new("vertical_noise_m_s2", "vertical channel's model error (band-passed −v ω_y over crests and dips), 1σ, m/s² (inf: not used)");
     lever_arm_m => Param::new("lever_arm_m", "the sensor's distance ahead of the rear axle, m (the estimate's start)");
     lever_arm_sigma_m => Param::new("lever_arm_sigma_m", "initial 1σ of that distance, m (0: known)");
+    lever_arm_left_m => Param::new("lever_arm_left_m", "the sensor's distance left of the rear axle's centre, m (the estimate's start)");
+    lever_arm_left_sigma_m => Param::new("lever_arm_left_sigma_m", "initial 1σ of that distance, m (0: known)");
     rest_exit_gyro_deg_s => Param::new("rest_exit_gyro_deg_s", "rest ends when the gyro leaves its mean over the rest by this much, °/s (inf: off)");
     accel_offset_sigma_m_s2 => Param::new("accel_offset_sigma_m_s2", "initial 1σ of the accelerometer offset its calibration left (body X, Y), m/s²; estimated through turns (0: none)");
     accel_offset_walk_m_s2_rt_s => Param::new("accel_offset_walk_m_s2_rt_s", "random walk of that offset, m/s²/√s");

@@ -48,15 +48,16 @@ fn road_drive(
     v: impl Fn(f64) -> (f64, f64),
     r: impl Fn(f64) -> (f64, f64),
 ) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
-    road_drive_sampled(DT, n, tilt, lever_m, v, r)
+    road_drive_sampled(DT, n, tilt, (lever_m, 0.0), v, r)
 }
 
-/// [`road_drive`] sampled every `dt` s.
+/// [`road_drive`] sampled every `dt` s, the sensor `lever_m.0` ahead of the rear axle and
+/// `lever_m.1` left of its centre: `f_x` has `−L_y ṙ` more and `f_y` `−L_y r²`.
 fn road_drive_sampled(
     dt: f64,
     n: usize,
     tilt: (f64, f64),
-    lever_m: f64,
+    (lever_m, left_m): (f64, f64),
     v: impl Fn(f64) -> (f64, f64),
     r: impl Fn(f64) -> (f64, f64),
 ) -> impl Iterator<Item = (f64, ImuSample, Matrix3<f64>, f64)> {
@@ -67,9 +68,10 @@ fn road_drive_sampled(
         let w = c.transpose() * Vector3::z() * yaw;
         let road =
             1.5 * speed.abs() / (speed.abs() + 2.0) * (2.0 * core::f64::consts::PI * 9.0 * t).sin();
+        let yaw_accel = yaw_dot * (c.transpose() * Vector3::z()).z;
         let f = Vector3::new(
-            accel - lever_m * w.z * w.z,
-            speed * w.z + lever_m * yaw_dot * (c.transpose() * Vector3::z()).z,
+            accel - lever_m * w.z * w.z - left_m * yaw_accel,
+            speed * w.z + lever_m * yaw_accel - left_m * w.z * w.z,
             -speed * w.y,
         ) + up_in_body(&c) * (G + road);
         let out = (t, ImuSample::new(w, f), c, speed);
@@ -917,7 +919,8 @@ fn the_lateral_channel_is_worth_the_same_per_second_at_any_sample_rate() {
         let dt = 1.0 / rate_hz;
         let n = (15.0 * rate_hz) as usize;
         let mut f = VehicleTilt::default();
-        for (t, s, _, _) in road_drive_sampled(dt, n, (0.0, 0.0), 0.0, |_| (10.0, 0.0), turn) {
+        for (t, s, _, _) in road_drive_sampled(dt, n, (0.0, 0.0), (0.0, 0.0), |_| (10.0, 0.0), turn)
+        {
             f.update(&s, if t == 0.0 { 0.0 } else { dt });
         }
         f.state().covariance[(DV, DV)].sqrt()
@@ -1100,4 +1103,50 @@ fn a_gyros_g_sensitivity_about_x_is_found_in_the_brakings() {
     // (About Y only a turn's lateral g shows it, and far less of it is found in ten trips.)
     assert!((found - 1.0).abs() < 0.2, "found {found} of it");
     assert!(rmse < 0.5 * blind, "{rmse}° against {blind}° blind to it");
+}
+
+#[test]
+fn a_sensor_off_the_centreline_is_found_in_the_turns_with_a_speed_input() {
+    // A box 0.3 m right of the centre, 1 m ahead of the rear axle, in stop-and-go town driving
+    // with two corners per trip (0.25–0.3 rad/s at 10 m/s) and a 20 Hz wheel speed: at each
+    // corner's entry and exit `−L_y ω̇_z` along X, which the speed input would read as pitch.
+    let v = |t: f64| stop_and_go_speed(t, 40.0, 20.0);
+    let r = |t: f64| {
+        let k = ((t - 5.0) / 40.0).floor();
+        let trip = k * 40.0 + 5.0;
+        let (a, da) = pulse(t, trip + 7.0, 8.0, 0.3 * libm::sin(1.7 * k + 1.0));
+        let (b, db) = pulse(t, trip + 16.0, 8.0, 0.25 * libm::cos(2.3 * k));
+        (a + b, da + db)
+    };
+    let run = |left_sigma_m: f64| {
+        let mut f = VehicleTilt::new(VehicleTiltParams {
+            lever_arm_left_sigma_m: left_sigma_m,
+            ..VehicleTiltParams::default()
+        });
+        let (mut sum_sq, mut n) = (0.0, 0);
+        let tilt = (2f64.to_radians(), -3f64.to_radians());
+        let drive = road_drive_sampled(DT, 40_500, tilt, (1.0, -0.3), v, r);
+        for (i, (t, s, c, speed)) in drive.enumerate() {
+            if i % 5 == 0 {
+                f.set_speed(speed.abs());
+            }
+            f.update(&s, if i == 0 { 0.0 } else { DT });
+            if t > 205.0 {
+                sum_sq += sq(inclination_error_rad(
+                    &f.attitude(),
+                    &quaternion_from_dcm(&c),
+                ));
+                n += 1;
+            }
+        }
+        let rms = libm::sqrt(sum_sq / f64::from(n)).to_degrees();
+        (rms, f.state().lever_arm_left_m)
+    };
+    let ((estimated, left), (ignored, _)) = (run(0.3), run(0.0));
+    // (Measured: 0.013° against 0.071° ignored, found at −0.28 m.)
+    assert!((left + 0.3).abs() < 0.05, "left of the centre {left} m");
+    assert!(
+        estimated < 0.5 * ignored,
+        "{estimated}° estimated, {ignored}° ignored"
+    );
 }
