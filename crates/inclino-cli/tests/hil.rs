@@ -366,26 +366,34 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         .collect();
     let start = latches[500.min(latches.len() - 1)].0;
     let end = latches[rows.len() - 1].0;
-    let mut checked = 0;
+    // Each pulse against the samples latched up to 3 s of board time before it, the lag that of
+    // the closest: the host's reply reaches the board after its processing, which a loaded
+    // machine stretches (a test beside two busy simulations once lagged 1.5 s at the start, and
+    // 80 ms was once too short with a build running). The lags' median must stay short, so that
+    // a window this wide (more than half a coning cycle) does not make a wrong dial pass.
+    let mut lags_s = Vec::new();
     for &(pin, t, us) in pulses.iter().filter(|p| p.1 > start && p.1 < end) {
         let col = if pin == 9 { 13 } else { 12 };
         let pointer = dial.pointer_of_pulse(us);
-        let best = rows
+        let (best, lag_s) = rows
             .iter()
             .enumerate()
-            // A sample latched up to 0.5 s of board time before the pulse: the host's reply
-            // reaches the board after its processing, which a loaded machine stretches (80 ms
-            // was once too short with a build running beside the test).
-            .filter(|(k, _)| latches[*k].0 <= t && latches[*k].0 >= t - 0.5)
-            .map(|(_, r)| (dial.pointer_deg(r[col]) - pointer).abs())
-            .fold(f64::INFINITY, f64::min);
+            .filter(|(k, _)| latches[*k].0 <= t && latches[*k].0 >= t - 3.0)
+            .map(|(k, r)| ((dial.pointer_deg(r[col]) - pointer).abs(), t - latches[k].0))
+            .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a });
         assert!(
             best <= 1.0,
             "pin {pin} pulse {us} µs at {t:.3} s is {best:.2}° from the dial angle"
         );
-        checked += 1;
+        lags_s.push(lag_s);
     }
-    assert!(checked > 500, "only {checked} pulses checked");
+    assert!(lags_s.len() > 500, "only {} pulses checked", lags_s.len());
+    lags_s.sort_by(f64::total_cmp);
+    let median_lag_s = lags_s[lags_s.len() / 2];
+    assert!(
+        median_lag_s < 0.5,
+        "the dials lag the samples by {median_lag_s:.3} s (median)"
+    );
     // 5. The alarm's pin (D8) goes high where the pitch with its 1σ has reached 10° for the
     //    hold time, and low again where it fell below 10° − 2° of hysteresis.
     let edges: Vec<(f64, bool)> = all
@@ -427,9 +435,9 @@ fn the_real_standard_firmata_in_simavr_drives_the_dials() {
         }
     }
     eprintln!("HIL: alarm pin {rises} rises, {falls} falls");
-    let v = Vector3::new(rate, rms, checked as f64);
+    let v = Vector3::new(rate, rms, lags_s.len() as f64);
     eprintln!(
-        "HIL: rate {:.1}/s, angle RMS {:.3}°, {} pulses within 1°",
+        "HIL: rate {:.1}/s, angle RMS {:.3}°, {} pulses within 1°, median lag {median_lag_s:.3} s",
         v.x, v.y, v.z
     );
 
