@@ -816,11 +816,15 @@ fn the_speed_history_interpolates_and_holds_at_its_ends() {
 #[test]
 fn a_nonsense_setting_of_a_prior_does_not_panic() {
     // The parameter table refuses these; a program that builds the settings itself may not.
-    let set: [fn(&mut VehicleTiltParams, f64); 4] = [
+    let set: [fn(&mut VehicleTiltParams, f64); 8] = [
         |p, v| p.speed_scale_sigma_pct = v,
         |p, v| p.accel_offset_sigma_m_s2 = v,
         |p, v| p.gyro_g_sensitivity_sigma_deg_s_per_g = v,
         |p, v| p.gyro_yaw_coupling_sigma_deg = v,
+        |p, v| p.lever_arm_m = v,
+        |p, v| p.lever_arm_sigma_m = v,
+        |p, v| p.lever_arm_left_m = v,
+        |p, v| p.lever_arm_left_sigma_m = v,
     ];
     for (set, value) in set
         .iter()
