@@ -1032,6 +1032,16 @@ fn with_sensor_errors(
     )
 }
 
+/// The town loop's yaw rate (value, derivative), rad/s: two turns in each 40 s trip from 5 s
+/// on, of up to 0.3 and 0.25 rad/s either way, their signs changing from trip to trip.
+fn town_loop_turns(t: f64) -> (f64, f64) {
+    let k = ((t - 5.0) / 40.0).floor();
+    let trip = k * 40.0 + 5.0;
+    let (a, da) = pulse(t, trip + 7.0, 8.0, 0.3 * libm::sin(1.7 * k + 1.0));
+    let (b, db) = pulse(t, trip + 16.0, 8.0, 0.25 * libm::cos(2.3 * k));
+    (a + b, da + db)
+}
+
 /// Ten trips of 40 s from rest on a road tilted (2°, −3°), each with two turns of up to 69°
 /// either way (the heading goes round), the sensor with an accelerometer offset and a
 /// g-sensitivity (see [`with_sensor_errors`]): the inclination RMSE over the last five trips,
@@ -1042,17 +1052,10 @@ fn town_loop_with_sensor_errors(
     params: VehicleTiltParams,
 ) -> (f64, VehicleTilt) {
     let v = |t: f64| stop_and_go_speed(t, 40.0, 20.0);
-    let r = |t: f64| {
-        let k = ((t - 5.0) / 40.0).floor();
-        let trip = k * 40.0 + 5.0;
-        let (a, da) = pulse(t, trip + 7.0, 8.0, 0.3 * libm::sin(1.7 * k + 1.0));
-        let (b, db) = pulse(t, trip + 16.0, 8.0, 0.25 * libm::cos(2.3 * k));
-        (a + b, da + db)
-    };
     let mut f = VehicleTilt::new(params);
     let (mut sum_sq, mut n) = (0.0, 0);
     let tilt = (2f64.to_radians(), -3f64.to_radians());
-    for (i, (t, s, c, _)) in road_drive(40_500, tilt, 0.0, v, r).enumerate() {
+    for (i, (t, s, c, _)) in road_drive(40_500, tilt, 0.0, v, town_loop_turns).enumerate() {
         f.update(
             &with_sensor_errors(&s, offset_m_s2, g_rad_s_per_m_s2),
             if i == 0 { 0.0 } else { DT },
@@ -1115,13 +1118,6 @@ fn a_sensor_off_the_centreline_is_found_in_the_turns_with_a_speed_input() {
     // with two corners per trip (0.25–0.3 rad/s at 10 m/s) and a 20 Hz wheel speed: at each
     // corner's entry and exit `−L_y ω̇_z` along X, which the speed input would read as pitch.
     let v = |t: f64| stop_and_go_speed(t, 40.0, 20.0);
-    let r = |t: f64| {
-        let k = ((t - 5.0) / 40.0).floor();
-        let trip = k * 40.0 + 5.0;
-        let (a, da) = pulse(t, trip + 7.0, 8.0, 0.3 * libm::sin(1.7 * k + 1.0));
-        let (b, db) = pulse(t, trip + 16.0, 8.0, 0.25 * libm::cos(2.3 * k));
-        (a + b, da + db)
-    };
     let run = |left_sigma_m: f64| {
         let mut f = VehicleTilt::new(VehicleTiltParams {
             lever_arm_left_sigma_m: left_sigma_m,
@@ -1129,7 +1125,7 @@ fn a_sensor_off_the_centreline_is_found_in_the_turns_with_a_speed_input() {
         });
         let (mut sum_sq, mut n) = (0.0, 0);
         let tilt = (2f64.to_radians(), -3f64.to_radians());
-        let drive = road_drive_sampled(DT, 40_500, tilt, (1.0, -0.3), v, r);
+        let drive = road_drive_sampled(DT, 40_500, tilt, (1.0, -0.3), v, town_loop_turns);
         for (i, (t, s, c, speed)) in drive.enumerate() {
             if i % 5 == 0 {
                 f.set_speed(speed.abs());
