@@ -27,28 +27,26 @@
 //! An error-state Kalman filter (nominal attitude `q` body → level, signed forward speed `v`, gyro
 //! bias `b`, the mount's yaw misalignment `ψ` — the velocity in sensor axes is `v [1, ψ, 0]` to
 //! first order — the lever arm `L` and its lateral part `L_y`, the mount's pitch `ϑ`, a speed
-//! input's scale `k`, and
-//! the sensor's own residual errors after its calibration: the accelerometer's offset `o` along
-//! body X and Y, the gyro's g-sensitivity `s` and its misalignment to Z `m` about X and Y (the X
-//! and Y gyros read `ω + b + s ⊙ f + m ω_z`); error state
-//! `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL, δϑ, δk, δL_y, δo (2), δs (2), δm (2)]`, with
-//! `C_true = exp([δθ×]) Ĉ`; `f` below is the accelerometer less `ô`, `ω` the gyro less
-//! `b̂ + ŝ ⊙ f + m̂ ω_z`):
+//! input's scale `k`, and the sensor's own residual errors after its calibration: the
+//! accelerometer's offset `o` along body X and Y, the gyro's g-sensitivity `s` and its
+//! misalignment to Z `m` about X and Y (the X and Y gyros read `ω + b + s ⊙ f + m ω_z`); error
+//! state `x = [δθ (3, level frame), δv, δb (3, body), δψ, δL, δϑ, δk, δL_y, δo (2), δs (2),
+//! δm (2)]`, with `C_true = exp([δθ×]) Ĉ`; `f` below is the accelerometer less `ô`, `ω` the gyro
+//! less `b̂ + ŝ ⊙ f + m̂ ω_z`):
 //! * propagation: `q ← q ⊗ exp(ω h)`, `v ← v + (f_x + v ω_z ψ + L ω_z² + L_y ω̇_z − g u_x) h`;
 //!   `δθ̇ = −Ĉ (δb + f ⊙ δs + ω_z δm)`,
 //!   `δv̇ = −g ∂u_x/∂δθ · δθ + ω_z ψ δv + v ω_z δψ + ω_z² δL + ω̇_z δL_y − δo_x`, `δḃ` and `δȯ`
-//!   random
-//!   walks, where `∂u/∂δθ = Ĉᵀ[e_z×]`. The offset is a body vector and a tilt error a level one:
-//!   at one heading the two look the same, and a turn tells them apart — if the gyro carries
-//!   the tilt through the turn, which is what `s` (a turn's lateral g about Y, a braking's about
-//!   X) and `m` (a share of the yaw rate) would spoil;
+//!   random walks, where `∂u/∂δθ = Ĉᵀ[e_z×]`. The offset is a body vector and a tilt error a
+//!   level one: at one heading the two look the same, and a turn tells them apart — if the gyro
+//!   carries the tilt through the turn, which is what `s` (a turn's lateral g about Y, a
+//!   braking's about X) and `m` (a share of the yaw rate) would spoil;
 //! * in motion, one scalar measurement per sample:
 //!   `r = f_y − g û_y − v̂ ω̂_z − a_x ψ̂ − L̂ ω̇_z + L̂_y ω̂_z²`
 //!   (`a_x` the longitudinal acceleration: a misaligned mount sees part of it sideways), with
-//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z, …, −ω̂_z² (δL_y), 1 (δo_y)]` and noise `lateral_noise_m_s2` (side slip,
-//!   vibration), raised to the residuals' own mean square over `lateral_adapt_s` on rough ground,
-//!   and, while the speed is unknown, by the side slip's rate times the speed
-//!   (`unknown_speed_slip_rate_deg_s`);
+//!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z, …, −ω̂_z² (δL_y), 1 (δo_y)]` and noise
+//!   `lateral_noise_m_s2` (side slip, vibration), raised to the residuals' own mean square over
+//!   `lateral_adapt_s` on rough ground, and, while the speed is unknown, by the side slip's rate
+//!   times the speed (`unknown_speed_slip_rate_deg_s`);
 //!   and every [`VERTICAL_STEP_S`] the band-passed vertical residual, `H[δv] = −ω_y` (band);
 //! * at rest: `v = 0` at every sample; gravity `f − g û` along X and Y (`H[δo] = 1`) and the
 //!   bias `ω − b̂ − ŝ ⊙ f = 0`
