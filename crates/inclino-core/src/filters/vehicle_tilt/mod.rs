@@ -521,7 +521,7 @@ impl VehicleTilt {
         let k = ph / s;
         let innovation = r - h.dot(dx);
         *dx += k * innovation;
-        // (In place: `P − k (P h)ᵀ` without a 17 × 17 temporary.)
+        // (In place: `P − k (P h)ᵀ` without an N × N temporary.)
         p.ger(-1.0, &k, &ph, 1.0);
         if self.state.since_sign_test_s.is_finite() {
             // Robust: one measurement far off (a transient, an outlier) counts as 3σ.
