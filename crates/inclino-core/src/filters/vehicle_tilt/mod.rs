@@ -877,24 +877,26 @@ impl VehicleTilt {
             let seen = self.state.rest_input();
             if let Some(w) = self.state.rest_windows.add(&seen, saturated, dt_s) {
                 let var = sq(p.rest_accel_noise_m_s2) * w.sample_s / w.length_s;
+                // The window's specific force, the accelerometer less the offset (`None`: all
+                // its samples saturated).
+                let window_f = w.accel_m_s2.map(|a| a - offset);
                 // (X and Y: at a vehicle's tilts Z's gravity says next to nothing of the tilt,
                 // and Z's own offset and scale, which the model leaves out, would pull the
                 // tilt, and with it the offset, by a little at every window.)
-                if let Some(mean_f) = w.accel_m_s2 {
+                if let Some(mean_f) = window_f {
                     for j in 0..2 {
                         let (a, b) = du(j);
                         let mut h = Row::zeros();
                         h[0] = G * a;
                         h[1] = G * b;
                         h[DA + j] = 1.0;
-                        let r = mean_f[j] - offset[j] - G * c[(2, j)];
-                        self.measure(&mut dx, &h, r, var);
+                        self.measure(&mut dx, &h, mean_f[j] - G * c[(2, j)], var);
                     }
                 }
                 let var = sq(p.gyro_noise_deg_s_rt_hz.to_radians()) / w.length_s;
-                // (The rate at rest is the bias and the g-sensitivity's share of gravity.)
-                // (`f` is the accelerometer less the offset already.)
-                let mean_f = w.accel_m_s2.map_or(f, |a| a - offset);
+                // (The rate at rest is the bias and the g-sensitivity's share of gravity; this
+                // sample's `f` where the window has none.)
+                let mean_f = window_f.unwrap_or(f);
                 for j in 0..3 {
                     let mut h = Row::zeros();
                     h[DB + j] = 1.0;
