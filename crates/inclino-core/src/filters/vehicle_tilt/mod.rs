@@ -1049,67 +1049,38 @@ impl Filter for VehicleTilt {
     }
 
     fn reset(&mut self) {
-        let (sign, bias, yaw) = (
-            self.state.time_sign,
-            self.state.bias_rad_s,
-            self.state.mount_yaw_rad,
-        );
-        let yaw_var = self.state.covariance[(DM, DM)];
-        let (pitch, pitch_var) = (self.state.mount_pitch_rad, self.state.covariance[(DP, DP)]);
-        let (lever, lever_var) = (self.state.lever_arm_m, self.state.covariance[(DL, DL)]);
-        let (left, left_var) = (
-            self.state.lever_arm_left_m,
-            self.state.covariance[(DLY, DLY)],
-        );
-        let (scale, scale_var) = (
-            self.state.speed_input_scale,
-            self.state.covariance[(DK, DK)],
-        );
-        let bias_var = self.state.covariance[(DB, DB)]
-            .max(self.state.covariance[(DB + 1, DB + 1)])
-            .max(self.state.covariance[(DB + 2, DB + 2)]);
-        // (The sensor's error states are the last block, `DA..N`.)
-        let (offset, g_sensitivity, yaw_coupling) = (
-            self.state.accel_offset_m_s2,
-            self.state.gyro_g_sensitivity,
-            self.state.gyro_yaw_coupling,
-        );
-        let sensor_cov = self
-            .state
-            .covariance
-            .fixed_view::<{ N - DA }, { N - DA }>(DA, DA)
-            .into_owned();
-        let (residuals, thermal_walk) = (self.state.speed_residuals, self.state.thermal_walk);
-        *self = Self::new(self.params);
-        self.state.thermal_walk = thermal_walk;
-        // Statistics of the whole run, not of the motion.
-        self.state.speed_residuals = residuals;
+        let params = self.params;
+        let old = core::mem::replace(self, Self::new(params)).state;
+        let st = &mut self.state;
+        // Statistics of the whole run, not of the motion, and the direction of time.
+        st.thermal_walk = old.thermal_walk;
+        st.speed_residuals = old.speed_residuals;
+        st.time_sign = old.time_sign;
         // The gyro bias survives a re-alignment: it belongs to the sensor, not the motion.
-        self.state.bias_rad_s = bias;
-        self.state.covariance =
-            Self::initial_covariance(&self.params, &self.coefficients, Some(bias_var));
-        // So does the mount's misalignment: it belongs to the installation.
-        self.state.mount_yaw_rad = yaw;
-        self.state.covariance[(DM, DM)] = yaw_var;
-        self.state.mount_pitch_rad = pitch;
-        self.state.covariance[(DP, DP)] = pitch_var;
-        self.state.lever_arm_m = lever;
-        self.state.covariance[(DL, DL)] = lever_var;
-        self.state.lever_arm_left_m = left;
-        self.state.covariance[(DLY, DLY)] = left_var;
-        // And the speed input's scale: it belongs to the vehicle.
-        self.state.speed_input_scale = scale;
-        self.state.covariance[(DK, DK)] = scale_var;
-        // And the accelerometer's offset and the gyro's g-sensitivity and misalignment: they
-        // belong to the sensor.
-        self.state.accel_offset_m_s2 = offset;
-        self.state.gyro_g_sensitivity = g_sensitivity;
-        self.state.gyro_yaw_coupling = yaw_coupling;
-        self.state
-            .covariance
+        st.bias_rad_s = old.bias_rad_s;
+        let p = &old.covariance;
+        let bias_var = p[(DB, DB)]
+            .max(p[(DB + 1, DB + 1)])
+            .max(p[(DB + 2, DB + 2)]);
+        st.covariance = Self::initial_covariance(&params, &self.coefficients, Some(bias_var));
+        // So do the mount's misalignment and the lever arm (the installation's), the speed
+        // input's scale (the vehicle's), with their variances,
+        st.mount_yaw_rad = old.mount_yaw_rad;
+        st.mount_pitch_rad = old.mount_pitch_rad;
+        st.lever_arm_m = old.lever_arm_m;
+        st.lever_arm_left_m = old.lever_arm_left_m;
+        st.speed_input_scale = old.speed_input_scale;
+        for i in [DM, DP, DL, DLY, DK] {
+            st.covariance[(i, i)] = p[(i, i)];
+        }
+        // and the accelerometer's offset and the gyro's g-sensitivity and misalignment (the
+        // sensor's), with their covariance (the last block, `DA..N`).
+        st.accel_offset_m_s2 = old.accel_offset_m_s2;
+        st.gyro_g_sensitivity = old.gyro_g_sensitivity;
+        st.gyro_yaw_coupling = old.gyro_yaw_coupling;
+        st.covariance
             .fixed_view_mut::<{ N - DA }, { N - DA }>(DA, DA)
-            .copy_from(&sensor_cov);
-        self.state.time_sign = sign;
+            .copy_from(&p.fixed_view::<{ N - DA }, { N - DA }>(DA, DA));
     }
 
     crate::filters::capabilities!(SpeedAided, BiasEstimating, TimeReversible);
