@@ -27,5 +27,5 @@ pub mod scoring;
 pub mod tune;
 
 pub use filter_choice::{FilterChoice, FilterSpec, MotionProfile};
-pub use log_run::{run_log, RunMode, SpeedScale, Step, Summary};
+pub use log_run::{run_log, switched_on_after, RunMode, SpeedScale, Step, Summary};
 pub use scoring::{FileScore, Scorer};

@@ -208,6 +208,31 @@ pub fn run_log(
     }
 }
 
+/// The rows of a log from the moment the filter is switched on, `start_s` after the log's first
+/// time stamp: a log recorded in a moving car read as by an instrument switched on (or
+/// restarted) while driving. The rows before that moment are dropped, and with them a row whose
+/// time is not a number; a read error is passed on wherever it comes. The scorer's settling time
+/// counts from the first row kept.
+pub fn switched_on_after(
+    rows: impl Iterator<Item = Result<LogRecord, LogError>>,
+    start_s: f64,
+) -> impl Iterator<Item = Result<LogRecord, LogError>> {
+    let mut first_t_s: Option<f64> = None;
+    let mut on = start_s <= 0.0;
+    rows.filter(move |row| {
+        if on {
+            return true;
+        }
+        let Ok(r) = row else { return true };
+        if !r.t_s.is_finite() {
+            return false;
+        }
+        let t0 = *first_t_s.get_or_insert(r.t_s);
+        on = r.t_s - t0 >= start_s;
+        on
+    })
+}
+
 fn speed_of(r: &LogRecord, mode: &RunMode) -> Option<f64> {
     let col = if mode.ignore_speed_column {
         None

@@ -50,6 +50,7 @@ pub fn run(_args: &DemoArgs) -> Result<()> {
             Some(sidecar.clone()),
             &opts,
             &Calibration::default(),
+            0.0,
         )?;
         scores.push(score);
     }

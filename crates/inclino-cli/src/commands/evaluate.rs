@@ -10,7 +10,7 @@ use serde_json::json;
 
 use super::CalibrationOption;
 use crate::filter_choice::FilterChoice;
-use inclino_runner::log_run::{run_log, RunMode, Summary};
+use inclino_runner::log_run::{run_log, switched_on_after, RunMode, Summary};
 use inclino_runner::scoring::{FileScore, Scorer};
 
 /// Arguments of `inclino evaluate`.
@@ -24,6 +24,11 @@ pub struct EvaluateArgs {
     pub filter: FilterChoice,
     #[command(flatten)]
     pub calibration: CalibrationOption,
+    /// Switch the filter on this many seconds into each log: the rows before are not read, and
+    /// the first 10 s after it are not scored, as at a log's start (a log recorded in a moving
+    /// car, read as by an instrument switched on while driving).
+    #[arg(long, value_name = "S", default_value_t = 0.0, allow_negative_numbers = true, value_parser = inclino_runner::number_arg::finite)]
+    pub start_s: f64,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -36,20 +41,40 @@ pub fn evaluate_reader(
     sidecar: Option<Sidecar>,
     filter: &FilterChoice,
     calibration: &Calibration,
+    start_s: f64,
 ) -> Result<(FileScore, Summary)> {
     if !reader.has_truth() {
         bail!("{name}: no truth columns (qw,qx,qy,qz); evaluate needs them");
     }
     let spec = filter.spec()?;
     let mut scorer = Scorer::new(sidecar);
-    let summary = run_log(
-        reader,
+    // The log's first and last time stamps, and the rows kept after the switch-on.
+    let (mut first_t_s, mut last_t_s, mut kept) = (None, f64::NAN, 0u64);
+    let rows = reader.inspect(|r| {
+        if let Ok(r) = r {
+            if r.t_s.is_finite() {
+                first_t_s.get_or_insert(r.t_s);
+                last_t_s = r.t_s;
+            }
+        }
+    });
+    let rows = switched_on_after(rows, start_s).inspect(|_| kept += 1);
+    let run = run_log(
+        rows,
         &spec,
         calibration,
         RunMode::for_choice(filter),
         |step| scorer.add(step),
-    )
-    .with_context(|| name.to_string())?;
+    );
+    if kept == 0 && start_s > 0.0 {
+        if let Some(t0) = first_t_s {
+            bail!(
+                "{name}: the log ends {:.2} s after its first time stamp, before --start-s {start_s}",
+                last_t_s - t0
+            );
+        }
+    }
+    let summary = run.with_context(|| name.to_string())?;
     let score = scorer.finish(name.to_string()).with_context(|| {
         format!("{name}: no row with truth to score (after the first 10 s, in movement phases)")
     })?;
@@ -61,6 +86,7 @@ pub fn evaluate_file(
     path: &Path,
     filter: &FilterChoice,
     calibration: &Calibration,
+    start_s: f64,
 ) -> Result<(FileScore, Summary)> {
     let sidecar = Sidecar::load_for(path)?;
     let reader = LogReader::open(path)?;
@@ -70,6 +96,7 @@ pub fn evaluate_file(
         sidecar,
         filter,
         calibration,
+        start_s,
     )
 }
 
@@ -78,6 +105,7 @@ pub fn evaluate_files(
     paths: &[PathBuf],
     filter: &FilterChoice,
     calibration: &Calibration,
+    start_s: f64,
 ) -> Result<Vec<(FileScore, Summary)>> {
     type Slot = Mutex<Option<Result<(FileScore, Summary)>>>;
     let results: Vec<Slot> = paths.iter().map(|_| Mutex::new(None)).collect();
@@ -92,7 +120,7 @@ pub fn evaluate_files(
                 if i >= paths.len() {
                     break;
                 }
-                let r = evaluate_file(&paths[i], filter, calibration);
+                let r = evaluate_file(&paths[i], filter, calibration, start_s);
                 if let Ok(mut slot) = results[i].lock() {
                     *slot = Some(r);
                 }
@@ -138,8 +166,14 @@ pub fn mean_rmse(scores: &[FileScore]) -> f64 {
 /// Run `inclino evaluate`.
 pub fn run(args: &EvaluateArgs) -> Result<()> {
     args.filter.build()?; // refuse bad settings before reading anything
+    if args.start_s < 0.0 {
+        bail!(
+            "--start-s {}: a time into the log, at least 0 s",
+            args.start_s
+        );
+    }
     let calibration = args.calibration.load()?;
-    let results = evaluate_files(&args.inputs, &args.filter, &calibration)?;
+    let results = evaluate_files(&args.inputs, &args.filter, &calibration, args.start_s)?;
     for (score, summary) in &results {
         eprint!("{}", summary.report(&score.file));
     }
@@ -148,12 +182,17 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     if args.json {
         let out = json!({
             "filter": args.filter.describe(),
+            "start_s": args.start_s,
             "files": scores,
             "mean_inclination_rmse_deg": mean,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!("Filter: {}\n", args.filter.label());
+        println!("Filter: {}", args.filter.label());
+        if args.start_s > 0.0 {
+            println!("Switched on {} s into each log.", args.start_s);
+        }
+        println!();
         print!("{}", table(&scores));
         println!(
             "\nMean inclination RMSE over {} files: {mean:.3}°",

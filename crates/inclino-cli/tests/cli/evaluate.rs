@@ -85,6 +85,65 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
 }
 
+/// Switched on (or restarted) at any of seven moments of the real drive, 0 to 30 s into it, the
+/// vehicle profile with the car's CAN speed scores as from the log's start (measured 0.58° to
+/// 0.66°; from the start 0.628°): with a speed input the moment of switch-on does not matter.
+/// The rows before it are not read, and the 10 s of settling count from it.
+#[test]
+fn switched_on_at_any_moment_of_the_real_drive_with_its_speed_the_vehicle_profile_holds() {
+    let score = |start_s: f64| {
+        let v = json_of(
+            &inclino()
+                .arg("evaluate")
+                .arg(real_drive())
+                .args(["--motion-profile", "vehicle", "--json", "--start-s"])
+                .arg(start_s.to_string())
+                .assert()
+                .success(),
+        );
+        assert_eq!(v["start_s"].as_f64(), Some(start_s));
+        let file = &v["files"][0];
+        (
+            file["inclination_rmse_deg"].as_f64().unwrap(),
+            file["scored_samples"].as_u64().unwrap(),
+        )
+    };
+    let (_, from_start) = score(0.0);
+    for start_s in [5.0, 10.0, 15.0, 20.0, 25.0, 30.0] {
+        let (rmse, scored) = score(start_s);
+        assert!(rmse < 0.70, "switched on {start_s} s in: {rmse}°");
+        // About 104 rows a second fewer are scored.
+        let fewer = (from_start - scored) as f64 / start_s;
+        assert!(
+            (100.0..110.0).contains(&fewer),
+            "{start_s} s: {fewer} rows/s"
+        );
+    }
+    // A moment before the log or after its end is refused, naming what is wrong.
+    let refused = |start_s: &str| {
+        stderr_of(
+            &inclino()
+                .arg("evaluate")
+                .arg(real_drive())
+                .args(["--motion-profile", "vehicle", "--start-s", start_s])
+                .assert()
+                .failure(),
+        )
+    };
+    let before = refused("-1");
+    assert!(
+        before.contains("--start-s -1: a time into the log, at least 0 s"),
+        "{before}"
+    );
+    let after = refused("60");
+    assert!(
+        after.contains(
+            "comma2k19_rav4_highway_60s.csv.gz: the log ends 59.92 s after its first time stamp, before --start-s 60"
+        ),
+        "{after}"
+    );
+}
+
 /// The vendored real drive.
 fn real_drive() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

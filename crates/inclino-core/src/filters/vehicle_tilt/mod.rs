@@ -148,7 +148,11 @@ pub struct VehicleTiltState {
     pub speed_residuals: (f64, u64),
     /// The vertical channel's low-passes (see [`VERTICAL_BAND_S`]): the vertical residual
     /// `f_z − g û_z` fast and slow, m/s², the pitch rate `ω_y − b_y` fast and slow, rad/s, and
-    /// the longitudinal acceleration `v̇` fast and slow, m/s².
+    /// the longitudinal acceleration `v̇` fast and slow, m/s². They start at 0, so the first
+    /// seconds' band carries the signals themselves, the relation `f_z − g û_z = −v ω_y` whole:
+    /// for a filter switched on at speed, the first measure of it (each pair started at its
+    /// signal instead, the simulated highway joined at speed without a speed gives 2.64° pitch
+    /// RMSE, not 0.83°).
     pub vertical_band: [f64; 6],
     /// Time since the last vertical measurement, s.
     pub vertical_clock_s: f64,
