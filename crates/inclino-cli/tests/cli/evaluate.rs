@@ -50,7 +50,7 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     // `compare` feeds the log's CAN speed to the filters that take one (default, vehicle).
     let pins = [
-        ("vehicle", 0.6280),
+        ("vehicle", 0.6256),
         ("default", 0.9211),
         ("default:offline", 0.6131),
         ("madgwick", 2.6875),
@@ -80,14 +80,14 @@ fn every_filter_is_pinned_on_the_vendored_real_drive() {
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
     assert!(
-        (got - 0.7807).abs() <= 0.01 * 0.7807,
+        (got - 0.7590).abs() <= 0.01 * 0.7590,
         "vehicle without speed: {got}"
     );
 }
 
 /// Switched on (or restarted) at any of seven moments of the real drive, 0 to 30 s into it, the
 /// vehicle profile with the car's CAN speed scores as from the log's start (measured 0.58° to
-/// 0.66°; from the start 0.628°): with a speed input the moment of switch-on does not matter.
+/// 0.67°; from the start 0.626°): with a speed input the moment of switch-on does not matter.
 /// The rows before it are not read, and the 10 s of settling count from it.
 #[test]
 fn switched_on_at_any_moment_of_the_real_drive_with_its_speed_the_vehicle_profile_holds() {
@@ -231,9 +231,9 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
             .success(),
     );
     let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
-    // (Measured 0.628°; every row 0.628°, without a speed 0.781°.)
+    // (Measured 0.626°; every row 0.626°, without a speed 0.759°.)
     assert!(
-        (got - 0.6280).abs() < 0.02,
+        (got - 0.6256).abs() < 0.02,
         "speed on every tenth row: {got}"
     );
 }
@@ -339,7 +339,7 @@ fn every_filter_is_pinned_on_the_vendored_trials() {
         ("mahony", [0.5948, 6.9934, 0.8693]),
         ("kalman", [0.784, 0.5748, 0.6409]),
         // Hand-held motion breaks the vehicle constraint: pinned, not recommended.
-        ("vehicle", [0.747, 26.7815, 0.9274]),
+        ("vehicle", [0.7468, 27.9952, 0.9274]),
     ];
     for (filter, want) in pins {
         for (i, w) in want.iter().enumerate() {

@@ -931,7 +931,10 @@ impl VehicleTilt {
             // (rough ground: bounce and body roll).
             let mut var = p.lateral_noise_m_s2 * p.lateral_noise_m_s2;
             if !self.state.speed_known {
-                var += sq(self.coefficients.unknown_speed_slip_rate_rad_s * v);
+                // The slip of the speed the car may have: the estimate's, or within its 1σ
+                // (switched on at speed, the estimate starts at 0 and the car does not).
+                let v_sq = v * v + self.state.covariance[(DV, DV)].max(0.0);
+                var += sq(self.coefficients.unknown_speed_slip_rate_rad_s) * v_sq;
             }
             if p.lateral_adapt_s > 0.0 {
                 let k = (dt_s / p.lateral_adapt_s).min(1.0);

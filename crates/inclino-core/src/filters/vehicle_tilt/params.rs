@@ -35,15 +35,19 @@ pub struct VehicleTiltParams {
     /// exceeds `lateral_noise_m_s2²`, s (default 5; 0: a fixed `lateral_noise_m_s2`).
     pub lateral_adapt_s: f64,
     /// 1σ of the rate of the side-slip angle `β̇`, °/s, taken as lateral model error while the
-    /// speed is unknown (default 2; 0: not used). With slip the lateral specific force is
-    /// `v (ω_z + β̇)`: the no-slip model is off by `v β̇`, which grows with the speed. Until the
-    /// speed is known (`initialising`) the lateral channel is its one measurement, and a gentle
-    /// curve of a switched-on-at-speed highway drive (`v ω_z` of 0.2 m/s²) would commit the
-    /// speed — and through it the pitch — to whatever slip the car had then. Chosen on the real
-    /// highway minute and the simulated highway drives joined at speed (without a speed: 0,
-    /// 1, 2, 3 °/s give 0.696°, 0.729°, 0.781°, 0.823° inclination RMSE on the real one and
-    /// 0.758°, 0.760°, 0.833°, 0.910° pitch RMSE on the simulated ones), as large as still
-    /// holds that curve's pitch error to 1.5° (4.9° at 0, 3.2° at 1).
+    /// speed is unknown (default 1; 0: not used). With slip the lateral specific force is
+    /// `v (ω_z + β̇)`: the no-slip model is off by `v β̇`, which grows with the speed, and the
+    /// speed is the one the car may have: its variance `β̇² (v̂² + σ_v²)` (switched on at speed
+    /// the estimate `v̂` starts at 0 and the car does not). Until the speed is known
+    /// (`initialising`) the lateral channel is its one measurement, and a gentle curve of a
+    /// switched-on-at-speed highway drive (`v ω_z` of 0.2 m/s²) would commit the speed — and
+    /// through it the pitch — to whatever slip the car had then (that curve's pitch error: 4.9°
+    /// at 0, 3.2° at 1, 1.3° at 2). Chosen on the real highway minute switched on at 0, 5, …
+    /// 30 s into it and the simulated highway drives joined at speed (without a speed: 0, 0.7,
+    /// 1, 1.5, 2, 3 °/s give 1.92°, 1.69°, 1.59°, 1.50°, 1.46°, 1.47° mean inclination RMSE
+    /// over the real starts, 0.696°, 0.731°, 0.759°, 0.806°, 0.836°, 0.890° from the minute's
+    /// start, and 0.758°, 0.745°, 0.762°, 0.839°, 0.845°, 0.933° pitch RMSE on the simulated
+    /// drives): the least that takes most of the real starts' gain.
     pub unknown_speed_slip_rate_deg_s: f64,
     /// Accelerometer noise at rest, 1σ per axis, m/s² (default 0.05).
     pub rest_accel_noise_m_s2: f64,
@@ -252,7 +256,7 @@ impl Default for VehicleTiltParams {
             longitudinal_noise_m_s2_rt_hz: 0.05,
             lateral_noise_m_s2: 0.3,
             lateral_adapt_s: 5.0,
-            unknown_speed_slip_rate_deg_s: 2.0,
+            unknown_speed_slip_rate_deg_s: 1.0,
             rest_accel_noise_m_s2: 0.05,
             speed_noise_m_s: 0.05,
             speed_delay_s: 0.0,
@@ -288,7 +292,7 @@ impl Default for VehicleTiltParams {
 crate::param_table!(VehicleTiltParams {
     lateral_noise_m_s2 => Param::new("lateral_noise_m_s2", "lateral model error (side slip, lever arm, vibration), 1σ, m/s²: the least assumed");
     lateral_adapt_s => Param::new("lateral_adapt_s", "the residuals' mean square over this time is the lateral model error where larger, s (0: fixed)");
-    unknown_speed_slip_rate_deg_s => Param::new("unknown_speed_slip_rate_deg_s", "side slip's rate, 1σ, °/s: v times it is lateral model error while the speed is unknown (0: not used)");
+    unknown_speed_slip_rate_deg_s => Param::new("unknown_speed_slip_rate_deg_s", "side slip's rate, 1σ, °/s: times the speed the car may have (the estimate and its 1σ), lateral model error while the speed is unknown (0: not used)");
     longitudinal_noise_m_s2_rt_hz => Param::new("longitudinal_noise_m_s2_rt_hz", "longitudinal acceleration noise, m/s²/√Hz");
     gyro_noise_deg_s_rt_hz => Param::new("gyro_noise_deg_s_rt_hz", "gyro white-noise density, °/s/√Hz");
     bias_walk_deg_s_rt_s => Param::new("bias_walk_deg_s_rt_s", "gyro bias random walk about body X and Z, °/s/√s");
