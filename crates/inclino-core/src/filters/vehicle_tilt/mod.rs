@@ -151,8 +151,8 @@ pub struct VehicleTiltState {
     /// the longitudinal acceleration `v̇` fast and slow, m/s². They start at 0, so the first
     /// seconds' band carries the signals themselves, the relation `f_z − g û_z = −v ω_y` whole:
     /// for a filter switched on at speed, the first measure of it (each pair started at its
-    /// signal instead, the simulated highway joined at speed without a speed gives 2.64° pitch
-    /// RMSE, not 0.83°).
+    /// signal instead, the simulated highway joined at speed without a speed gives 4.0° pitch
+    /// RMSE, not 0.76°).
     pub vertical_band: [f64; 6],
     /// Time since the last vertical measurement, s.
     pub vertical_clock_s: f64,
