@@ -103,17 +103,18 @@ pub(crate) fn read_log(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDi
 }
 
 /// `inclino evaluate` on one log with truth: the same scorer (movement phases from the sidecar,
-/// 10 s of settling), the same figures. Returns a dict: `inclination_rmse_deg`,
-/// `inclination_p95_deg`, `inclination_max_deg`, `roll_rmse_deg`, `pitch_rmse_deg`,
-/// `scored_samples`.
+/// 10 s of settling), the same figures; `start_s` as `--start-s` (the filter switched on that
+/// many seconds into the log). Returns a dict: `inclination_rmse_deg`, `inclination_p95_deg`,
+/// `inclination_max_deg`, `roll_rmse_deg`, `pitch_rmse_deg`, `scored_samples`.
 #[pyfunction]
-#[pyo3(signature = (path, filter = "default", motion_profile = None, offline = false, **params))]
+#[pyo3(signature = (path, filter = "default", motion_profile = None, offline = false, start_s = 0.0, **params))]
 pub(crate) fn evaluate<'py>(
     py: Python<'py>,
     path: PathBuf,
     filter: &str,
     motion_profile: Option<&str>,
     offline: bool,
+    start_s: f64,
     params: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let c = FilterChoice {
@@ -121,8 +122,17 @@ pub(crate) fn evaluate<'py>(
         ..choice(filter, motion_profile, None, params)?
     };
     c.spec().map_err(value_error)?;
+    if !(start_s >= 0.0 && start_s.is_finite()) {
+        return Err(value_error(format!(
+            "start_s = {start_s}: a time into the log, at least 0 s"
+        )));
+    }
     let score = py
-        .allow_threads(|| LoadedLog::load(&path).and_then(|l| l.score(&c, &Calibration::default())))
+        .allow_threads(|| {
+            LoadedLog::load(&path)
+                .and_then(|l| l.switched_on_after(start_s))
+                .and_then(|l| l.score(&c, &Calibration::default()))
+        })
         .map_err(|e| value_error(format!("{e:#}")))?;
     let d = PyDict::new(py);
     d.set_item("inclination_rmse_deg", score.inclination_rmse_deg)?;

@@ -36,6 +36,18 @@ def test_evaluate_gives_the_cli_figures(trial):
         assert got["scored_samples"] == want["scored_samples"]
 
 
+def test_a_filter_switched_on_later_in_the_real_drive_scores_as_the_cli():
+    for start_s in [0.0, 25.0]:
+        want = json.loads(cli("evaluate", DRIVE, "--motion-profile", "vehicle", "--json", "--start-s", start_s))["files"][0]
+        got = inclino.evaluate(DRIVE, motion_profile="vehicle", start_s=start_s)
+        for key in ["inclination_rmse_deg", "inclination_max_deg", "scored_samples"]:
+            assert got[key] == pytest.approx(want[key], abs=1e-9), (start_s, key)
+    with pytest.raises(ValueError, match="before --start-s 60"):
+        inclino.evaluate(DRIVE, motion_profile="vehicle", start_s=60.0)
+    with pytest.raises(ValueError, match="at least 0 s"):
+        inclino.evaluate(DRIVE, start_s=-1.0)
+
+
 @pytest.mark.parametrize("name", inclino.filters())
 def test_every_filter_matches_the_cli_replay_and_both_apis_agree(name):
     log = inclino.read_log(TRIALS[0])

@@ -39,6 +39,27 @@ impl LoadedLog {
         })
     }
 
+    /// This log as a filter switched on `start_s` after its first time stamp reads it (see
+    /// [`switched_on_after`](crate::log_run::switched_on_after)); an error naming the log where
+    /// it ends before.
+    pub fn switched_on_after(self, start_s: f64) -> Result<Self> {
+        if start_s <= 0.0 {
+            return Ok(self);
+        }
+        let finite = || self.records.iter().map(|r| r.t_s).filter(|t| t.is_finite());
+        let length_s =
+            finite().next_back().unwrap_or(f64::NAN) - finite().next().unwrap_or(f64::NAN);
+        let records: Vec<LogRecord> =
+            crate::log_run::switched_on_after(self.records.iter().map(|r| Ok(*r)), start_s)
+                .collect::<Result<_, _>>()?;
+        if records.is_empty() {
+            return Err(crate::log_run::ends_before_switch_on(
+                &self.name, length_s, start_s,
+            ));
+        }
+        Ok(Self { records, ..self })
+    }
+
     /// Load several logs in parallel, keeping the order.
     pub fn load_all(paths: &[PathBuf]) -> Result<Vec<Self>> {
         paths.par_iter().map(|p| Self::load(p)).collect()

@@ -233,6 +233,14 @@ pub fn switched_on_after(
     })
 }
 
+/// The error for a log that ends, `length_s` after its first time stamp, before the moment
+/// `start_s` its filter was to be switched on.
+pub fn ends_before_switch_on(name: &str, length_s: f64, start_s: f64) -> anyhow::Error {
+    anyhow::anyhow!(
+        "{name}: the log ends {length_s:.2} s after its first time stamp, before --start-s {start_s}"
+    )
+}
+
 fn speed_of(r: &LogRecord, mode: &RunMode) -> Option<f64> {
     let col = if mode.ignore_speed_column {
         None

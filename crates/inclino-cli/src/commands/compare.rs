@@ -6,7 +6,7 @@ use clap::Args;
 use inclino_plot::BarChart;
 use serde_json::json;
 
-use super::CalibrationOption;
+use super::{CalibrationOption, StartOption};
 use crate::filter_choice::{filter_names, FilterChoice};
 use inclino_runner::loaded::{score_all, LoadedLog};
 
@@ -27,6 +27,8 @@ pub struct CompareArgs {
     pub plot: Option<PathBuf>,
     #[command(flatten)]
     pub calibration: CalibrationOption,
+    #[command(flatten)]
+    pub start: StartOption,
 }
 
 fn short(name: &str) -> String {
@@ -74,8 +76,12 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     if settings.is_empty() {
         bail!("no filter to compare");
     }
+    let start_s = args.start.seconds()?;
     let calibration = args.calibration.load()?;
-    let logs = LoadedLog::load_all(&args.inputs)?;
+    let logs = LoadedLog::load_all(&args.inputs)?
+        .into_iter()
+        .map(|l| l.switched_on_after(start_s))
+        .collect::<Result<Vec<_>>>()?;
     let mut table: Vec<Vec<f64>> = Vec::new(); // [filter][file]
     for (_, opts) in &settings {
         table.push(
@@ -107,6 +113,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     if args.json {
         let out = json!({
             "filters": settings.iter().map(|s| s.0.clone()).collect::<Vec<_>>(),
+            "start_s": start_s,
             "files": logs.iter().enumerate().map(|(i, l)| {
                 let per: serde_json::Map<String, serde_json::Value> = settings.iter().zip(&table).map(|((n, _), v)| (n.clone(), json!(v[i]))).collect();
                 json!({"file": l.name, "inclination_rmse_deg": per})
@@ -115,6 +122,9 @@ pub fn run(args: &CompareArgs) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
+        if start_s > 0.0 {
+            println!("Switched on {start_s} s into each log.\n");
+        }
         let mut s = String::from("| file |");
         for (n, _) in &settings {
             s += &format!(" {n} |");

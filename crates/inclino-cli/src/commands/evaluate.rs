@@ -8,9 +8,11 @@ use inclino_core::Calibration;
 use inclino_io::{LogReader, Sidecar};
 use serde_json::json;
 
-use super::CalibrationOption;
+use super::{CalibrationOption, StartOption};
 use crate::filter_choice::FilterChoice;
-use inclino_runner::log_run::{run_log, switched_on_after, RunMode, Summary};
+use inclino_runner::log_run::{
+    ends_before_switch_on, run_log, switched_on_after, RunMode, Summary,
+};
 use inclino_runner::scoring::{FileScore, Scorer};
 
 /// Arguments of `inclino evaluate`.
@@ -24,11 +26,8 @@ pub struct EvaluateArgs {
     pub filter: FilterChoice,
     #[command(flatten)]
     pub calibration: CalibrationOption,
-    /// Switch the filter on this many seconds into each log: the rows before are not read, and
-    /// the first 10 s after it are not scored, as at a log's start (a log recorded in a moving
-    /// car, read as by an instrument switched on while driving).
-    #[arg(long, value_name = "S", default_value_t = 0.0, allow_negative_numbers = true, value_parser = inclino_runner::number_arg::finite)]
-    pub start_s: f64,
+    #[command(flatten)]
+    pub start: StartOption,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -68,10 +67,7 @@ pub fn evaluate_reader(
     );
     if kept == 0 && start_s > 0.0 {
         if let Some(t0) = first_t_s {
-            bail!(
-                "{name}: the log ends {:.2} s after its first time stamp, before --start-s {start_s}",
-                last_t_s - t0
-            );
+            return Err(ends_before_switch_on(name, last_t_s - t0, start_s));
         }
     }
     let summary = run.with_context(|| name.to_string())?;
@@ -166,14 +162,9 @@ pub fn mean_rmse(scores: &[FileScore]) -> f64 {
 /// Run `inclino evaluate`.
 pub fn run(args: &EvaluateArgs) -> Result<()> {
     args.filter.build()?; // refuse bad settings before reading anything
-    if args.start_s < 0.0 {
-        bail!(
-            "--start-s {}: a time into the log, at least 0 s",
-            args.start_s
-        );
-    }
+    let start_s = args.start.seconds()?;
     let calibration = args.calibration.load()?;
-    let results = evaluate_files(&args.inputs, &args.filter, &calibration, args.start_s)?;
+    let results = evaluate_files(&args.inputs, &args.filter, &calibration, start_s)?;
     for (score, summary) in &results {
         eprint!("{}", summary.report(&score.file));
     }
@@ -182,15 +173,15 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     if args.json {
         let out = json!({
             "filter": args.filter.describe(),
-            "start_s": args.start_s,
+            "start_s": start_s,
             "files": scores,
             "mean_inclination_rmse_deg": mean,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!("Filter: {}", args.filter.label());
-        if args.start_s > 0.0 {
-            println!("Switched on {} s into each log.", args.start_s);
+        if start_s > 0.0 {
+            println!("Switched on {start_s} s into each log.");
         }
         println!();
         print!("{}", table(&scores));

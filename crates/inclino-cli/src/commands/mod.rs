@@ -30,6 +30,29 @@ pub struct CalibrationOption {
     pub calibration: Option<PathBuf>,
 }
 
+/// `--start-s S`, shared by the commands that score logs.
+#[derive(Debug, Clone, Args, Default)]
+pub struct StartOption {
+    /// Switch the filter on this many seconds into each log: the rows before are not read, and
+    /// the first 10 s after it are not scored, as at a log's start (a log recorded in a moving
+    /// car, read as by an instrument switched on while driving).
+    #[arg(long = "start-s", value_name = "S", default_value_t = 0.0, allow_negative_numbers = true, value_parser = inclino_runner::number_arg::finite)]
+    pub start_s: f64,
+}
+
+impl StartOption {
+    /// The moment, s after each log's first time stamp; refused below 0.
+    pub fn seconds(&self) -> Result<f64> {
+        if self.start_s < 0.0 {
+            anyhow::bail!(
+                "--start-s {}: a time into the log, at least 0 s",
+                self.start_s
+            );
+        }
+        Ok(self.start_s)
+    }
+}
+
 impl CalibrationOption {
     /// The calibration to apply.
     pub fn load(&self) -> Result<Calibration> {

@@ -119,6 +119,20 @@ fn switched_on_at_any_moment_of_the_real_drive_with_its_speed_the_vehicle_profil
             "{start_s} s: {fewer} rows/s"
         );
     }
+    // `compare` switches every filter on at the same moment, with the same figures.
+    let v = json_of(
+        &inclino()
+            .arg("compare")
+            .arg(real_drive())
+            .args(["--filters", "vehicle", "--json", "--start-s", "25"])
+            .assert()
+            .success(),
+    );
+    assert_eq!(v["start_s"].as_f64(), Some(25.0));
+    let compared = v["files"][0]["inclination_rmse_deg"]["vehicle"]
+        .as_f64()
+        .unwrap();
+    assert!((compared - score(25.0).0).abs() < 1e-12, "{compared}");
     // A moment before the log or after its end is refused, naming what is wrong.
     let refused = |start_s: &str| {
         stderr_of(
@@ -141,6 +155,19 @@ fn switched_on_at_any_moment_of_the_real_drive_with_its_speed_the_vehicle_profil
             "comma2k19_rav4_highway_60s.csv.gz: the log ends 59.92 s after its first time stamp, before --start-s 60"
         ),
         "{after}"
+    );
+    let compared_after = stderr_of(
+        &inclino()
+            .arg("compare")
+            .arg(real_drive())
+            .args(["--filters", "vehicle", "--start-s", "60"])
+            .assert()
+            .failure(),
+    );
+    assert!(
+        compared_after
+            .contains("the log ends 59.92 s after its first time stamp, before --start-s 60"),
+        "{compared_after}"
     );
 }
 

@@ -65,6 +65,7 @@ def evaluate(
     filter: str = "default",
     motion_profile: Optional[str] = None,
     offline: bool = False,
+    start_s: float = 0.0,
     **params: float,
 ) -> dict[str, float]: ...
 def filters() -> list[str]: ...
