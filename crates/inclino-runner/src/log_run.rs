@@ -236,8 +236,14 @@ pub fn switched_on_after(
 /// The error for a log that ends, `length_s` after its first time stamp, before the moment
 /// `start_s` its filter was to be switched on.
 pub fn ends_before_switch_on(name: &str, length_s: f64, start_s: f64) -> anyhow::Error {
+    // (1e308 as 1e308, not as 309 digits.)
+    let start = if start_s.abs() < 1e6 {
+        format!("{start_s}")
+    } else {
+        format!("{start_s:e}")
+    };
     anyhow::anyhow!(
-        "{name}: the log ends {length_s:.2} s after its first time stamp, before --start-s {start_s}"
+        "{name}: the log ends {length_s:.2} s after its first time stamp, before --start-s {start}"
     )
 }
 
