@@ -46,7 +46,7 @@
 //!   `H = [g ∂u_y/∂δθ, ω̂_z, 0, 0, −v̂, a_x, ω̇_z, …, −ω̂_z² (δL_y), 1 (δo_y)]` and noise
 //!   `lateral_noise_m_s2` (side slip, vibration), raised to the residuals' own mean square over
 //!   `lateral_adapt_s` on rough ground, and, while the speed is unknown, by the side slip's rate
-//!   times the speed (`unknown_speed_slip_rate_deg_s`);
+//!   times the speed the car may have, `√(v̂² + σ_v²)` (`unknown_speed_slip_rate_deg_s`);
 //!   and every [`VERTICAL_STEP_S`] the band-passed vertical residual, `H[δv] = −ω_y` (band);
 //! * at rest: `v = 0` at every sample; gravity `f − g û` along X and Y (`H[δo] = 1`) and the
 //!   bias `ω − b̂ − ŝ ⊙ f = 0`
