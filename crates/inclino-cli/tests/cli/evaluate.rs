@@ -266,71 +266,93 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
 }
 
 /// The vehicle profile's 1σ is honest on the real drive: roll and pitch errors within the reported
-/// 2σ for at least 90 % of the scored samples (from 10 s), with and without the CAN speed; and
-/// without a speed, on a highway with hardly a turn, it says it is still initialising; with the
-/// CAN speed, only until the unsigned speed's sign is known.
+/// 2σ for at least 90 % of the scored samples (from 10 s after the switch-on), with and without
+/// the CAN speed, switched on at the log's start and 25 s into it (the hardest of its starts: the
+/// first second's measurements send the speed the wrong way; measured 100 % for each, where the
+/// slip error of the estimated speed alone gave 46 % there); and without a speed, on a highway
+/// with hardly a turn, it says it is still initialising; with the CAN speed, only until the
+/// unsigned speed's sign is known.
 #[test]
 fn the_vehicle_profiles_sigma_is_honest_on_the_real_drive() {
     use inclino_core::angles::EulerZyx;
-    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
-    let truth: Vec<_> = inclino_io::LogReader::open(&drive)
+    let drive = real_drive();
+    let all: Vec<_> = inclino_io::LogReader::open(&drive)
         .unwrap()
         .map(|r| r.unwrap())
         .collect();
     let dir = tempfile::tempdir().unwrap();
-    for speed in [true, false] {
-        let out = dir.path().join("out.csv");
-        let mut cmd = inclino();
-        cmd.arg("replay")
-            .arg(&drive)
-            .args(["--motion-profile", "vehicle", "--with-status", "-o"])
-            .arg(&out);
-        if !speed {
-            cmd.arg("--no-speed");
+    let late = dir.path().join("from25s.csv");
+    let full_text = real_drive_with_speed(|_, f| f.to_string());
+    let mut lines = full_text.lines();
+    let mut text_from_25s = lines.next().unwrap().to_string() + "\n";
+    for line in lines {
+        let t: f64 = line.split(',').next().unwrap().parse().unwrap();
+        if t >= 25.0 {
+            text_from_25s += line;
+            text_from_25s.push('\n');
         }
-        cmd.assert().success();
-        let text = std::fs::read_to_string(&out).unwrap();
-        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-        let (roll, pitch, sr, sp, init) = (
-            col("roll_deg"),
-            col("pitch_deg"),
-            col("roll_sigma_deg"),
-            col("pitch_sigma_deg"),
-            col("initialising"),
-        );
-        let rows = csv_rows(&text);
-        assert_eq!(rows.len(), truth.len());
-        let (mut within, mut scored, mut initialising, mut last_initialising_s) = (0, 0, 0, 0.0);
-        for (row, rec) in rows.iter().zip(&truth) {
-            if rec.t_s < 10.0 {
-                continue;
+    }
+    std::fs::write(&late, text_from_25s).unwrap();
+    for (log, start_s) in [(drive.clone(), 0.0), (late, 25.0)] {
+        let truth: Vec<_> = all.iter().filter(|r| r.t_s >= start_s).collect();
+        for speed in [true, false] {
+            let out = dir.path().join("out.csv");
+            let mut cmd = inclino();
+            cmd.arg("replay")
+                .arg(&log)
+                .args(["--motion-profile", "vehicle", "--with-status", "-o"])
+                .arg(&out);
+            if !speed {
+                cmd.arg("--no-speed");
             }
-            let t = EulerZyx::from_quaternion(&rec.truth.unwrap());
-            let dr = (row[roll] - t.roll_rad.to_degrees()).abs();
-            let dp = (row[pitch] - t.pitch_rad.to_degrees()).abs();
-            scored += 1;
-            within += usize::from(dr <= 2.0 * row[sr] && dp <= 2.0 * row[sp]);
-            if row[init] > 0.5 {
-                initialising += 1;
-                last_initialising_s = rec.t_s;
+            cmd.assert().success();
+            let text = std::fs::read_to_string(&out).unwrap();
+            let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+            let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+            let (roll, pitch, sr, sp, init) = (
+                col("roll_deg"),
+                col("pitch_deg"),
+                col("roll_sigma_deg"),
+                col("pitch_sigma_deg"),
+                col("initialising"),
+            );
+            let rows = csv_rows(&text);
+            assert_eq!(rows.len(), truth.len());
+            let (mut within, mut scored, mut initialising, mut last_initialising_s) =
+                (0, 0, 0, 0.0);
+            for (row, rec) in rows.iter().zip(&truth) {
+                if rec.t_s < start_s + 10.0 {
+                    continue;
+                }
+                let t = EulerZyx::from_quaternion(&rec.truth.unwrap());
+                let dr = (row[roll] - t.roll_rad.to_degrees()).abs();
+                let dp = (row[pitch] - t.pitch_rad.to_degrees()).abs();
+                scored += 1;
+                within += usize::from(dr <= 2.0 * row[sr] && dp <= 2.0 * row[sp]);
+                if row[init] > 0.5 {
+                    initialising += 1;
+                    last_initialising_s = rec.t_s - start_s;
+                }
             }
-        }
-        let share = within as f64 / scored as f64;
-        assert!(share >= 0.9, "speed {speed}: {share} within 2σ");
-        if speed {
-            // With the CAN speed, initialising only while the unsigned speed's sign is tested
-            // (switched on at speed: the first change of speed decides it).
+            let share = within as f64 / scored as f64;
             assert!(
-                last_initialising_s < 12.0,
-                "initialising with the CAN speed until {last_initialising_s} s"
+                share >= 0.9,
+                "from {start_s} s, speed {speed}: {share} within 2σ"
             );
-        } else {
-            assert_eq!(
-                initialising, scored,
-                "the speed is never known without a speed here"
-            );
+            if speed {
+                // With the CAN speed, initialising only while the unsigned speed's sign is
+                // tested (switched on at speed: the first change of speed decides it; measured
+                // 11.1 s after the switch-on at 0 and at 25 s).
+                assert!(
+                    last_initialising_s < 12.0,
+                    "from {start_s} s: initialising with the CAN speed until {last_initialising_s} s"
+                );
+            } else {
+                assert_eq!(
+                    initialising, scored,
+                    "from {start_s} s: the speed is never known without a speed here"
+                );
+            }
         }
     }
 }
