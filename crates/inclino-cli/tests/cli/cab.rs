@@ -54,14 +54,15 @@ fn start_run_with_token(args: &[&str]) -> (Child, String, String) {
 /// The log's roll and pitch by time stamp.
 fn log_angles(path: &std::path::Path) -> Vec<(f64, f64, f64, f64, f64)> {
     let text = std::fs::read_to_string(path).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
-    let (t, r, p, rs, ps) = (
-        col("t_s"),
-        col("roll_deg"),
-        col("pitch_deg"),
-        col("roll_sigma_deg"),
-        col("pitch_sigma_deg"),
+    let [t, r, p, rs, ps] = csv_columns(
+        &text,
+        [
+            "t_s",
+            "roll_deg",
+            "pitch_deg",
+            "roll_sigma_deg",
+            "pitch_sigma_deg",
+        ],
     );
     text.lines()
         .skip(1)

@@ -307,14 +307,15 @@ fn the_vehicle_profiles_sigma_is_honest_on_the_real_drive() {
             }
             cmd.assert().success();
             let text = std::fs::read_to_string(&out).unwrap();
-            let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-            let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-            let (roll, pitch, sr, sp, init) = (
-                col("roll_deg"),
-                col("pitch_deg"),
-                col("roll_sigma_deg"),
-                col("pitch_sigma_deg"),
-                col("initialising"),
+            let [roll, pitch, sr, sp, init] = csv_columns(
+                &text,
+                [
+                    "roll_deg",
+                    "pitch_deg",
+                    "roll_sigma_deg",
+                    "pitch_sigma_deg",
+                    "initialising",
+                ],
             );
             let rows = csv_rows(&text);
             assert_eq!(rows.len(), truth.len());

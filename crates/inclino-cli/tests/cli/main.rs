@@ -4,7 +4,7 @@
 mod common;
 
 use assert_cmd::Command;
-use common::csv_rows;
+use common::{csv_columns, csv_rows};
 use std::path::PathBuf;
 fn inclino() -> Command {
     Command::cargo_bin("inclino").expect("binary built")

@@ -15,3 +15,17 @@ pub fn csv_rows(text: &str) -> Vec<Vec<f64>> {
         })
         .collect()
 }
+
+/// The position of each named column in a CSV text's header (a missing one fails the test,
+/// naming it).
+// (Each test binary that includes this module uses what it needs: `hil` reads no header.)
+#[allow(dead_code)]
+pub fn csv_columns<const N: usize>(text: &str, names: [&str; N]) -> [usize; N] {
+    let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
+    names.map(|n| {
+        header
+            .iter()
+            .position(|h| *h == n)
+            .unwrap_or_else(|| panic!("no column `{n}` in `{}`", header.join(",")))
+    })
+}
