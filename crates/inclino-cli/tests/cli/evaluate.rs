@@ -38,8 +38,7 @@ fn evaluate_pins_the_seed_filter_on_the_vendored_trials() {
 /// filter pinned, and the vehicle profile with and without the car's CAN speed.
 #[test]
 fn every_filter_is_pinned_on_the_vendored_real_drive() {
-    let drive = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz");
+    let drive = real_drive();
     let v = json_of(
         &inclino()
             .arg("compare")
@@ -177,12 +176,22 @@ fn real_drive() -> PathBuf {
         .join("../../data/vehicle/comma2k19_rav4_highway_60s.csv.gz")
 }
 
+/// The real drive as CSV text.
+fn real_drive_text() -> String {
+    let file = std::io::BufReader::new(std::fs::File::open(real_drive()).unwrap());
+    let mut text = String::new();
+    std::io::Read::read_to_string(
+        &mut inclino_io::log_csv::decompress_if_gz(file, Default::default()).unwrap(),
+        &mut text,
+    )
+    .unwrap();
+    text
+}
+
 /// The real drive as CSV text with each row's speed cell (row index, text) rewritten by `cell`.
 fn real_drive_with_speed(cell: impl Fn(usize, &str) -> String) -> String {
-    use std::io::BufRead;
-    let file = std::io::BufReader::new(std::fs::File::open(real_drive()).unwrap());
-    let text = inclino_io::log_csv::decompress_if_gz(file, Default::default()).unwrap();
-    let mut lines = text.lines().map(Result::unwrap);
+    let text = real_drive_text();
+    let mut lines = text.lines().map(str::to_string);
     let header = lines.next().unwrap();
     let speed = header.split(',').position(|h| h == "speed_m_s").unwrap();
     let mut out = header + "\n";
@@ -282,7 +291,7 @@ fn the_vehicle_profiles_sigma_is_honest_on_the_real_drive() {
         .collect();
     let dir = tempfile::tempdir().unwrap();
     let late = dir.path().join("from25s.csv");
-    let full_text = real_drive_with_speed(|_, f| f.to_string());
+    let full_text = real_drive_text();
     let mut lines = full_text.lines();
     let mut text_from_25s = lines.next().unwrap().to_string() + "\n";
     for line in lines {
