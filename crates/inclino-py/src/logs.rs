@@ -122,11 +122,8 @@ pub(crate) fn evaluate<'py>(
         ..choice(filter, motion_profile, None, params)?
     };
     c.spec().map_err(value_error)?;
-    if !(start_s >= 0.0 && start_s.is_finite()) {
-        return Err(value_error(format!(
-            "start_s = {start_s}: a time into the log, at least 0 s"
-        )));
-    }
+    inclino_runner::log_run::switch_on_moment(start_s)
+        .map_err(|e| value_error(format!("{e:#}")))?;
     let score = py
         .allow_threads(|| {
             LoadedLog::load(&path)

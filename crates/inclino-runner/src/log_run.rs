@@ -233,6 +233,15 @@ pub fn switched_on_after(
     })
 }
 
+/// A moment to switch the filter on, s after a log's first time stamp: refused unless a finite
+/// number of at least 0.
+pub fn switch_on_moment(start_s: f64) -> anyhow::Result<f64> {
+    if !(start_s.is_finite() && start_s >= 0.0) {
+        anyhow::bail!("--start-s {start_s}: a time into the log, at least 0 s");
+    }
+    Ok(start_s)
+}
+
 /// The error for a log that ends, `length_s` after its first time stamp, before the moment
 /// `start_s` its filter was to be switched on.
 pub fn ends_before_switch_on(name: &str, length_s: f64, start_s: f64) -> anyhow::Error {

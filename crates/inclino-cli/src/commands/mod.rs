@@ -43,13 +43,7 @@ pub struct StartOption {
 impl StartOption {
     /// The moment, s after each log's first time stamp; refused below 0.
     pub fn seconds(&self) -> Result<f64> {
-        if self.start_s < 0.0 {
-            anyhow::bail!(
-                "--start-s {}: a time into the log, at least 0 s",
-                self.start_s
-            );
-        }
-        Ok(self.start_s)
+        inclino_runner::log_run::switch_on_moment(self.start_s)
     }
 }
 
