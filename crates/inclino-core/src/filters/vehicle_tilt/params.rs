@@ -158,7 +158,10 @@ pub struct VehicleTiltParams {
     /// Initial 1σ of the X and Y gyros' misalignment to Z, degrees (default 0.2: what a
     /// calibration leaves): each then reads that share of the yaw rate, 0.3° of tilt error in
     /// a 90° turn at 0.2°. The filter estimates it (`gyro_yaw_coupling`, kept through a
-    /// `reset`).
+    /// `reset`). To a car on the level it is one error with the accelerometer offset (an X
+    /// gyro's share `m` turns the tilt as an offset of `g m` along Y would), so each is found
+    /// only as far as the two priors share it: set this to the misalignment the sensor's
+    /// calibration leaves.
     pub gyro_yaw_coupling_sigma_deg: f64,
     /// Initial 1σ of a speed input's scale error, % (default 5; 0: the input is exact). A wheel
     /// speed is off by the tyres' wear, pressure and size (a few per cent), a speedometer's

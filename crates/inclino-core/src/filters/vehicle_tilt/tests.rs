@@ -1152,3 +1152,42 @@ fn a_sensor_off_the_centreline_is_found_in_the_turns_with_a_speed_input() {
         "{estimated}° estimated, {ignored}° ignored"
     );
 }
+
+#[test]
+fn to_a_car_on_the_level_a_gyro_misaligned_to_z_and_an_accelerometer_offset_are_one() {
+    // An X gyro that reads m of the yaw rate turns the tilt in every turn as far as an offset
+    // of g m along Y would, at every heading: the turns measure the offset less g m, and the
+    // offset itself no better than the two priors' share of it.
+    let offset = [0.06, -0.05];
+    let with = VehicleTiltParams::default();
+    let without = VehicleTiltParams {
+        gyro_yaw_coupling_sigma_deg: 0.0,
+        ..with
+    };
+    let (sigma_b, sigma_gm) = (
+        with.accel_offset_sigma_m_s2,
+        G * with.gyro_yaw_coupling_sigma_deg.to_radians(),
+    );
+    let shared = sigma_b * sigma_gm / libm::sqrt(sq(sigma_b) + sq(sigma_gm));
+    let (rmse_with, f) = town_loop_with_sensor_errors(offset, [0.0; 2], with);
+    let (rmse_without, g) = town_loop_with_sensor_errors(offset, [0.0; 2], without);
+    let sigma = |f: &VehicleTilt, i: usize| libm::sqrt(f.state().covariance[(DA + i, DA + i)]);
+    // Measured: 1σ 0.029 and 0.031 m/s² with the misalignment's state (the share 0.028), the
+    // offset found as 0.041, -0.030; without it 0.009 and 0.017, found as 0.058, -0.044, and
+    // the inclination RMSE 0.161° against 0.042°. (The default keeps the state: a gyro that is
+    // misaligned, as every one is a little, would otherwise turn the tilt in each turn.)
+    for (i, truth) in offset.iter().enumerate() {
+        assert!(sigma(&f, i) > 0.95 * shared, "1σ {} with it", sigma(&f, i));
+        assert!(
+            sigma(&g, i) < 0.7 * shared,
+            "1σ {} without it",
+            sigma(&g, i)
+        );
+        let found = g.state().accel_offset_m_s2[i];
+        assert!((found - truth).abs() < 0.01, "found {found} of {truth}");
+    }
+    assert!(
+        rmse_without < 0.5 * rmse_with,
+        "{rmse_without}° against {rmse_with}°"
+    );
+}
