@@ -287,8 +287,8 @@ fn calibrate_speed_delay_finds_the_age_of_gnss_fixes() {
             .success(),
     );
     let age = v["speed_delay_s"].as_f64().unwrap();
-    // Measured here: 0.18 s (the fixes are 0.20–0.21 s old; also 0.18 s on the 300 s drive).
-    assert!((0.12..=0.28).contains(&age), "{v}");
+    // Measured here: 0.20 s (the fixes are 0.20–0.21 s old; also 0.20 s on the 300 s drive).
+    assert!((0.16..=0.24).contains(&age), "{v}");
     assert!(v["residual_rms_m_s"].as_f64() < v["residual_rms_at_zero_m_s"].as_f64());
     // A log without a speed column is refused, naming it and what to do.
     let e = inclino()

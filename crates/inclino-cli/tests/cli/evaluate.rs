@@ -274,6 +274,29 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
     );
 }
 
+/// The real drive's CAN speed declared late (`speed_delay_s`; it is near current): each input is
+/// compared with the estimate of that long ago, so the filter is wrong by what the car's speed
+/// changed in the difference, and no more. (Measured 0.622°, 0.697° and 0.985° for 0.2, 0.5 and
+/// 1 s, against 0.626° undeclared; 172°, 103° and 160° where a correction did not move the
+/// estimates of the past it was compared with.)
+#[test]
+fn a_speed_declared_later_than_it_is_costs_the_real_drive_little() {
+    let drive = real_drive();
+    for (delay_s, most_deg) in [(0.2, 0.7), (0.5, 0.8), (1.0, 1.2)] {
+        let v = json_of(
+            &inclino()
+                .arg("evaluate")
+                .arg(&drive)
+                .args(["--motion-profile", "vehicle", "--json", "--param"])
+                .arg(format!("speed_delay_s={delay_s}"))
+                .assert()
+                .success(),
+        );
+        let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
+        assert!(got < most_deg, "declared {delay_s} s late: {got}°");
+    }
+}
+
 /// The vehicle profile's 1σ is honest on the real drive: roll and pitch errors within the reported
 /// 2σ for at least 90 % of the scored samples (from 10 s after the switch-on), with and without
 /// the CAN speed, switched on at the log's start and 25 s into it (the hardest of its starts: the

@@ -962,12 +962,17 @@ impl VehicleTilt {
             // worth one.)
             let var =
                 p.speed_noise_m_s * p.speed_noise_m_s * (SPEED_STEP_S / since.max(1e-6)).max(1.0);
-            // A late input against the estimate of its own time; the error it shows is taken
-            // as the error of now (it changes little within a second).
-            let then = if p.speed_delay_s > 0.0 && self.state.time_sign > 0.0 {
-                self.state.speed_history.at_age(p.speed_delay_s, v)
+            // A late input against the estimate of its own time (the history, moved with every
+            // correction since), its error that of now less what the tilt and the offset made
+            // of the acceleration in between.
+            let (then, uncovered_s) = if p.speed_delay_s > 0.0 && self.state.time_sign > 0.0 {
+                let history = &self.state.speed_history;
+                (
+                    history.at_age(p.speed_delay_s, v),
+                    history.uncovered_s(p.speed_delay_s),
+                )
             } else {
-                v
+                (v, 0.0)
             };
             // An unsigned input takes the sign of the estimate it is compared with; while the
             // speed is unknown (a start in motion) and its sign with it, forward.
@@ -991,18 +996,31 @@ impl VehicleTilt {
             let mut h = Row::zeros();
             h[DV] = k;
             h[DK] = then;
+            if p.speed_delay_s > 0.0 && self.state.time_sign > 0.0 {
+                // The speed of then is the speed of now less what the tilt and the offset
+                // made of the acceleration since (`F[δv, ·]` over the input's age).
+                let age = p.speed_delay_s;
+                h[0] = k * G * c[(1, 0)] * age;
+                h[1] = -k * G * c[(0, 0)] * age;
+                h[DA] = k * age;
+            }
             let r = signed - k * then;
             // The scale is measured only at speed: slower, the input's noise and resolution
-            // (OBD-II's whole km/h) are much of it.
-            if then.abs() < SPEED_SCALE_MIN_SPEED_M_S {
+            // (OBD-II's whole km/h) are much of it. Nor where the history does not reach back
+            // to the input's time: the estimate of then is not known there.
+            if then.abs() < SPEED_SCALE_MIN_SPEED_M_S || uncovered_s > 0.0 {
                 h[DK] = 0.0;
             }
+            let var = var + sq(LATE_INPUT_UNCOVERED_ACCEL_M_S2 * uncovered_s);
             self.state.speed_residuals.0 += r * r;
             self.state.speed_residuals.1 += 1;
             self.measure_counted(&mut dx, &h, r, var, independent);
         }
         self.inject(&dx);
         if p.speed_delay_s > 0.0 {
+            // (The speed of `τ` ago is that of now less `τ F[δv, ·] δx` of the tilt and offset.)
+            let rate = G * c[(1, 0)] * dx[0] - G * c[(0, 0)] * dx[1] + dx[DA];
+            self.state.speed_history.shift(dx[DV], rate);
             self.state.speed_history.push(dt_s, self.state.speed_m_s);
         }
         UpdateOutcome::Applied

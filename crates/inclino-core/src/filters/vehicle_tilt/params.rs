@@ -209,6 +209,12 @@ pub const REST_LOW_PASS_S: f64 = 0.05;
 /// least this fast, m/s.
 pub const SPEED_SCALE_MIN_SPEED_M_S: f64 = 1.0;
 
+/// 1σ of the vehicle's acceleration, m/s², over the part of a late input's age that the
+/// speed history does not reach back to (the first `speed_delay_s` after the switch-on or a
+/// re-alignment): the estimate of that time is not known, and the input there measures the
+/// speed to that much, not its scale.
+pub const LATE_INPUT_UNCOVERED_ACCEL_M_S2: f64 = 2.0;
+
 /// A speed input's information per time: a wheel speed's errors (its resolution, the tyres'
 /// deformation, the bus's timing) last tens of milliseconds, so inputs faster than one per this
 /// are not independent; each counts with its noise times `SPEED_STEP_S / interval`, s.

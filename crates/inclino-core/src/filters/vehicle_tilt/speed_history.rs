@@ -41,6 +41,27 @@ impl SpeedHistory {
         }
     }
 
+    /// Move the recorded estimates by a correction of the speed of now, `delta_m_s`, less what
+    /// the correction of the tilt and the offset says of the acceleration since, `rate_m_s2`
+    /// (an estimate `τ` old moves by `delta_m_s + rate_m_s2 τ`): a late input compared with
+    /// the uncorrected past would show the same error again at every sample until the
+    /// correction's moment had aged past the delay.
+    pub(super) fn shift(&mut self, delta_m_s: f64, rate_m_s2: f64) {
+        for k in 1..=self.len {
+            let entry = &mut self.entries[(self.next + SPEED_HISTORY_LEN - k) % SPEED_HISTORY_LEN];
+            entry.1 += delta_m_s + rate_m_s2 * (self.time_s - entry.0);
+        }
+    }
+
+    /// How much of `age_s` the history does not reach back to, s (0 where it does).
+    pub(super) fn uncovered_s(&self, age_s: f64) -> f64 {
+        if self.len == 0 {
+            return age_s.max(0.0);
+        }
+        let oldest = self.entries[(self.next + SPEED_HISTORY_LEN - self.len) % SPEED_HISTORY_LEN].0;
+        (oldest - (self.time_s - age_s)).max(0.0)
+    }
+
     /// The speed estimate `age_s` ago (linear between entries; `now_m_s` where the history is
     /// newer, the oldest entry where it does not reach back so far).
     pub(super) fn at_age(&self, age_s: f64, now_m_s: f64) -> f64 {

@@ -728,7 +728,7 @@ fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
         }
         worst
     };
-    // Measured: 0.77° taken as current, 0.063° with the delay.
+    // Measured: 0.46° taken as current, 0.033° with the delay.
     let (as_current, compensated) = (run(0.0), run(0.3));
     assert!(
         compensated < 0.1,
@@ -738,6 +738,44 @@ fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
         as_current > 3.0 * compensated,
         "tilt error without {as_current}°"
     );
+}
+
+#[test]
+fn a_late_speed_input_at_every_sample_from_a_start_at_speed_converges() {
+    // Switched on at 10 m/s on a level straight road, then ±1 m/s² for 4 s at a time; the
+    // speed at every sample, 0.3 s old. Each input shows the error of the estimate 0.3 s ago:
+    // were a correction not carried into that past, the next 30 inputs would show it again
+    // and push the speed past the truth, and it would swing (the real highway minute with its
+    // CAN speed declared 0.2 s late went to 172° so).
+    let mut f = VehicleTilt::new(VehicleTiltParams {
+        speed_delay_s: 0.3,
+        ..VehicleTiltParams::default()
+    });
+    let accel = |t: f64| [1.0, 0.0, -1.0, 0.0][(t / 4.0) as usize % 4];
+    let (mut speed, mut worst_tilt, mut worst_speed) = (10.0f64, 0.0f64, 0.0f64);
+    let mut past = [10.0f64; 30];
+    for i in 0..6000 {
+        let t = i as f64 * DT;
+        let a = accel(t);
+        speed += a * DT;
+        // The speed of 0.3 s (30 samples) ago.
+        f.set_speed(past[i % 30]);
+        past[i % 30] = speed;
+        let bump = 0.8 * libm::sin(2.0 * core::f64::consts::PI * 11.0 * t);
+        f.update(
+            &ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G + bump)),
+            if i == 0 { 0.0 } else { DT },
+        );
+        if t > 10.0 {
+            let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
+            worst_tilt = worst_tilt.max(libm::acos(up.z.min(1.0)).to_degrees());
+            worst_speed = worst_speed.max((f.state().speed_m_s - speed).abs());
+        }
+    }
+    // Measured: 0.055° and 0.10 m/s at worst (the scale estimate 1.007); with the past left
+    // uncorrected 23° and 2.9 m/s.
+    assert!(worst_tilt < 0.2, "tilt error {worst_tilt}°");
+    assert!(worst_speed < 0.3, "speed error {worst_speed} m/s");
 }
 
 /// Worst tilt error, °, and the final scale estimate over a stop-and-go drive with turns on a
@@ -810,9 +848,19 @@ fn the_speed_history_interpolates_and_holds_at_its_ends() {
         h.at_age(0.255, 5.0)
     );
     assert_eq!(h.at_age(0.0, 5.0), 5.0);
-    // Beyond the history: its oldest entry.
+    // Beyond the history: its oldest entry, and how far it falls short.
     let oldest = 5.0 - SPEED_HISTORY_S;
     assert!((h.at_age(3.0, 5.0) - oldest).abs() < 1e-6);
+    assert_eq!(h.uncovered_s(0.5), 0.0);
+    assert!((h.uncovered_s(3.0) - (3.0 - SPEED_HISTORY_S)).abs() < 1e-6);
+    assert_eq!(SpeedHistory::new().uncovered_s(0.3), 0.3);
+    // A correction of 1 m/s now, and of 2 m/s² in the acceleration since: 0.5 s ago 2 m/s.
+    h.shift(1.0, 2.0);
+    assert!(
+        (h.at_age(0.5, 6.0) - 6.5).abs() < 1e-9,
+        "{}",
+        h.at_age(0.5, 6.0)
+    );
 }
 
 #[test]
