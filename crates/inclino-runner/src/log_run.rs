@@ -61,7 +61,18 @@ pub struct Summary {
     pub resumed: Vec<u64>,
     /// What the filter made of its speed input at the end (see [`SpeedScale`]).
     pub speed_scale: Option<SpeedScale>,
+    /// The magnitude of the accelerometer (after the calibration) over the samples the filter
+    /// took: sum, m/s², and count (see [`ACCEL_UNIT_RANGE_G`]).
+    pub accel_magnitude: (f64, u64),
 }
+
+/// The mean accelerometer magnitude, in g, within which a log's unit is taken as m/s²: over any
+/// stretch that is not a free fall it is gravity's (a car's 1.0, a hand-held sensor shaken hard
+/// 1.3); a log in g reads 0.1 here. Outside, the report says to check the unit.
+pub const ACCEL_UNIT_RANGE_G: (f64, f64) = (0.5, 3.0);
+
+/// Samples before the accelerometer's unit is judged (see [`ACCEL_UNIT_RANGE_G`]).
+pub const ACCEL_UNIT_MIN_SAMPLES: u64 = 50;
 
 /// A speed input's scale this many σ of its prior from 1 is suspect (see [`SpeedScale`]).
 pub const SUSPECT_SCALE_SIGMA: f64 = 2.5;
@@ -111,6 +122,28 @@ impl SpeedScale {
 }
 
 impl Summary {
+    /// Add a sample the filter took to the accelerometer's mean magnitude.
+    pub fn observe_accel(&mut self, accel_m_s2: &Vector3<f64>) {
+        let m = accel_m_s2.norm();
+        if m.is_finite() {
+            self.accel_magnitude.0 += m;
+            self.accel_magnitude.1 += 1;
+        }
+    }
+
+    /// The accelerometer's mean magnitude, m/s², where it is outside [`ACCEL_UNIT_RANGE_G`]
+    /// over at least [`ACCEL_UNIT_MIN_SAMPLES`] samples: a log whose unit is not m/s².
+    pub fn accel_unit_suspect(&self) -> Option<f64> {
+        let (sum, n) = self.accel_magnitude;
+        if n < ACCEL_UNIT_MIN_SAMPLES {
+            return None;
+        }
+        let mean = sum / n as f64;
+        let g = inclino_core::STANDARD_GRAVITY_M_S2;
+        let (low, high) = ACCEL_UNIT_RANGE_G;
+        (mean < low * g || mean > high * g).then_some(mean)
+    }
+
     /// Count a sample the filter skipped (`outcome`), at `line`.
     pub fn count(&mut self, outcome: UpdateOutcome, line: u64) {
         let (n, first) = match outcome {
@@ -173,6 +206,13 @@ impl Summary {
         }
         if self.gaps.len() > 5 {
             let _ = writeln!(s, "{file}: {} more gaps", self.gaps.len() - 5);
+        }
+        if let Some(mean) = self.accel_unit_suspect() {
+            let _ = writeln!(
+                s,
+                "{file}: the accelerometer reads {mean:.3} m/s² on average, where gravity alone is {:.2}: check its unit (the columns are m/s²; a log in g reads about 1: multiply by 9.80665, or scale it with a --calibration profile)",
+                inclino_core::STANDARD_GRAVITY_M_S2
+            );
         }
         // (Only a wrong input is news; the scale itself `run` prints.)
         if let Some(scale) = self.speed_scale.filter(|k| k.suspect) {
@@ -334,6 +374,9 @@ impl SampleFeed {
             temp_c,
         );
         self.summary.count(outcome, line);
+        if outcome == UpdateOutcome::Applied {
+            self.summary.observe_accel(&sample.accel_m_s2);
+        }
         Some(dt_s)
     }
 
@@ -447,6 +490,7 @@ fn run_offline(
             summary.count(skip, r.line);
             continue;
         }
+        summary.observe_accel(&s.accel_m_s2);
         if dt == 0.0 && !segments.last().is_some_and(|s| s.is_empty()) {
             segments.push(Vec::new());
         }

@@ -79,3 +79,21 @@ fn a_filter_by_name_takes_its_parameters_and_refuses_one_out_of_range() {
         .to_string();
     assert!(unknown.contains("valid filters"), "{unknown}");
 }
+
+/// A log in g, not m/s², is told by its accelerometer's mean magnitude: about 1 where gravity
+/// alone is 9.81.
+#[test]
+fn an_accelerometer_in_g_is_reported_and_one_in_m_s2_is_not() {
+    let calibration = Calibration::default();
+    let spec: FilterSpec = FilterChoice::named("complementary").spec().unwrap();
+    let (g, a) = level();
+    for (accel, suspect) in [(a, false), (a / 9.81, true)] {
+        let mut feed = SampleFeed::new(spec.build(), &calibration);
+        for i in 0..200 {
+            feed.feed(f64::from(i) * 0.01, &g, &accel, None, 2 + i as u64);
+        }
+        let s = feed.summary();
+        assert_eq!(s.accel_unit_suspect().is_some(), suspect, "{s:?}");
+        assert_eq!(s.report("log.csv").contains("check its unit"), suspect);
+    }
+}

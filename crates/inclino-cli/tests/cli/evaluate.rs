@@ -190,17 +190,26 @@ fn real_drive_text() -> String {
 
 /// The real drive as CSV text with each row's speed cell (row index, text) rewritten by `cell`.
 fn real_drive_with_speed(cell: impl Fn(usize, &str) -> String) -> String {
+    real_drive_rewritten(&["speed_m_s"], cell)
+}
+
+/// The real drive as CSV text with each row's cells of the named `columns` (row index, text)
+/// rewritten by `cell`.
+fn real_drive_rewritten(columns: &[&str], cell: impl Fn(usize, &str) -> String) -> String {
     let text = real_drive_text();
     let mut lines = text.lines().map(str::to_string);
     let header = lines.next().unwrap();
-    let speed = header.split(',').position(|h| h == "speed_m_s").unwrap();
+    let rewritten: Vec<usize> = columns
+        .iter()
+        .map(|c| header.split(',').position(|h| h == *c).unwrap())
+        .collect();
     let mut out = header + "\n";
     for (i, line) in lines.enumerate() {
         let fields: Vec<String> = line
             .split(',')
             .enumerate()
             .map(|(j, f)| {
-                if j == speed {
+                if rewritten.contains(&j) {
                     cell(i, f)
                 } else {
                     f.to_string()
@@ -211,6 +220,37 @@ fn real_drive_with_speed(cell: impl Fn(usize, &str) -> String) -> String {
         out.push('\n');
     }
     out
+}
+
+/// An accelerometer in g given as m/s² (a tenth of gravity on average) is reported by
+/// `evaluate`, naming the file and what to do; the real drive as it is draws no such line.
+#[test]
+fn an_accelerometer_in_the_wrong_unit_is_reported() {
+    let out = real_drive_rewritten(&["ax_m_s2", "ay_m_s2", "az_m_s2"], |_, f| {
+        format!("{}", f.parse::<f64>().unwrap() / 9.80665)
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let in_g = dir.path().join("in_g.csv");
+    std::fs::write(&in_g, out).unwrap();
+    let stderr = |log: &std::path::Path, offline: bool| {
+        let mut cmd = inclino();
+        cmd.arg("evaluate").arg(log);
+        if offline {
+            cmd.arg("--offline");
+        }
+        let a = cmd.assert().success();
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    for offline in [false, true] {
+        let e = stderr(&in_g, offline);
+        // (Measured: 0.992 m/s².)
+        assert!(
+            e.contains("in_g.csv: the accelerometer reads 0.99") && e.contains("a log in g"),
+            "{e}"
+        );
+        let e = stderr(&real_drive(), offline);
+        assert!(!e.contains("the accelerometer reads"), "{e}");
+    }
 }
 
 /// A speed in km/h given as m/s (3.6 times the speed) makes the vehicle profile's estimate of the
