@@ -71,6 +71,10 @@ pub struct Summary {
 /// 1.3); a log in g reads 0.1 here. Outside, the report says to check the unit.
 pub const ACCEL_UNIT_RANGE_G: (f64, f64) = (0.5, 3.0);
 
+/// Gaps (at least this many, and after more than half of the rows) that make the report ask
+/// whether the time stamps are in seconds.
+pub const GAPS_UNIT_MIN: usize = 10;
+
 /// Samples before the accelerometer's unit is judged (see [`ACCEL_UNIT_RANGE_G`]).
 pub const ACCEL_UNIT_MIN_SAMPLES: u64 = 50;
 
@@ -206,6 +210,14 @@ impl Summary {
         }
         if self.gaps.len() > 5 {
             let _ = writeln!(s, "{file}: {} more gaps", self.gaps.len() - 5);
+        }
+        if self.gaps.len() >= GAPS_UNIT_MIN && 2 * self.gaps.len() as u64 > self.rows {
+            let _ = writeln!(
+                s,
+                "{file}: {} of {} rows follow a gap: is `t_s` in seconds? (stamps in ms or µs read as s make every step a gap)",
+                self.gaps.len(),
+                self.rows
+            );
         }
         if let Some(mean) = self.accel_unit_suspect() {
             let _ = writeln!(

@@ -97,3 +97,22 @@ fn an_accelerometer_in_g_is_reported_and_one_in_m_s2_is_not() {
         assert_eq!(s.report("log.csv").contains("check its unit"), suspect);
     }
 }
+
+/// Time stamps in ms read as s make every step a gap: the report asks whether `t_s` is in
+/// seconds; a log with one gap does not.
+#[test]
+fn stamps_in_milliseconds_are_asked_about_and_one_gap_is_not() {
+    let calibration = Calibration::default();
+    let spec: FilterSpec = FilterChoice::named("complementary").spec().unwrap();
+    let (g, a) = level();
+    for (step_s, gap_at, asked) in [(10.0, None, true), (0.01, Some(100), false)] {
+        let mut feed = SampleFeed::new(spec.build(), &calibration);
+        let mut t = 0.0;
+        for i in 0..200u64 {
+            t += if gap_at == Some(i) { 5.0 } else { step_s };
+            feed.feed(t, &g, &a, None, 2 + i);
+        }
+        let report = feed.summary().report("log.csv");
+        assert_eq!(report.contains("is `t_s` in seconds?"), asked, "{report}");
+    }
+}
