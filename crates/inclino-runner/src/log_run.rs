@@ -64,6 +64,41 @@ pub struct Summary {
     /// The magnitude of the accelerometer (after the calibration) over the samples the filter
     /// took: sum, m/s², and count (see [`ACCEL_UNIT_RANGE_G`]).
     pub accel_magnitude: (f64, u64),
+    /// How long the speed input has read 0 while the filter saw no rest: the current stretch, s,
+    /// and the longest, s, with the line it began at (see [`STOPPED_SPEED_S`]).
+    pub zero_speed_moving: ZeroSpeedMoving,
+}
+
+/// A speed input that reads 0 for this long on end while the filter sees no rest is reported: a
+/// source that has stopped (a CAN message no longer decoded, a logger writing 0 for "none").
+/// (Creeping in a jam below a wheel speed's resolution seldom lasts this long.)
+pub const STOPPED_SPEED_S: f64 = 30.0;
+
+/// The longest stretch of a speed input reading 0 while the filter saw no rest.
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+pub struct ZeroSpeedMoving {
+    /// The current stretch, s, and the line it began at.
+    pub current: (f64, u64),
+    /// The longest stretch, s, and the line it began at.
+    pub longest: (f64, u64),
+}
+
+impl ZeroSpeedMoving {
+    /// After a sample `dt_s` long at `line`: the speed input of its row (`None`: no reading on
+    /// it) and whether the filter saw the vehicle at rest.
+    pub fn observe(&mut self, speed_m_s: Option<f64>, at_rest: bool, dt_s: f64, line: u64) {
+        match speed_m_s.filter(|v| !v.is_nan()) {
+            _ if at_rest => self.current = (0.0, 0),
+            Some(v) if v != 0.0 => self.current = (0.0, 0),
+            Some(_) if self.current.0 == 0.0 => self.current = (dt_s, line),
+            // (A row without a reading continues the stretch; it does not start one.)
+            None if self.current.0 == 0.0 => {}
+            _ => self.current.0 += dt_s,
+        }
+        if self.current.0 > self.longest.0 {
+            self.longest = self.current;
+        }
+    }
 }
 
 /// The mean accelerometer magnitude, in g, within which a log's unit is taken as m/s²: over any
@@ -224,6 +259,13 @@ impl Summary {
                 s,
                 "{file}: the accelerometer reads {mean:.3} m/s² on average, where gravity alone is {:.2}: check its unit (the columns are m/s²; a log in g reads about 1: multiply by 9.80665, or scale it with a --calibration profile)",
                 inclino_core::STANDARD_GRAVITY_M_S2
+            );
+        }
+        let (stopped_s, from_line) = self.zero_speed_moving.longest;
+        if stopped_s >= STOPPED_SPEED_S {
+            let _ = writeln!(
+                s,
+                "{file}:{from_line}: the speed input reads 0 for {stopped_s:.0} s on end from here while the IMU shows no rest: a speed source that has stopped? check it, or run without it (--no-speed)"
             );
         }
         // (Only a wrong input is news; the scale itself `run` prints.)
@@ -388,6 +430,12 @@ impl SampleFeed {
         self.summary.count(outcome, line);
         if outcome == UpdateOutcome::Applied {
             self.summary.observe_accel(&sample.accel_m_s2);
+            if speed_m_s.is_some() {
+                let at_rest = self.filter.status().at_rest;
+                self.summary
+                    .zero_speed_moving
+                    .observe(speed_m_s, at_rest, dt_s, line);
+            }
         }
         Some(dt_s)
     }

@@ -116,3 +116,22 @@ fn stamps_in_milliseconds_are_asked_about_and_one_gap_is_not() {
         assert_eq!(report.contains("is `t_s` in seconds?"), asked, "{report}");
     }
 }
+
+/// A speed input that reads 0 while the filter sees no rest is timed from the row it began at: a
+/// rest ends the stretch, a non-zero reading ends it, a row without a reading continues it.
+#[test]
+fn a_speed_reading_zero_while_moving_is_timed_from_where_it_began() {
+    use inclino_runner::log_run::ZeroSpeedMoving;
+    let mut z = ZeroSpeedMoving::default();
+    z.observe(Some(0.0), true, 1.0, 2); // at rest: nothing
+    z.observe(Some(0.0), false, 1.0, 3); // begins
+    z.observe(None, false, 1.0, 4);
+    z.observe(Some(0.0), false, 1.0, 5);
+    assert_eq!(z.longest, (3.0, 3));
+    z.observe(Some(4.0), false, 1.0, 6); // a reading: over
+    z.observe(None, false, 1.0, 7); // no reading starts none
+    z.observe(Some(0.0), false, 1.0, 8);
+    z.observe(Some(0.0), true, 1.0, 9); // a rest: over
+    assert_eq!(z.current, (0.0, 0));
+    assert_eq!(z.longest, (3.0, 3));
+}

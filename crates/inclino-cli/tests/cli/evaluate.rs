@@ -283,6 +283,41 @@ fn a_speed_in_the_wrong_unit_is_reported() {
     assert!(!e.contains("the speed input reads"), "{e}");
 }
 
+/// A speed source that stops (it reads 0 from 30 s into the real drive, which never stops) is
+/// reported from the line where it began to read 0 while the IMU showed no rest; the drive as it
+/// is draws no such line.
+#[test]
+fn a_speed_source_that_reads_zero_while_driving_is_reported() {
+    let out = real_drive_with_speed(|i, f| {
+        if i < 3100 {
+            f.to_string()
+        } else {
+            "0".to_string()
+        }
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let stopped = dir.path().join("stopped.csv");
+    std::fs::write(&stopped, out).unwrap();
+    let stderr = |log: &std::path::Path| {
+        let a = inclino()
+            .arg("evaluate")
+            .arg(log)
+            .args(["--motion-profile", "vehicle"])
+            .assert()
+            .success();
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    // (Row 3100 is line 3102; measured: 30 s.)
+    let e = stderr(&stopped);
+    assert!(
+        e.contains("stopped.csv:3102: the speed input reads 0 for 30 s")
+            && e.contains("--no-speed"),
+        "{e}"
+    );
+    let e = stderr(&real_drive());
+    assert!(!e.contains("reads 0"), "{e}");
+}
+
 /// A speed slower than the IMU, merged into its log with empty cells between its values (a
 /// 10 Hz CAN or GNSS speed in a 104 Hz log): the real drive with its speed kept on every tenth
 /// row only is read, and scores as with the speed on every row.
