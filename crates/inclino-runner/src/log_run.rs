@@ -67,6 +67,8 @@ pub struct Summary {
     /// How long the speed input has read 0 while the filter saw no rest: the current stretch, s,
     /// and the longest, s, with the line it began at (see [`STOPPED_SPEED_S`]).
     pub zero_speed_moving: ZeroSpeedMoving,
+    /// Speed inputs fed (finite), and how many of them negative.
+    pub speed_inputs: (u64, u64),
 }
 
 /// A speed input that reads 0 for this long on end while the filter sees no rest is reported: a
@@ -271,6 +273,14 @@ impl Summary {
         // (Only a wrong input is news; the scale itself `run` prints.)
         if let Some(scale) = self.speed_scale.filter(|k| k.suspect) {
             let _ = writeln!(s, "{}", scale.line(file));
+            let (n, negative) = self.speed_inputs;
+            if 2 * negative > n {
+                let _ = writeln!(
+                    s,
+                    "{file}: {:.0} % of the speed input's values are negative, which the vehicle profile takes as driving in reverse: a source that reads forward as negative? negate the column, or give its magnitude (an unsigned speed takes its sign from the motion)",
+                    100.0 * negative as f64 / n as f64
+                );
+            }
         }
         s
     }
@@ -430,6 +440,10 @@ impl SampleFeed {
         self.summary.count(outcome, line);
         if outcome == UpdateOutcome::Applied {
             self.summary.observe_accel(&sample.accel_m_s2);
+            if let Some(v) = speed_m_s.filter(|v| v.is_finite()) {
+                self.summary.speed_inputs.0 += 1;
+                self.summary.speed_inputs.1 += u64::from(v < 0.0);
+            }
             if speed_m_s.is_some() {
                 let at_rest = self.filter.status().at_rest;
                 self.summary

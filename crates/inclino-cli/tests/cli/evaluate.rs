@@ -254,8 +254,9 @@ fn an_accelerometer_in_the_wrong_unit_is_reported() {
 }
 
 /// A speed in km/h given as m/s (3.6 times the speed) makes the vehicle profile's estimate of the
-/// input's scale run far from 1, and `evaluate` says so, naming the file and what to check; the
-/// real CAN speed as it is draws no such line.
+/// input's scale run far from 1, and `evaluate` says so, naming the file and what to check; so
+/// does a speed whose forward is negative (taken as reversing), and it names the sign; the real
+/// CAN speed as it is draws no such line.
 #[test]
 fn a_speed_in_the_wrong_unit_is_reported() {
     let out = real_drive_with_speed(|_, f| match f.parse::<f64>() {
@@ -277,6 +278,20 @@ fn a_speed_in_the_wrong_unit_is_reported() {
     let e = warned(&kmh);
     assert!(
         e.contains("kmh.csv: the speed input reads") && e.contains("km/h"),
+        "{e}"
+    );
+    assert!(!e.contains("negative"), "{e}");
+    // A signed source whose forward is negative: the same line, and the sign named.
+    let negated = dir.path().join("negated.csv");
+    let out = real_drive_with_speed(|_, f| match f.parse::<f64>() {
+        Ok(v) => format!("{}", -v),
+        Err(_) => f.to_string(),
+    });
+    std::fs::write(&negated, out).unwrap();
+    let e = warned(&negated);
+    assert!(
+        e.contains("negated.csv: the speed input reads")
+            && e.contains("negated.csv: 100 % of the speed input's values are negative"),
         "{e}"
     );
     let e = warned(&real_drive());
