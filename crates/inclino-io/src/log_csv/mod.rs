@@ -130,6 +130,14 @@ pub enum LogError {
         /// 1-based line.
         line: u64,
     },
+    /// The header is one field holding another separator (a spreadsheet's `;` or a tab).
+    #[error("{path}: the header's columns are separated by `{separator}`, not `,`: write the log comma-separated (with decimal points)")]
+    WrongSeparator {
+        /// The file.
+        path: PathBuf,
+        /// The separator found, as text (`;`, `\t`).
+        separator: String,
+    },
     /// Two columns of the header have the same name.
     #[error("{path}: column `{column}` appears twice in the header")]
     DuplicateColumn {

@@ -103,6 +103,18 @@ impl LogReader {
         if names.iter().all(|n| n.is_empty()) {
             return Err(LogError::Empty { path });
         }
+        if let [only] = names.as_slice() {
+            // (A tab is shown as `\t`.)
+            if let Some((_, shown)) = [(';', ";"), ('\t', "\\t")]
+                .into_iter()
+                .find(|(c, _)| only.contains(*c))
+            {
+                return Err(LogError::WrongSeparator {
+                    path,
+                    separator: shown.to_string(),
+                });
+            }
+        }
         for (i, n) in names.iter().enumerate() {
             if !n.is_empty() && names[..i].contains(n) {
                 return Err(LogError::DuplicateColumn {

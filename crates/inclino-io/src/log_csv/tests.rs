@@ -35,6 +35,19 @@ fn errors_name_the_column_and_the_line() {
     assert!(r.next().is_none());
     let e = reader("").err().unwrap();
     assert!(matches!(e, LogError::Empty { .. }), "{e}");
+    for (sep, shown) in [(";", "`;`"), ("\t", "`\\t`")] {
+        let header = [
+            "t_s", "gx_rad_s", "gy_rad_s", "gz_rad_s", "ax_m_s2", "ay_m_s2", "az_m_s2",
+        ];
+        let e = reader(&format!(
+            "{}\n0{sep}0{sep}0{sep}0{sep}0{sep}0{sep}9.8\n",
+            header.join(sep)
+        ))
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(e.contains(&format!("separated by {shown}, not `,`")), "{e}");
+    }
     let mut r = reader("t_s,gx_rad_s,gy_rad_s,gz_rad_s,ax_m_s2,ay_m_s2,az_m_s2\n0,0,0\n").unwrap();
     assert!(matches!(
         r.next(),
