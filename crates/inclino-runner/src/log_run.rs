@@ -156,7 +156,8 @@ impl SpeedScale {
         if self.suspect {
             s += ", far beyond its prior: the input disagrees with the motion by more than \
                   tyres or a speedometer do; check its unit (km/h or mph given as m/s?) and its source, \
-                  or run without it (--no-speed)";
+                  and the IMU's units (a gyro in °/s given as rad/s makes every turn read as \
+                  another speed), or run without it (--no-speed)";
         }
         s
     }
