@@ -222,6 +222,17 @@ fn real_drive_rewritten(columns: &[&str], cell: impl Fn(usize, &str) -> String) 
     out
 }
 
+/// What `evaluate LOG ARGS…` says on stderr (it must succeed).
+fn evaluate_stderr(log: &std::path::Path, args: &[&str]) -> String {
+    let a = inclino()
+        .arg("evaluate")
+        .arg(log)
+        .args(args)
+        .assert()
+        .success();
+    String::from_utf8_lossy(&a.get_output().stderr).to_string()
+}
+
 /// An accelerometer in g given as m/s² (a tenth of gravity on average) is reported by
 /// `evaluate`, naming the file and what to do; the real drive as it is draws no such line.
 #[test]
@@ -232,23 +243,14 @@ fn an_accelerometer_in_the_wrong_unit_is_reported() {
     let dir = tempfile::tempdir().unwrap();
     let in_g = dir.path().join("in_g.csv");
     std::fs::write(&in_g, out).unwrap();
-    let stderr = |log: &std::path::Path, offline: bool| {
-        let mut cmd = inclino();
-        cmd.arg("evaluate").arg(log);
-        if offline {
-            cmd.arg("--offline");
-        }
-        let a = cmd.assert().success();
-        String::from_utf8_lossy(&a.get_output().stderr).to_string()
-    };
-    for offline in [false, true] {
-        let e = stderr(&in_g, offline);
+    for args in [&[][..], &["--offline"][..]] {
+        let e = evaluate_stderr(&in_g, args);
         // (Measured: 0.992 m/s².)
         assert!(
             e.contains("in_g.csv: the accelerometer reads 0.99") && e.contains("a log in g"),
             "{e}"
         );
-        let e = stderr(&real_drive(), offline);
+        let e = evaluate_stderr(&real_drive(), args);
         assert!(!e.contains("the accelerometer reads"), "{e}");
     }
 }
@@ -266,15 +268,7 @@ fn a_speed_in_the_wrong_unit_is_reported() {
     let dir = tempfile::tempdir().unwrap();
     let kmh = dir.path().join("kmh.csv");
     std::fs::write(&kmh, out).unwrap();
-    let warned = |log: &std::path::Path| {
-        let a = inclino()
-            .arg("evaluate")
-            .arg(log)
-            .args(["--motion-profile", "vehicle"])
-            .assert()
-            .success();
-        String::from_utf8_lossy(&a.get_output().stderr).to_string()
-    };
+    let warned = |log: &std::path::Path| evaluate_stderr(log, &["--motion-profile", "vehicle"]);
     let e = warned(&kmh);
     assert!(
         e.contains("kmh.csv: the speed input reads") && e.contains("km/h"),
@@ -313,15 +307,7 @@ fn a_speed_source_that_reads_zero_while_driving_is_reported() {
     let dir = tempfile::tempdir().unwrap();
     let stopped = dir.path().join("stopped.csv");
     std::fs::write(&stopped, out).unwrap();
-    let stderr = |log: &std::path::Path| {
-        let a = inclino()
-            .arg("evaluate")
-            .arg(log)
-            .args(["--motion-profile", "vehicle"])
-            .assert()
-            .success();
-        String::from_utf8_lossy(&a.get_output().stderr).to_string()
-    };
+    let stderr = |log: &std::path::Path| evaluate_stderr(log, &["--motion-profile", "vehicle"]);
     // (Row 3100 is line 3102; measured: 30 s.)
     let e = stderr(&stopped);
     assert!(
