@@ -69,7 +69,18 @@ pub struct Summary {
     pub zero_speed_moving: ZeroSpeedMoving,
     /// Speed inputs fed (finite), and how many of them negative.
     pub speed_inputs: (u64, u64),
+    /// The accelerometer (after the calibration) summed over the samples the filter took, m/s²:
+    /// its mean is where gravity sits in the sensor (see [`MOUNT_TILT_SUSPECT_DEG`]).
+    pub accel_sum_m_s2: [f64; 3],
+    /// The filter's name (`Filter::name`), where the run knows it.
+    pub filter: Option<&'static str>,
 }
+
+/// A sensor whose mean accelerometer stands this far from its Z axis over a drive is not about
+/// level in the vehicle, as the vehicle profile takes it to be (roads' grades and a mount's few
+/// degrees are well inside; the real drive's phone sits 2.6° from level on average, and turned
+/// 30° in its mount it scores 1.1–1.5° instead of 0.63°): the report says to measure the mount.
+pub const MOUNT_TILT_SUSPECT_DEG: f64 = 25.0;
 
 /// A speed input that reads 0 for this long on end while the filter sees no rest is reported: a
 /// source that has stopped (a CAN message no longer decoded, a logger writing 0 for "none").
@@ -170,7 +181,24 @@ impl Summary {
         if m.is_finite() {
             self.accel_magnitude.0 += m;
             self.accel_magnitude.1 += 1;
+            for (sum, a) in self.accel_sum_m_s2.iter_mut().zip(accel_m_s2.iter()) {
+                *sum += a;
+            }
         }
+    }
+
+    /// How far the mean accelerometer stands from the sensor's Z axis, °, where the filter is
+    /// the vehicle profile and it is [`MOUNT_TILT_SUSPECT_DEG`] or more, over at least
+    /// [`ACCEL_UNIT_MIN_SAMPLES`] samples: a sensor not about level in the vehicle, and its
+    /// mean accelerometer, m/s².
+    pub fn mount_tilt_suspect(&self) -> Option<(f64, Vector3<f64>)> {
+        let n = self.accel_magnitude.1;
+        if self.filter != Some("vehicle") || n < ACCEL_UNIT_MIN_SAMPLES {
+            return None;
+        }
+        let mean = Vector3::from(self.accel_sum_m_s2) / n as f64;
+        let tilt_deg = (mean.z / mean.norm()).clamp(-1.0, 1.0).acos().to_degrees();
+        (tilt_deg >= MOUNT_TILT_SUSPECT_DEG).then_some((tilt_deg, mean))
     }
 
     /// The accelerometer's mean magnitude, m/s², where it is outside [`ACCEL_UNIT_RANGE_G`]
@@ -262,6 +290,13 @@ impl Summary {
                 s,
                 "{file}: the accelerometer reads {mean:.3} m/s² on average, where gravity alone is {:.2}: check its unit (the columns are m/s²; a log in g reads about 1: multiply by 9.80665, or scale it with a --calibration profile)",
                 inclino_core::STANDARD_GRAVITY_M_S2
+            );
+        }
+        if let Some((tilt_deg, mean)) = self.mount_tilt_suspect() {
+            let _ = writeln!(
+                s,
+                "{file}: the sensor sits {tilt_deg:.0}° from level on average (mean accelerometer {:.2}, {:.2}, {:.2} m/s²), where the vehicle profile takes it to be about level in the vehicle, X forward: measure its mount with `inclino level` and pass the profile with --calibration",
+                mean.x, mean.y, mean.z
             );
         }
         let (stopped_s, from_line) = self.zero_speed_moving.longest;
@@ -386,9 +421,12 @@ impl SampleFeed {
     /// A feed into `filter`, with `calibration` applied to every sample.
     pub fn new(filter: Box<dyn Filter + Send>, calibration: &Calibration) -> Self {
         Self {
+            summary: Summary {
+                filter: Some(filter.name()),
+                ..Summary::default()
+            },
             filter,
             clock: SampleClock::default(),
-            summary: Summary::default(),
             calibration: *calibration,
             identity: calibration.is_identity(),
         }
@@ -550,6 +588,7 @@ fn run_offline(
     }
     let mut summary = Summary {
         rows: records.len() as u64,
+        filter: Some(spec.build().name()),
         ..Summary::default()
     };
     let mut clock = SampleClock::default();

@@ -135,3 +135,26 @@ fn a_speed_reading_zero_while_moving_is_timed_from_where_it_began() {
     assert_eq!(z.current, (0.0, 0));
     assert_eq!(z.longest, (3.0, 3));
 }
+
+/// Gravity 30° from the sensor's Z axis on average: the vehicle profile, which takes the sensor
+/// to be about level in the vehicle, is reported as not; a level one is not, and no other filter
+/// is.
+#[test]
+fn a_sensor_far_from_level_is_reported_for_the_vehicle_profile_only() {
+    let calibration = Calibration::default();
+    let tilted = Vector3::new(0.0, 9.81 * 0.5, 9.81 * 0.75f64.sqrt());
+    for (name, accel, reported) in [
+        ("vehicle", tilted, true),
+        ("vehicle", level().1, false),
+        ("complementary", tilted, false),
+    ] {
+        let spec: FilterSpec = FilterChoice::named(name).spec().unwrap();
+        let mut feed = SampleFeed::new(spec.build(), &calibration);
+        for i in 0..200u64 {
+            feed.feed(i as f64 * 0.01, &Vector3::zeros(), &accel, None, 2 + i);
+        }
+        let s = feed.summary();
+        assert_eq!(s.mount_tilt_suspect().is_some(), reported, "{name}: {s:?}");
+        assert_eq!(s.report("log.csv").contains("inclino level"), reported);
+    }
+}

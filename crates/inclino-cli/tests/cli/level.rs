@@ -132,3 +132,52 @@ fn levelling_on_a_slope_finds_the_mount_and_the_drive_then_reads_the_vehicle() {
     let e = String::from_utf8_lossy(&bad.get_output().stderr).to_string();
     assert!(e.contains("drive.csv") && e.contains("not at rest"), "{e}");
 }
+
+/// A sensor pitched 30° in the vehicle, not levelled: the vehicle profile, which takes it to be
+/// about level, says so and names `inclino level`; with the profile `level` writes from the
+/// drive's first seconds at rest it says nothing (and the general profile, which assumes no
+/// mount, never does).
+#[test]
+fn a_sensor_far_from_level_in_the_vehicle_is_reported_until_it_is_levelled() {
+    let dir = tempfile::tempdir().unwrap();
+    let drive = dir.path().join("drive.csv");
+    inclino()
+        .args([
+            "simulate",
+            "town",
+            "--duration",
+            "60",
+            "--mount-deg",
+            "0,30,0",
+        ])
+        .args(["--sensor", "mpu6050-calibrated", "-o"])
+        .arg(&drive)
+        .assert()
+        .success();
+    let stderr = |args: &[&str]| {
+        let a = inclino()
+            .arg("evaluate")
+            .arg(&drive)
+            .args(args)
+            .assert()
+            .success();
+        String::from_utf8_lossy(&a.get_output().stderr).to_string()
+    };
+    let e = stderr(&["--motion-profile", "vehicle", "--no-speed"]);
+    assert!(
+        e.contains("drive.csv: the sensor sits 3") && e.contains("inclino level"),
+        "{e}"
+    );
+    assert!(!stderr(&[]).contains("from level"));
+    let profile = dir.path().join("mount.toml");
+    inclino()
+        .arg("level")
+        .arg(&drive)
+        .args(["--to-s", "4", "-o"])
+        .arg(&profile)
+        .assert()
+        .success();
+    let calibration = profile.to_str().unwrap();
+    let e = stderr(&["--motion-profile", "vehicle", "--calibration", calibration]);
+    assert!(!e.contains("from level"), "{e}");
+}
