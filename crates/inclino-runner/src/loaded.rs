@@ -8,7 +8,7 @@ use inclino_io::{LogReader, LogRecord, Sidecar};
 use rayon::prelude::*;
 
 use crate::filter_choice::FilterChoice;
-use crate::log_run::run_log;
+use crate::log_run::{run_log, Summary};
 use crate::scoring::{FileScore, Scorer};
 
 /// One log in memory.
@@ -67,9 +67,19 @@ impl LoadedLog {
 
     /// Score a filter setting on this log.
     pub fn score(&self, filter: &FilterChoice, calibration: &Calibration) -> Result<FileScore> {
+        Ok(self.score_with_summary(filter, calibration)?.0)
+    }
+
+    /// Score a filter setting on this log, with what the run skipped and found in its input
+    /// ([`Summary::report`] for stderr).
+    pub fn score_with_summary(
+        &self,
+        filter: &FilterChoice,
+        calibration: &Calibration,
+    ) -> Result<(FileScore, Summary)> {
         let spec = filter.spec()?;
         let mut scorer = Scorer::new(self.sidecar.clone());
-        run_log(
+        let summary = run_log(
             self.records.iter().map(|r| Ok(*r)),
             &spec,
             calibration,
@@ -77,9 +87,10 @@ impl LoadedLog {
             |s| scorer.add(s),
         )
         .with_context(|| self.name.clone())?;
-        scorer
+        let score = scorer
             .finish(self.name.clone())
-            .with_context(|| format!("{}: no row with truth to score", self.name))
+            .with_context(|| format!("{}: no row with truth to score", self.name))?;
+        Ok((score, summary))
     }
 }
 

@@ -9,6 +9,7 @@ use serde_json::json;
 use super::{CalibrationOption, StartOption};
 use crate::filter_choice::{filter_names, FilterChoice};
 use inclino_runner::loaded::{score_all, LoadedLog};
+use rayon::prelude::*;
 
 /// Arguments of `inclino compare`.
 #[derive(Debug, Args)]
@@ -83,7 +84,20 @@ pub fn run(args: &CompareArgs) -> Result<()> {
         .map(|l| l.switched_on_after(start_s))
         .collect::<Result<Vec<_>>>()?;
     let mut table: Vec<Vec<f64>> = Vec::new(); // [filter][file]
-    for (_, opts) in &settings {
+    for (k, (_, opts)) in settings.iter().enumerate() {
+        if k == 0 {
+            // What the first filter's run found in each log (skipped rows, gaps, units, the
+            // speed input, the mount), as `evaluate` reports it.
+            let scored = logs
+                .par_iter()
+                .map(|l| l.score_with_summary(opts, &calibration))
+                .collect::<Result<Vec<_>>>()?;
+            for (log, (_, summary)) in logs.iter().zip(&scored) {
+                eprint!("{}", summary.report(&log.name));
+            }
+            table.push(scored.iter().map(|(s, _)| s.inclination_rmse_deg).collect());
+            continue;
+        }
         table.push(
             score_all(&logs, opts, &calibration)?
                 .iter()

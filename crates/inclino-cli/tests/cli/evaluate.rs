@@ -234,7 +234,8 @@ fn evaluate_stderr(log: &std::path::Path, args: &[&str]) -> String {
 }
 
 /// An accelerometer in g given as m/s² (a tenth of gravity on average) is reported by
-/// `evaluate`, naming the file and what to do; the real drive as it is draws no such line.
+/// `evaluate` and `compare`, naming the file and what to do; the real drive as it is draws no
+/// such line.
 #[test]
 fn an_accelerometer_in_the_wrong_unit_is_reported() {
     let out = real_drive_rewritten(&["ax_m_s2", "ay_m_s2", "az_m_s2"], |_, f| {
@@ -253,6 +254,10 @@ fn an_accelerometer_in_the_wrong_unit_is_reported() {
         let e = evaluate_stderr(&real_drive(), args);
         assert!(!e.contains("the accelerometer reads"), "{e}");
     }
+    // `compare` reports what its first filter's run found in each log.
+    let a = inclino().arg("compare").arg(&in_g).assert().success();
+    let e = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(e.contains("in_g.csv: the accelerometer reads 0.99"), "{e}");
 }
 
 /// A speed in km/h given as m/s (3.6 times the speed) makes the vehicle profile's estimate of the
