@@ -78,7 +78,7 @@ pub struct Summary {
 
 /// A sensor whose mean accelerometer stands this far from its Z axis over a drive is not about
 /// level in the vehicle, as the vehicle profile takes it to be (roads' grades and a mount's few
-/// degrees are well inside; the real drive's phone sits 2.6° from level on average, and turned
+/// degrees are well inside; the real drive's phone sits 3.5° from level on average, and turned
 /// 30° in its mount it scores 1.1–1.5° instead of 0.63°): the report says to measure the mount.
 pub const MOUNT_TILT_SUSPECT_DEG: f64 = 25.0;
 
