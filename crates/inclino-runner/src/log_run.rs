@@ -84,7 +84,8 @@ pub const MOUNT_TILT_SUSPECT_DEG: f64 = 25.0;
 
 /// A speed input that reads 0 for this long on end while the filter sees no rest is reported: a
 /// source that has stopped (a CAN message no longer decoded, a logger writing 0 for "none").
-/// (Creeping in a jam below a wheel speed's resolution seldom lasts this long.)
+/// (The simulated town and hill drives, seeds 1–10, which stop, creep and reverse with their
+/// exact speed, have no such stretch.)
 pub const STOPPED_SPEED_S: f64 = 30.0;
 
 /// The longest stretch of a speed input reading 0 while the filter saw no rest.
