@@ -7,6 +7,9 @@
 //! * [`log_run`]: one log through one filter under one time policy (repeats and NaN skipped, a
 //!   gap re-aligns, a corrupt stamp is resumed from), causal or forward–backward, with a summary
 //!   of what was skipped;
+//! * [`input_checks`]: what a run's samples say of its input (an accelerometer not in m/s², a
+//!   sensor far from level in its mount, a speed source that has stopped or reads forward as
+//!   negative), one line each in the run's report;
 //! * [`scoring`]: the BROAD inclination metric against the log's truth, from one settling time;
 //! * [`loaded`]: logs held in memory for the commands that run many filters over them;
 //! * [`tune`]: the parameter search of `inclino tune`;
@@ -20,6 +23,7 @@
 pub mod bias_memory;
 pub mod drift_fit;
 pub mod filter_choice;
+pub mod input_checks;
 pub mod loaded;
 pub mod log_run;
 pub mod number_arg;

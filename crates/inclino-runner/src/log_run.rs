@@ -11,6 +11,7 @@ use inclino_core::{Calibration, Filter, FilterStatus, ImuSample, UpdateOutcome};
 use inclino_io::{LogError, LogRecord};
 
 use crate::filter_choice::FilterSpec;
+use crate::input_checks::InputChecks;
 
 /// How a log is run.
 #[derive(Debug, Clone, Copy, Default)]
@@ -61,71 +62,14 @@ pub struct Summary {
     pub resumed: Vec<u64>,
     /// What the filter made of its speed input at the end (see [`SpeedScale`]).
     pub speed_scale: Option<SpeedScale>,
-    /// The magnitude of the accelerometer (after the calibration) over the samples the filter
-    /// took: sum, m/s², and count (see [`ACCEL_UNIT_RANGE_G`]).
-    pub accel_magnitude: (f64, u64),
-    /// How long the speed input has read 0 while the filter saw no rest: the current stretch, s,
-    /// and the longest, s, with the line it began at (see [`STOPPED_SPEED_S`]).
-    pub zero_speed_moving: ZeroSpeedMoving,
-    /// Speed inputs fed (finite), and how many of them negative.
-    pub speed_inputs: (u64, u64),
-    /// The accelerometer (after the calibration) summed over the samples the filter took, m/s²:
-    /// its mean is where gravity sits in the sensor (see [`MOUNT_TILT_SUSPECT_DEG`]).
-    pub accel_sum_m_s2: [f64; 3],
-    /// The filter's name (`Filter::name`), where the run knows it.
-    pub filter: Option<&'static str>,
+    /// What the samples the filter took say of the input (its units, the mount, the speed
+    /// source): see [`InputChecks`].
+    pub checks: InputChecks,
 }
-
-/// A sensor whose mean accelerometer stands this far from its Z axis over a drive is not about
-/// level in the vehicle, as the vehicle profile takes it to be (roads' grades and a mount's few
-/// degrees are well inside; the real drive's phone sits 3.5° from level on average, and turned
-/// 30° in its mount it scores 1.1–1.5° instead of 0.63°): the report says to measure the mount.
-pub const MOUNT_TILT_SUSPECT_DEG: f64 = 25.0;
-
-/// A speed input that reads 0 for this long on end while the filter sees no rest is reported: a
-/// source that has stopped (a CAN message no longer decoded, a logger writing 0 for "none").
-/// (The simulated town and hill drives, seeds 1–10, which stop, creep and reverse with their
-/// exact speed, have no such stretch.)
-pub const STOPPED_SPEED_S: f64 = 30.0;
-
-/// The longest stretch of a speed input reading 0 while the filter saw no rest.
-#[derive(Debug, Default, Clone, Copy, PartialEq)]
-pub struct ZeroSpeedMoving {
-    /// The current stretch, s, and the line it began at.
-    pub current: (f64, u64),
-    /// The longest stretch, s, and the line it began at.
-    pub longest: (f64, u64),
-}
-
-impl ZeroSpeedMoving {
-    /// After a sample `dt_s` long at `line`: the speed input of its row (`None`: no reading on
-    /// it) and whether the filter saw the vehicle at rest.
-    pub fn observe(&mut self, speed_m_s: Option<f64>, at_rest: bool, dt_s: f64, line: u64) {
-        match speed_m_s.filter(|v| !v.is_nan()) {
-            _ if at_rest => self.current = (0.0, 0),
-            Some(v) if v != 0.0 => self.current = (0.0, 0),
-            Some(_) if self.current.0 == 0.0 => self.current = (dt_s, line),
-            // (A row without a reading continues the stretch; it does not start one.)
-            None if self.current.0 == 0.0 => {}
-            _ => self.current.0 += dt_s,
-        }
-        if self.current.0 > self.longest.0 {
-            self.longest = self.current;
-        }
-    }
-}
-
-/// The mean accelerometer magnitude, in g, within which a log's unit is taken as m/s²: over any
-/// stretch that is not a free fall it is gravity's (a car's 1.0, a hand-held sensor shaken hard
-/// 1.3); a log in g reads 0.1 here. Outside, the report says to check the unit.
-pub const ACCEL_UNIT_RANGE_G: (f64, f64) = (0.5, 3.0);
 
 /// Gaps (at least this many, and after more than half of the rows) that make the report ask
 /// whether the time stamps are in seconds.
 pub const GAPS_UNIT_MIN: usize = 10;
-
-/// Samples before the accelerometer's unit is judged (see [`ACCEL_UNIT_RANGE_G`]).
-pub const ACCEL_UNIT_MIN_SAMPLES: u64 = 50;
 
 /// A speed input's scale this many σ of its prior from 1 is suspect (see [`SpeedScale`]).
 pub const SUSPECT_SCALE_SIGMA: f64 = 2.5;
@@ -176,45 +120,6 @@ impl SpeedScale {
 }
 
 impl Summary {
-    /// Add a sample the filter took to the accelerometer's mean magnitude.
-    pub fn observe_accel(&mut self, accel_m_s2: &Vector3<f64>) {
-        let m = accel_m_s2.norm();
-        if m.is_finite() {
-            self.accel_magnitude.0 += m;
-            self.accel_magnitude.1 += 1;
-            for (sum, a) in self.accel_sum_m_s2.iter_mut().zip(accel_m_s2.iter()) {
-                *sum += a;
-            }
-        }
-    }
-
-    /// How far the mean accelerometer stands from the sensor's Z axis, °, where the filter is
-    /// the vehicle profile and it is [`MOUNT_TILT_SUSPECT_DEG`] or more, over at least
-    /// [`ACCEL_UNIT_MIN_SAMPLES`] samples: a sensor not about level in the vehicle, and its
-    /// mean accelerometer, m/s².
-    pub fn mount_tilt_suspect(&self) -> Option<(f64, Vector3<f64>)> {
-        let n = self.accel_magnitude.1;
-        if self.filter != Some("vehicle") || n < ACCEL_UNIT_MIN_SAMPLES {
-            return None;
-        }
-        let mean = Vector3::from(self.accel_sum_m_s2) / n as f64;
-        let tilt_deg = (mean.z / mean.norm()).clamp(-1.0, 1.0).acos().to_degrees();
-        (tilt_deg >= MOUNT_TILT_SUSPECT_DEG).then_some((tilt_deg, mean))
-    }
-
-    /// The accelerometer's mean magnitude, m/s², where it is outside [`ACCEL_UNIT_RANGE_G`]
-    /// over at least [`ACCEL_UNIT_MIN_SAMPLES`] samples: a log whose unit is not m/s².
-    pub fn accel_unit_suspect(&self) -> Option<f64> {
-        let (sum, n) = self.accel_magnitude;
-        if n < ACCEL_UNIT_MIN_SAMPLES {
-            return None;
-        }
-        let mean = sum / n as f64;
-        let g = inclino_core::STANDARD_GRAVITY_M_S2;
-        let (low, high) = ACCEL_UNIT_RANGE_G;
-        (mean < low * g || mean > high * g).then_some(mean)
-    }
-
     /// Count a sample the filter skipped (`outcome`), at `line`.
     pub fn count(&mut self, outcome: UpdateOutcome, line: u64) {
         let (n, first) = match outcome {
@@ -286,38 +191,11 @@ impl Summary {
                 self.rows
             );
         }
-        if let Some(mean) = self.accel_unit_suspect() {
-            let _ = writeln!(
-                s,
-                "{file}: the accelerometer reads {mean:.3} m/s² on average, where gravity alone is {:.2}: check its unit (the columns are m/s²; a log in g reads about 1: multiply by 9.80665, or scale it with a --calibration profile), and that it is the accelerometer's reading with gravity, not a phone's linear acceleration without it",
-                inclino_core::STANDARD_GRAVITY_M_S2
-            );
-        }
-        if let Some((tilt_deg, mean)) = self.mount_tilt_suspect() {
-            let _ = writeln!(
-                s,
-                "{file}: the sensor sits {tilt_deg:.0}° from level on average (mean accelerometer {:.2}, {:.2}, {:.2} m/s²), where the vehicle profile takes it to be about level in the vehicle, X forward: measure its mount with `inclino level` and pass the profile with --calibration",
-                mean.x, mean.y, mean.z
-            );
-        }
-        let (stopped_s, from_line) = self.zero_speed_moving.longest;
-        if stopped_s >= STOPPED_SPEED_S {
-            let _ = writeln!(
-                s,
-                "{file}:{from_line}: the speed input reads 0 for {stopped_s:.0} s on end from here while the IMU shows no rest: a speed source that has stopped? check it, or run without it (--no-speed)"
-            );
-        }
+        s += &self.checks.report(file);
         // (Only a wrong input is news; the scale itself `run` prints.)
         if let Some(scale) = self.speed_scale.filter(|k| k.suspect) {
             let _ = writeln!(s, "{}", scale.line(file));
-            let (n, negative) = self.speed_inputs;
-            if 2 * negative > n {
-                let _ = writeln!(
-                    s,
-                    "{file}: {:.0} % of the speed input's values are negative, which the vehicle profile takes as driving in reverse: a source that reads forward as negative? negate the column, or give its magnitude (an unsigned speed takes its sign from the motion)",
-                    100.0 * negative as f64 / n as f64
-                );
-            }
+            s += &self.checks.negative_speed_report(file);
         }
         s
     }
@@ -423,7 +301,7 @@ impl SampleFeed {
     pub fn new(filter: Box<dyn Filter + Send>, calibration: &Calibration) -> Self {
         Self {
             summary: Summary {
-                filter: Some(filter.name()),
+                checks: InputChecks::for_filter(filter.name()),
                 ..Summary::default()
             },
             filter,
@@ -479,16 +357,11 @@ impl SampleFeed {
         );
         self.summary.count(outcome, line);
         if outcome == UpdateOutcome::Applied {
-            self.summary.observe_accel(&sample.accel_m_s2);
-            if let Some(v) = speed_m_s.filter(|v| v.is_finite()) {
-                self.summary.speed_inputs.0 += 1;
-                self.summary.speed_inputs.1 += u64::from(v < 0.0);
-            }
+            let checks = &mut self.summary.checks;
+            checks.observe_accel(&sample.accel_m_s2);
             if speed_m_s.is_some() {
                 let at_rest = self.filter.status().at_rest;
-                self.summary
-                    .zero_speed_moving
-                    .observe(speed_m_s, at_rest, dt_s, line);
+                checks.observe_speed(speed_m_s, at_rest, dt_s, line);
             }
         }
         Some(dt_s)
@@ -589,7 +462,7 @@ fn run_offline(
     }
     let mut summary = Summary {
         rows: records.len() as u64,
-        filter: Some(spec.build().name()),
+        checks: InputChecks::for_filter(spec.build().name()),
         ..Summary::default()
     };
     let mut clock = SampleClock::default();
@@ -605,7 +478,7 @@ fn run_offline(
             summary.count(skip, r.line);
             continue;
         }
-        summary.observe_accel(&s.accel_m_s2);
+        summary.checks.observe_accel(&s.accel_m_s2);
         if dt == 0.0 && !segments.last().is_some_and(|s| s.is_empty()) {
             segments.push(Vec::new());
         }

@@ -93,7 +93,7 @@ fn an_accelerometer_in_g_is_reported_and_one_in_m_s2_is_not() {
             feed.feed(f64::from(i) * 0.01, &g, &accel, None, 2 + i as u64);
         }
         let s = feed.summary();
-        assert_eq!(s.accel_unit_suspect().is_some(), suspect, "{s:?}");
+        assert_eq!(s.checks.accel_unit_suspect().is_some(), suspect, "{s:?}");
         assert_eq!(s.report("log.csv").contains("check its unit"), suspect);
     }
 }
@@ -121,7 +121,7 @@ fn stamps_in_milliseconds_are_asked_about_and_one_gap_is_not() {
 /// rest ends the stretch, a non-zero reading ends it, a row without a reading continues it.
 #[test]
 fn a_speed_reading_zero_while_moving_is_timed_from_where_it_began() {
-    use inclino_runner::log_run::ZeroSpeedMoving;
+    use inclino_runner::input_checks::ZeroSpeedMoving;
     let mut z = ZeroSpeedMoving::default();
     z.observe(Some(0.0), true, 1.0, 2); // at rest: nothing
     z.observe(Some(0.0), false, 1.0, 3); // begins
@@ -154,7 +154,11 @@ fn a_sensor_far_from_level_is_reported_for_the_vehicle_profile_only() {
             feed.feed(i as f64 * 0.01, &Vector3::zeros(), &accel, None, 2 + i);
         }
         let s = feed.summary();
-        assert_eq!(s.mount_tilt_suspect().is_some(), reported, "{name}: {s:?}");
+        assert_eq!(
+            s.checks.mount_tilt_suspect().is_some(),
+            reported,
+            "{name}: {s:?}"
+        );
         assert_eq!(s.report("log.csv").contains("inclino level"), reported);
     }
 }
