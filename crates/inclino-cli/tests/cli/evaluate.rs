@@ -222,17 +222,6 @@ fn real_drive_rewritten(columns: &[&str], cell: impl Fn(usize, &str) -> String) 
     out
 }
 
-/// What `evaluate LOG ARGS…` says on stderr (it must succeed).
-fn evaluate_stderr(log: &std::path::Path, args: &[&str]) -> String {
-    let a = inclino()
-        .arg("evaluate")
-        .arg(log)
-        .args(args)
-        .assert()
-        .success();
-    String::from_utf8_lossy(&a.get_output().stderr).to_string()
-}
-
 /// An accelerometer in g given as m/s² (a tenth of gravity on average) is reported by
 /// `evaluate` and `compare`, naming the file and what to do; the real drive as it is draws no
 /// such line.

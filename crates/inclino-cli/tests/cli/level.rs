@@ -154,15 +154,7 @@ fn a_sensor_far_from_level_in_the_vehicle_is_reported_until_it_is_levelled() {
         .arg(&drive)
         .assert()
         .success();
-    let stderr = |args: &[&str]| {
-        let a = inclino()
-            .arg("evaluate")
-            .arg(&drive)
-            .args(args)
-            .assert()
-            .success();
-        String::from_utf8_lossy(&a.get_output().stderr).to_string()
-    };
+    let stderr = |args: &[&str]| evaluate_stderr(&drive, args);
     let e = stderr(&["--motion-profile", "vehicle", "--no-speed"]);
     assert!(
         e.contains("drive.csv: the sensor sits 3") && e.contains("inclino level"),

@@ -32,6 +32,17 @@ fn static_log(n: usize, edit: impl Fn(usize, f64) -> Option<String>) -> String {
     s
 }
 
+/// What `evaluate LOG ARGS…` says on stderr (it must succeed).
+fn evaluate_stderr(log: &std::path::Path, args: &[&str]) -> String {
+    let a = inclino()
+        .arg("evaluate")
+        .arg(log)
+        .args(args)
+        .assert()
+        .success();
+    String::from_utf8_lossy(&a.get_output().stderr).to_string()
+}
+
 fn write_tmp(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
     let p = dir.path().join(name);
     std::fs::write(&p, text).unwrap();
