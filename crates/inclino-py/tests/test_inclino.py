@@ -293,3 +293,12 @@ def test_the_gyro_bias_estimate_is_read_and_set_as_in_vqf():
         g.set_bias_estimate([0.0, 0.0], 0.001)
     with pytest.raises(ValueError, match="finite"):
         g.set_bias_estimate([0.0, float("nan"), 0.0], 0.001)
+
+
+def test_the_report_names_an_accelerometer_in_g():
+    # Gravity read as about 1: the report says what the command line says, and m/s² draws nothing.
+    gyr = np.zeros((200, 3))
+    for scale, named in [(1.0, True), (9.81, False)]:
+        f = inclino.Filter("complementary", rate_hz=100.0)
+        f.update_batch(gyr, np.tile([0.0, 0.0, scale], (200, 1)))
+        assert ("a log in g reads about 1" in f.report()) == named, f.report()

@@ -137,7 +137,7 @@ impl InputChecks {
         if let Some(mean) = self.accel_unit_suspect() {
             let _ = writeln!(
                 s,
-                "{file}: the accelerometer reads {mean:.3} m/s² on average, where gravity alone is {:.2}: check its unit (the columns are m/s²; a log in g reads about 1: multiply by 9.80665, or scale it with a --calibration profile), and that it is the accelerometer's reading with gravity, not a phone's linear acceleration without it",
+                "{file}: the accelerometer reads {mean:.3} m/s² on average, where gravity alone is {:.2}: check its unit (inclino takes m/s²; a log in g reads about 1: multiply by 9.80665, or scale it with a --calibration profile), and that it is the accelerometer's reading with gravity, not a phone's linear acceleration without it",
                 inclino_core::STANDARD_GRAVITY_M_S2
             );
         }
