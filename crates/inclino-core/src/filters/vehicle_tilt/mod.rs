@@ -298,6 +298,12 @@ impl VehicleTiltState {
             - G * c[(2, 0)]
     }
 
+    /// `F[δv, ·]` of the tilt (`δθ₀`, `δθ₁`, rad) and the accelerometer's offset along X
+    /// (`δo_x`, m/s²): how an error in each changes `speed_rate_m_s2`, `−g ∂u_x/∂δθ` and `−1`.
+    fn speed_rate_tilt_offset_jacobian(c: &Matrix3<f64>) -> [f64; 3] {
+        [-G * c[(1, 0)], G * c[(0, 0)], -1.0]
+    }
+
     /// The sensor's yaw in the vehicle this estimate implies, rad (the `yaw` of a
     /// [`Mount`](crate::mount::Mount)): `−ψ`.
     pub fn mount_yaw_in_vehicle_rad(&self) -> f64 {
@@ -556,8 +562,9 @@ impl VehicleTilt {
                 phi[(i, DZ + j)] = -c[(i, j)] * w.z * dt;
             }
         }
-        phi[(DV, 0)] = -G * c[(1, 0)] * dt;
-        phi[(DV, 1)] = G * c[(0, 0)] * dt;
+        let [tilt_0, tilt_1, offset] = VehicleTiltState::speed_rate_tilt_offset_jacobian(c);
+        phi[(DV, 0)] = tilt_0 * dt;
+        phi[(DV, 1)] = tilt_1 * dt;
         // The Jacobian of `speed_rate_m_s2`.
         let (psi, theta) = (st.mount_yaw_rad, st.mount_pitch_rad);
         phi[(DV, DV)] += (w.z * psi - w.y * theta) * dt;
@@ -567,7 +574,7 @@ impl VehicleTilt {
         let yaw_sq = sq(st.yaw_rate_lp);
         phi[(DV, DL)] = yaw_sq * dt;
         phi[(DV, DLY)] = st.yaw_accel_rad_s2 * dt;
-        phi[(DV, DA)] = -dt;
+        phi[(DV, DA)] = offset * dt;
         st.covariance = sandwich(&phi, &st.covariance);
         let offset_walk = sq(p.accel_offset_walk_m_s2_rt_s) * dt;
         for i in 0..2 {
@@ -965,7 +972,8 @@ impl VehicleTilt {
             // A late input against the estimate of its own time (the history, moved with every
             // correction since), its error that of now less what the tilt and the offset made
             // of the acceleration in between.
-            let (then, uncovered_s) = if p.speed_delay_s > 0.0 && self.state.time_sign > 0.0 {
+            let late = p.speed_delay_s > 0.0 && self.state.time_sign > 0.0;
+            let (then, uncovered_s) = if late {
                 let history = &self.state.speed_history;
                 (
                     history.at_age(p.speed_delay_s, v),
@@ -996,13 +1004,14 @@ impl VehicleTilt {
             let mut h = Row::zeros();
             h[DV] = k;
             h[DK] = then;
-            if p.speed_delay_s > 0.0 && self.state.time_sign > 0.0 {
+            if late {
                 // The speed of then is the speed of now less what the tilt and the offset
                 // made of the acceleration since (`F[δv, ·]` over the input's age).
                 let age = p.speed_delay_s;
-                h[0] = k * G * c[(1, 0)] * age;
-                h[1] = -k * G * c[(0, 0)] * age;
-                h[DA] = k * age;
+                let f_v = VehicleTiltState::speed_rate_tilt_offset_jacobian(&c);
+                for (i, f) in [0, 1, DA].into_iter().zip(f_v) {
+                    h[i] = -k * f * age;
+                }
             }
             let r = signed - k * then;
             // The scale is measured only at speed: slower, the input's noise and resolution
@@ -1019,7 +1028,8 @@ impl VehicleTilt {
         self.inject(&dx);
         if p.speed_delay_s > 0.0 {
             // (The speed of `τ` ago is that of now less `τ F[δv, ·] δx` of the tilt and offset.)
-            let rate = G * c[(1, 0)] * dx[0] - G * c[(0, 0)] * dx[1] + dx[DA];
+            let f_v = VehicleTiltState::speed_rate_tilt_offset_jacobian(&c);
+            let rate = -(f_v[0] * dx[0] + f_v[1] * dx[1] + f_v[2] * dx[DA]);
             self.state.speed_history.shift(dx[DV], rate);
             self.state.speed_history.push(dt_s, self.state.speed_m_s);
         }
