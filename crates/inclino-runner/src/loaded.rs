@@ -94,13 +94,14 @@ impl LoadedLog {
     }
 }
 
-/// Score one setting on every log (in parallel); returns the per-file scores in order.
+/// Score one setting on every log (in parallel); returns the per-file scores in order, each with
+/// what its run found ([`LoadedLog::score_with_summary`]).
 pub fn score_all(
     logs: &[LoadedLog],
     filter: &FilterChoice,
     calibration: &Calibration,
-) -> Result<Vec<FileScore>> {
+) -> Result<Vec<(FileScore, Summary)>> {
     logs.par_iter()
-        .map(|l| l.score(filter, calibration))
+        .map(|l| l.score_with_summary(filter, calibration))
         .collect()
 }

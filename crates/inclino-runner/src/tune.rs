@@ -139,7 +139,7 @@ pub fn coordinate_descent(
     };
     let mean = |values: &[f64]| -> Result<f64> {
         let s = score_all(logs, &opts(values), calibration)?;
-        Ok(s.iter().map(|f| f.inclination_rmse_deg).sum::<f64>() / s.len() as f64)
+        Ok(s.iter().map(|(f, _)| f.inclination_rmse_deg).sum::<f64>() / s.len() as f64)
     };
     let mut best = mean(&current)?;
     let start = best;

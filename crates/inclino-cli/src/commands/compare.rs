@@ -9,7 +9,6 @@ use serde_json::json;
 use super::{CalibrationOption, StartOption};
 use crate::filter_choice::{filter_names, FilterChoice};
 use inclino_runner::loaded::{score_all, LoadedLog};
-use rayon::prelude::*;
 
 /// Arguments of `inclino compare`.
 #[derive(Debug, Args)]
@@ -85,25 +84,15 @@ pub fn run(args: &CompareArgs) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     let mut table: Vec<Vec<f64>> = Vec::new(); // [filter][file]
     for (k, (_, opts)) in settings.iter().enumerate() {
+        let scored = score_all(&logs, opts, &calibration)?;
         if k == 0 {
             // What the first filter's run found in each log (skipped rows, gaps, units, the
             // speed input, the mount), as `evaluate` reports it.
-            let scored = logs
-                .par_iter()
-                .map(|l| l.score_with_summary(opts, &calibration))
-                .collect::<Result<Vec<_>>>()?;
             for (log, (_, summary)) in logs.iter().zip(&scored) {
                 eprint!("{}", summary.report(&log.name));
             }
-            table.push(scored.iter().map(|(s, _)| s.inclination_rmse_deg).collect());
-            continue;
         }
-        table.push(
-            score_all(&logs, opts, &calibration)?
-                .iter()
-                .map(|s| s.inclination_rmse_deg)
-                .collect(),
-        );
+        table.push(scored.iter().map(|(s, _)| s.inclination_rmse_deg).collect());
     }
     let means: Vec<f64> = table
         .iter()
