@@ -68,9 +68,10 @@ pub fn speed_source_experiment_filters(
                 Some((every, length)) => format!(", silent {length} s every {every} s"),
                 None => String::new(),
             };
+            let held = if src.held { ", held on every row" } else { "" };
             (
                 format!(
-                    "{} + {name} speed ({} Hz, {} s late, {sign}{gaps})",
+                    "{} + {name} speed ({} Hz, {} s late, {sign}{gaps}{held})",
                     vehicle.label(),
                     src.rate_hz,
                     src.delay_s

@@ -35,10 +35,13 @@ pub struct SpeedSensor {
     /// the carrier's Doppler shift), so that a filter is told there is none to estimate; a wheel
     /// speed's (CAN, OBD-II) is not.
     pub scale_exact: bool,
+    /// Whether each fix is repeated on every IMU sample until the next one arrives (a logger
+    /// that writes the last reading on every row), not NaN between fixes.
+    pub held: bool,
 }
 
 /// The speed sources `inclino experiment vehicle` feeds, by name.
-pub const SPEED_SOURCE_NAMES: [&str; 4] = ["can", "obd", "gnss", "gnss-dropouts"];
+pub const SPEED_SOURCE_NAMES: [&str; 5] = ["can", "obd", "gnss", "gnss-dropouts", "gnss-held"];
 
 impl SpeedSensor {
     /// A typical GNSS receiver of a hobby build: 5 Hz, 0.2 s old, 0.05 m/s, unsigned.
@@ -52,6 +55,7 @@ impl SpeedSensor {
             dropout_s: None,
             scale: 1.0,
             scale_exact: true,
+            held: false,
         }
     }
 
@@ -67,6 +71,7 @@ impl SpeedSensor {
             dropout_s: None,
             scale: 1.0,
             scale_exact: false,
+            held: false,
         }
     }
 
@@ -82,6 +87,7 @@ impl SpeedSensor {
             dropout_s: None,
             scale: 1.0,
             scale_exact: false,
+            held: false,
         }
     }
 
@@ -93,6 +99,16 @@ impl SpeedSensor {
         }
     }
 
+    /// A phone's GNSS speed as a logging app writes it: [`gnss`](Self::gnss) at 1 Hz, the last
+    /// fix repeated on every row until the next.
+    pub fn gnss_held() -> Self {
+        Self {
+            rate_hz: 1.0,
+            held: true,
+            ..Self::gnss()
+        }
+    }
+
     /// A source by name (see [`SPEED_SOURCE_NAMES`]).
     pub fn named(name: &str) -> Option<Self> {
         Some(match name {
@@ -100,14 +116,16 @@ impl SpeedSensor {
             "obd" => Self::obd(),
             "gnss" => Self::gnss(),
             "gnss-dropouts" => Self::gnss_with_dropouts(),
+            "gnss-held" => Self::gnss_held(),
             _ => return None,
         })
     }
 
     /// What the source delivers at each of the IMU samples `(t_s, exact speed m/s)` (increasing
     /// time): a fix measured at `k / rate_hz` arrives `delay_s` later, at the first sample at or
-    /// after that time, as the speed of its measuring time (interpolated) plus noise; NaN at
-    /// every other sample. Deterministic from `seed`.
+    /// after that time, as the speed of its measuring time (interpolated) plus noise; at every
+    /// other sample NaN, or the last fix where the source is [`held`](Self::held).
+    /// Deterministic from `seed`.
     pub fn fixes(&self, samples: &[(f64, f64)], seed: u64) -> Vec<f64> {
         let mut out = vec![f64::NAN; samples.len()];
         let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
@@ -144,6 +162,16 @@ impl SpeedSensor {
                 *slot = v;
             }
             k += 1.0;
+        }
+        if self.held {
+            let mut last = f64::NAN;
+            for v in &mut out {
+                if v.is_nan() {
+                    *v = last;
+                } else {
+                    last = *v;
+                }
+            }
         }
         out
     }
@@ -182,6 +210,7 @@ mod tests {
             dropout_s: None,
             scale: 1.0,
             scale_exact: true,
+            held: false,
         };
         let fixes = exact.fixes(&samples, 1);
         let got: Vec<(f64, f64)> = samples
@@ -234,5 +263,33 @@ mod tests {
         assert_eq!(silent(25.5, 30.0), 0, "fixes during the dropout");
         assert!(silent(31.0, 35.0) >= 19, "fixes after the dropout");
         assert!(SpeedSensor::named("can").is_some() && SpeedSensor::named("radar").is_none());
+    }
+
+    #[test]
+    fn a_held_source_repeats_each_fix_on_every_sample_until_the_next() {
+        // 100 Hz for 10 s, speed = t (1 m/s²).
+        let samples: Vec<(f64, f64)> = (0..1000)
+            .map(|i| (i as f64 * 0.01, i as f64 * 0.01))
+            .collect();
+        let held = SpeedSensor::gnss_held().fixes(&samples, 1);
+        let sparse = SpeedSensor {
+            held: false,
+            ..SpeedSensor::gnss_held()
+        }
+        .fixes(&samples, 1);
+        // NaN until the first fix (measured at 0 s, arriving 0.2 s later); then the last fix.
+        let first = sparse.iter().position(|f| f.is_finite());
+        assert_eq!(first, Some(20));
+        assert!(held[..20].iter().all(|f| f.is_nan()));
+        let mut last = f64::NAN;
+        for (h, s) in held.iter().zip(&sparse).skip(20) {
+            if s.is_finite() {
+                last = *s;
+            }
+            assert_eq!(h.to_bits(), last.to_bits());
+        }
+        // 1 Hz: ten fixes, each held for 100 samples.
+        let changes = held[20..].windows(2).filter(|w| w[0] != w[1]).count();
+        assert_eq!(changes, 9, "ten fixes");
     }
 }

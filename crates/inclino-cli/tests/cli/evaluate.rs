@@ -344,6 +344,38 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
     );
 }
 
+/// A speed slower than the IMU whose last value is written on every row until the next (a
+/// logger that holds a 1 Hz GNSS speed): the real drive with its CAN speed kept once a second
+/// and twice, held between. The repeats within the source's interval are the same reading and
+/// are skipped, so the drive scores no worse than with empty cells between (measured 0.586° and
+/// 0.573°; with empty cells 0.722° and 0.602°; each repeat taken as a new reading, 0.834° and
+/// 0.695°; with the speed on every row, 0.626°).
+#[test]
+fn a_speed_held_on_the_rows_between_its_readings_costs_no_more_than_empty_cells() {
+    for (every, most_deg) in [(104, 0.68), (52, 0.65)] {
+        let kept = std::cell::RefCell::new(String::new());
+        let out = real_drive_with_speed(|i, f| {
+            if i % every == 0 {
+                *kept.borrow_mut() = f.to_string();
+            }
+            kept.borrow().clone()
+        });
+        let dir = tempfile::tempdir().unwrap();
+        let held = dir.path().join("held.csv");
+        std::fs::write(&held, out).unwrap();
+        let v = json_of(
+            &inclino()
+                .arg("evaluate")
+                .arg(&held)
+                .args(["--motion-profile", "vehicle", "--json"])
+                .assert()
+                .success(),
+        );
+        let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
+        assert!(got < most_deg, "kept every {every} rows, held: {got}°");
+    }
+}
+
 /// The real drive's CAN speed declared late (`speed_delay_s`; it is near current): each input is
 /// compared with the estimate of that long ago, so the filter is wrong by what the car's speed
 /// changed in the difference, and no more. (Measured 0.622°, 0.697° and 0.985° for 0.2, 0.5 and

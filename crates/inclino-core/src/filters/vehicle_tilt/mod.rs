@@ -82,12 +82,14 @@ use crate::sample::ImuSample;
 use crate::sq;
 use crate::STANDARD_GRAVITY_M_S2 as G;
 
+mod held_input;
 mod params;
 mod rest;
 mod speed_history;
 #[cfg(test)]
 mod tests;
 
+pub use held_input::{HeldInput, HELD_INPUT_MAX_INTERVAL_S};
 pub use params::*;
 pub use rest::REST_WINDOW_S;
 use rest::*;
@@ -204,6 +206,9 @@ pub struct VehicleTiltState {
     pub speed_input_m_s: Option<f64>,
     /// Time since the last speed input, s (infinite: none yet).
     pub since_speed_input_s: f64,
+    /// The speed input's last reading and the source's pace (a reading held on the rows
+    /// between its fixes is skipped).
+    pub held_input: HeldInput,
     /// The usual sample interval and the last rate (samples lost on the line).
     pub lost_samples: LostSamples,
     /// The rest's windows, used one late.
@@ -469,6 +474,7 @@ impl VehicleTilt {
                 since_sign_test_s: f64::INFINITY,
                 speed_input_m_s: None,
                 since_speed_input_s: f64::INFINITY,
+                held_input: HeldInput::default(),
                 lost_samples: LostSamples::default(),
                 speed_history: SpeedHistory::new(),
                 time_sign: 1.0,
@@ -959,7 +965,9 @@ impl VehicleTilt {
             self.measure_vertical(&mut dx, (&f, &w, a_x), &c, dt_s);
         }
         self.state.since_speed_input_s += dt_s;
-        if let Some(speed) = self.state.speed_input_m_s.take() {
+        self.state.held_input.advance(dt_s);
+        let input = self.state.speed_input_m_s.take();
+        if let Some(speed) = input.filter(|s| !self.state.held_input.is_held(*s, dt_s)) {
             let since = self.state.since_speed_input_s;
             let independent = (since / SIGN_TEST_CORRELATION_S).min(1.0);
             self.state.since_speed_input_s = 0.0;
