@@ -41,7 +41,8 @@ impl Drive {
 }
 
 /// Mean square speed residual, (m/s)², and its count over the drives, with the fixes taken as
-/// `age_s` old.
+/// `age_s` old (0: current; the filter's own measurement of the age, `speed_delay_max_s`, is
+/// off, so that each candidate is what it says).
 pub fn mean_square_residual(
     drives: &[Drive],
     params: &VehicleTiltParams,
@@ -49,6 +50,7 @@ pub fn mean_square_residual(
 ) -> (f64, u64) {
     let params = VehicleTiltParams {
         speed_delay_s: age_s,
+        speed_delay_max_s: 0.0,
         ..*params
     };
     let (mut sum, mut n) = (0.0, 0u64);

@@ -107,20 +107,32 @@ fn gnss_params() -> Vec<String> {
 
 /// The moving-vehicle experiment's rows fed by a GNSS receiver's speed fixes (`gnss`) beside
 /// [`speed_source_experiment_filters`]' (which tell the vehicle profile their age): the vehicle
-/// profile not told, and the general profile (which takes each fix as the speed of now and
-/// holds it until the next).
+/// profile not told (it measures the age, `speed_delay_max_s`), and not told with that
+/// measurement off (each fix taken as current), and the general profile (which takes each fix
+/// as the speed of now and holds it until the next).
 pub fn gnss_experiment_filters(
     gnss: &inclino_sim::speed_sensor::SpeedSensor,
 ) -> Vec<(String, FilterChoice)> {
     let source = format!("GNSS speed ({} Hz, {} s late)", gnss.rate_hz, gnss.delay_s);
     let vehicle = FilterChoice::project_default_for(MotionProfile::Vehicle);
     let general = FilterChoice::project_default_for(MotionProfile::General);
+    // (Told its scale is exact, as `run --gnss` tells it.)
+    let current = gnss_params()
+        .into_iter()
+        .chain(["speed_delay_max_s=0".to_string()])
+        .collect();
     vec![
         (
-            format!("{} + {source}, taken as current", vehicle.label()),
-            // (Told its scale is exact, as `run --gnss` tells it.)
+            format!("{} + {source}, its age not told", vehicle.label()),
             FilterChoice {
                 params: gnss_params(),
+                ..vehicle.clone()
+            },
+        ),
+        (
+            format!("{} + {source}, taken as current", vehicle.label()),
+            FilterChoice {
+                params: current,
                 ..vehicle
             },
         ),

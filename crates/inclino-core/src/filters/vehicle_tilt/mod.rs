@@ -82,6 +82,7 @@ use crate::sample::ImuSample;
 use crate::sq;
 use crate::STANDARD_GRAVITY_M_S2 as G;
 
+mod delay_search;
 mod held_input;
 mod params;
 mod rest;
@@ -89,6 +90,7 @@ mod speed_history;
 #[cfg(test)]
 mod tests;
 
+pub use delay_search::DelaySearch;
 pub use held_input::{HeldInput, HELD_INPUT_MAX_INTERVAL_S};
 pub use params::*;
 pub use rest::REST_WINDOW_S;
@@ -209,6 +211,8 @@ pub struct VehicleTiltState {
     /// The speed input's last reading and the source's pace (a reading held on the rows
     /// between its fixes is skipped).
     pub held_input: HeldInput,
+    /// The speed input's age, measured where none is declared (`speed_delay_max_s`).
+    pub delay_search: DelaySearch,
     /// The usual sample interval and the last rate (samples lost on the line).
     pub lost_samples: LostSamples,
     /// The rest's windows, used one late.
@@ -475,6 +479,7 @@ impl VehicleTilt {
                 speed_input_m_s: None,
                 since_speed_input_s: f64::INFINITY,
                 held_input: HeldInput::default(),
+                delay_search: DelaySearch::new(params.speed_delay_s),
                 lost_samples: LostSamples::default(),
                 speed_history: SpeedHistory::new(),
                 time_sign: 1.0,
@@ -599,11 +604,14 @@ impl VehicleTilt {
             st.covariance[(DB + i, DB + i)] += walk * walk * dt + thermal;
         }
         if use_f {
-            st.speed_m_s += st.speed_rate_m_s2(f, w, c) * dt;
+            let rate = st.speed_rate_m_s2(f, w, c);
+            st.speed_m_s += rate * dt;
+            st.delay_search.propagate(dt, rate * dt);
             let n = p.longitudinal_noise_m_s2_rt_hz;
             st.covariance[(DV, DV)] += n * n * dt;
         } else {
             // A saturated sample: the speed coasts, with the full range as its uncertainty.
+            st.delay_search.propagate(dt, 0.0);
             let n = p.accel_saturation_m_s2.min(16.0 * G) * dt;
             st.covariance[(DV, DV)] += n * n;
         }
@@ -793,6 +801,8 @@ impl VehicleTilt {
             return skip;
         }
         let p = self.params;
+        // Where no age is declared, the filter measures it (`speed_delay_max_s`).
+        let search = p.speed_delay_s == 0.0 && p.speed_delay_max_s > 0.0;
         let saturated = accel_saturated(&sample.accel_m_s2, p.accel_saturation_m_s2);
         // Over a gap the best rate and specific force are their means over the last half
         // second (see `lost_samples`); the rest detector's are those before this sample.
@@ -979,14 +989,17 @@ impl VehicleTilt {
                 p.speed_noise_m_s * p.speed_noise_m_s * (SPEED_STEP_S / since.max(1e-6)).max(1.0);
             // A late input against the estimate of its own time (the history, moved with every
             // correction since), its error that of now less what the tilt and the offset made
-            // of the acceleration in between.
-            let late = p.speed_delay_s > 0.0 && self.state.time_sign > 0.0;
+            // of the acceleration in between. Its age is the declared one, or where none is,
+            // the one measured (`DelaySearch`).
+            let delay_s = if search {
+                self.state.delay_search.age_s
+            } else {
+                p.speed_delay_s
+            };
+            let late = delay_s > 0.0 && self.state.time_sign > 0.0;
             let (then, uncovered_s) = if late {
                 let history = &self.state.speed_history;
-                (
-                    history.at_age(p.speed_delay_s, v),
-                    history.uncovered_s(p.speed_delay_s),
-                )
+                (history.at_age(delay_s, v), history.uncovered_s(delay_s))
             } else {
                 (v, 0.0)
             };
@@ -1015,13 +1028,17 @@ impl VehicleTilt {
             if late {
                 // The speed of then is the speed of now less what the tilt and the offset
                 // made of the acceleration since (`F[δv, ·]` over the input's age).
-                let age = p.speed_delay_s;
+                let age = delay_s;
                 let f_v = VehicleTiltState::speed_rate_tilt_offset_jacobian(&c);
                 for (i, f) in [0, 1, DA].into_iter().zip(f_v) {
                     h[i] = -k * f * age;
                 }
             }
             let r = signed - k * then;
+            if search && self.state.time_sign > 0.0 && speed >= SPEED_SCALE_MIN_SPEED_M_S {
+                let max_s = p.speed_delay_max_s;
+                self.state.delay_search.observe(signed, k, max_s);
+            }
             // The scale is measured only at speed: slower, the input's noise and resolution
             // (OBD-II's whole km/h) are much of it. Nor where the history does not reach back
             // to the input's time: the estimate of then is not known there.
@@ -1034,7 +1051,7 @@ impl VehicleTilt {
             self.measure_counted(&mut dx, &h, r, var, independent);
         }
         self.inject(&dx);
-        if p.speed_delay_s > 0.0 {
+        if p.speed_delay_s > 0.0 || (search && self.state.since_speed_input_s.is_finite()) {
             // (The speed of `τ` ago is that of now less `τ F[δv, ·] δx` of the tilt and offset.)
             let f_v = VehicleTiltState::speed_rate_tilt_offset_jacobian(&c);
             let rate = -(f_v[0] * dx[0] + f_v[1] * dx[1] + f_v[2] * dx[DA]);

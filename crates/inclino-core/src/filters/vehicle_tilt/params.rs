@@ -57,6 +57,9 @@ pub struct VehicleTiltParams {
     /// 0.1–0.5 s old when it is read; compared with the filter's speed of now it reads every
     /// acceleration as a speed error. Up to [`SPEED_HISTORY_S`]; ignored in a time-reversed pass.
     pub speed_delay_s: f64,
+    /// Where `speed_delay_s` is 0, the longest age the filter looks for, s (default 0.5; 0: a
+    /// speed input is taken as current). See [`DelaySearch`](super::DelaySearch).
+    pub speed_delay_max_s: f64,
     /// Rest detection: largest deviation of the gyro, low-passed twice over
     /// [`REST_LOW_PASS_S`], from its 0.5 s mean, °/s (default 2).
     pub rest_gyro_deg_s: f64,
@@ -269,6 +272,7 @@ impl Default for VehicleTiltParams {
             rest_accel_noise_m_s2: 0.05,
             speed_noise_m_s: 0.05,
             speed_delay_s: 0.0,
+            speed_delay_max_s: 0.5,
             rest_gyro_deg_s: 2.0,
             rest_accel_m_s2: 0.25,
             rest_min_s: 1.5,
@@ -309,7 +313,8 @@ crate::param_table!(VehicleTiltParams {
     bias_thermal_walk_deg_s_rt_c => Param::new("bias_thermal_walk_deg_s_rt_c", "gyro bias random walk over the die temperature, °/s/√°C (with a log's temp_c; 0: never)");
     rest_accel_noise_m_s2 => Param::new("rest_accel_noise_m_s2", "accelerometer noise at rest, 1σ per axis, m/s²");
     speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s");
-    speed_delay_s => Param::new("speed_delay_s", "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27)").at_most(SPEED_HISTORY_S, false);
+    speed_delay_s => Param::new("speed_delay_s", "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27; 0: measured, see speed_delay_max_s)").at_most(SPEED_HISTORY_S, false);
+    speed_delay_max_s => Param::new("speed_delay_max_s", "where speed_delay_s is 0, the longest age of a speed input the filter looks for, s (0: taken as current)").at_most(0.5, false);
     mount_yaw_sigma_deg => Param::new("mount_yaw_sigma_deg", "initial 1σ of the mount's yaw misalignment, ° (0: aligned)");
     mount_pitch_sigma_deg => Param::new("mount_pitch_sigma_deg", "initial 1σ of the mount's pitch misalignment, ° (0: square)");
     initial_bias_sigma_deg_s => Param::new("initial_bias_sigma_deg_s", "initial 1σ of the gyro bias, °/s (calibrated MPU6050; uncalibrated: 3)");

@@ -689,21 +689,24 @@ fn a_tilted_mount_is_measured_at_rest_and_kept_through_the_drive() {
 
 #[test]
 fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
-    // A level straight road: 5 s at rest, then ±2 m/s² for 4 s at a time. Speed fixes at
+    // A level straight road: 5 s at rest, then ±2 m/s² for 4 s at a time (120 s). Speed fixes at
     // 5 Hz, each 0.3 s old when it arrives: compared with the speed of now they differ by
     // 0.6 m/s whenever the vehicle accelerates, which the filter can only explain as a pitch.
-    let run = |delay_s: f64| {
+    // (`run(declared age, longest age looked for)`: the worst tilt error, over the whole
+    // drive and from 60 s on, and the age the filter takes at the end.)
+    let run = |delay_s: f64, max_s: f64| {
         let mut f = VehicleTilt::new(VehicleTiltParams {
             speed_delay_s: delay_s,
+            speed_delay_max_s: max_s,
             ..VehicleTiltParams::default()
         });
         let accel = |t: f64| match t {
             t if t < 5.0 => 0.0,
             t => [2.0, 0.0, -2.0, 0.0][((t - 5.0) / 4.0) as usize % 4],
         };
-        let (mut speed, mut worst) = (0.0f64, 0.0f64);
+        let (mut speed, mut worst, mut worst_late) = (0.0f64, 0.0f64, 0.0f64);
         let mut past = [0.0f64; 30];
-        for i in 0..6000 {
+        for i in 0..12_000 {
             let t = i as f64 * DT;
             let a = accel(t);
             speed += a * DT;
@@ -724,12 +727,17 @@ fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
                 if i == 0 { 0.0 } else { DT },
             );
             let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
-            worst = worst.max(libm::acos(up.z.min(1.0)).to_degrees());
+            let e = libm::acos(up.z.min(1.0)).to_degrees();
+            worst = worst.max(e);
+            if t > 60.0 {
+                worst_late = worst_late.max(e);
+            }
         }
-        worst
+        (worst, worst_late, f.state().delay_search.age_s)
     };
-    // Measured: 0.46° taken as current, 0.033° with the delay.
-    let (as_current, compensated) = (run(0.0), run(0.3));
+    // Measured: 0.46° taken as current, 0.033° with the delay declared.
+    let (as_current, _, _) = run(0.0, 0.0);
+    let (compensated, _, _) = run(0.3, 0.5);
     assert!(
         compensated < 0.1,
         "tilt error with the delay {compensated}°"
@@ -737,6 +745,15 @@ fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
     assert!(
         as_current > 3.0 * compensated,
         "tilt error without {as_current}°"
+    );
+    // Not declared, the age is measured (DelaySearch): after the first accelerations the
+    // filter is as good as told. (Measured: age 0.288 s, 0.037° from 60 s on, 0.34° at worst
+    // while it was being found.)
+    let (_, measured_late, age_s) = run(0.0, 0.5);
+    assert!((age_s - 0.3).abs() < 0.03, "age found {age_s} s");
+    assert!(
+        measured_late < 0.1,
+        "tilt error from 60 s with the age measured {measured_late}°"
     );
 }
 
