@@ -53,6 +53,11 @@ impl HeldInput {
         self.now_s += dt_s;
     }
 
+    /// Whether the last input taken repeats an earlier one's value (and was not skipped).
+    pub fn repeats(&self) -> bool {
+        self.first_s < self.now_s
+    }
+
     /// Take the input `speed_m_s` of now, on a sample `dt_s` after the previous one, and tell
     /// whether it is a held repeat of the last reading (to be skipped).
     pub fn is_held(&mut self, speed_m_s: f64, dt_s: f64) -> bool {

@@ -87,6 +87,7 @@ mod held_input;
 mod params;
 mod rest;
 mod speed_history;
+mod speed_noise;
 #[cfg(test)]
 mod tests;
 
@@ -97,6 +98,7 @@ pub use rest::REST_WINDOW_S;
 use rest::*;
 pub use speed_history::SPEED_HISTORY_S;
 use speed_history::*;
+pub use speed_noise::{SpeedNoise, SPEED_NOISE_MEMORY_S, SPEED_NOISE_SPACING_S};
 
 /// Index of the error-state blocks.
 const DV: usize = 3;
@@ -211,6 +213,8 @@ pub struct VehicleTiltState {
     /// The speed input's last reading and the source's pace (a reading held on the rows
     /// between its fixes is skipped).
     pub held_input: HeldInput,
+    /// The speed input's noise, where larger than declared.
+    pub speed_noise: SpeedNoise,
     /// The speed input's age, measured where none is declared (`speed_delay_max_s`).
     pub delay_search: DelaySearch,
     /// The usual sample interval and the last rate (samples lost on the line).
@@ -479,6 +483,7 @@ impl VehicleTilt {
                 speed_input_m_s: None,
                 since_speed_input_s: f64::INFINITY,
                 held_input: HeldInput::default(),
+                speed_noise: SpeedNoise::default(),
                 delay_search: DelaySearch::new(params.speed_delay_s),
                 lost_samples: LostSamples::default(),
                 speed_history: SpeedHistory::new(),
@@ -1048,9 +1053,19 @@ impl VehicleTilt {
             let var = var + sq(LATE_INPUT_UNCOVERED_ACCEL_M_S2 * uncovered_s);
             self.state.speed_residuals.0 += r * r;
             self.state.speed_residuals.1 += 1;
+            // The input's own noise, where larger than declared (`SpeedNoise`).
+            let innovation = r - h.dot(&dx);
+            let hph = h.dot(&(self.state.covariance * h));
+            let counted = self.state.speed_known && !self.state.held_input.repeats();
+            let var = self
+                .state
+                .speed_noise
+                .observe(innovation, hph, dx[DV], since, counted, var);
             self.measure_counted(&mut dx, &h, r, var, independent);
+            self.state.speed_noise.updated(dx[DV]);
         }
         self.inject(&dx);
+        self.state.speed_noise.corrected(dx[DV]);
         if p.speed_delay_s > 0.0 || (search && self.state.since_speed_input_s.is_finite()) {
             // (The speed of `τ` ago is that of now less `τ F[δv, ·] δx` of the tilt and offset.)
             let f_v = VehicleTiltState::speed_rate_tilt_offset_jacobian(&c);

@@ -51,7 +51,8 @@ pub struct VehicleTiltParams {
     pub unknown_speed_slip_rate_deg_s: f64,
     /// Accelerometer noise at rest, 1σ per axis, m/s² (default 0.05).
     pub rest_accel_noise_m_s2: f64,
-    /// 1σ of a speed input, m/s (default 0.05).
+    /// 1σ of a speed input, m/s (default 0.05): the least assumed; a larger scatter is measured
+    /// from the innovations (see [`SpeedNoise`](super::SpeedNoise)).
     pub speed_noise_m_s: f64,
     /// Age of a speed input when it arrives, s (default 0: current). A GNSS receiver's speed is
     /// 0.1–0.5 s old when it is read; compared with the filter's speed of now it reads every
@@ -312,7 +313,7 @@ crate::param_table!(VehicleTiltParams {
     pitch_bias_walk_deg_s_rt_s => Param::new("pitch_bias_walk_deg_s_rt_s", "gyro bias random walk about body Y (pitch) without a speed input, °/s/√s");
     bias_thermal_walk_deg_s_rt_c => Param::new("bias_thermal_walk_deg_s_rt_c", "gyro bias random walk over the die temperature, °/s/√°C (with a log's temp_c; 0: never)");
     rest_accel_noise_m_s2 => Param::new("rest_accel_noise_m_s2", "accelerometer noise at rest, 1σ per axis, m/s²");
-    speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s");
+    speed_noise_m_s => Param::new("speed_noise_m_s", "1σ of a speed input, m/s: the least (a larger scatter is measured from inputs at most 0.5 s apart)");
     speed_delay_s => Param::new("speed_delay_s", "age of a speed input when it arrives, s (GNSS: 0.1–0.5; at most 1.27; 0: measured, see speed_delay_max_s)").at_most(SPEED_HISTORY_S, false);
     speed_delay_max_s => Param::new("speed_delay_max_s", "where speed_delay_s is 0, the longest age of a speed input the filter looks for, s (0: taken as current)").at_most(0.5, false);
     mount_yaw_sigma_deg => Param::new("mount_yaw_sigma_deg", "initial 1σ of the mount's yaw misalignment, ° (0: aligned)");

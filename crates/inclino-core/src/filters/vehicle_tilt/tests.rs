@@ -1256,3 +1256,68 @@ fn to_a_car_on_the_level_a_gyro_misaligned_to_z_and_an_accelerometer_offset_are_
         "{rmse_without}° against {rmse_with}°"
     );
 }
+
+#[test]
+fn a_speed_input_noisier_than_declared_is_found_so_and_weighed_for_it() {
+    // A level straight road: 5 s at rest, then ±2 m/s² for 4 s at a time (120 s), with the
+    // road's vibration. A 5 Hz speed of now that scatters by 0.5 m/s (a phone's GNSS), declared
+    // at 0.05 m/s. (Measured: its variance found 0.22 (m/s)², 0.47 m/s; the worst tilt error
+    // from 30 s on 0.36°, and 1.22° with the declared variance kept; with an exact speed,
+    // variance 0 and no error to speak of.)
+    let run = |noise_m_s: f64| {
+        let mut f = VehicleTilt::default();
+        let accel = |t: f64| match t {
+            t if t < 5.0 => 0.0,
+            t => [2.0, 0.0, -2.0, 0.0][((t - 5.0) / 4.0) as usize % 4],
+        };
+        let (mut speed, mut worst) = (0.0f64, 0.0f64);
+        // A uniform deviate on ±√3 (1σ 1) from an xorshift generator.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut deviate = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state as f64 / u64::MAX as f64 * 2.0 - 1.0) * libm::sqrt(3.0)
+        };
+        for i in 0..12_000 {
+            let t = i as f64 * DT;
+            let a = accel(t);
+            speed += a * DT;
+            if i % 20 == 0 && t > 5.0 {
+                f.set_speed((speed + noise_m_s * deviate()).abs());
+            }
+            let bump = if t > 5.0 {
+                0.8 * libm::sin(2.0 * core::f64::consts::PI * 11.0 * t)
+            } else {
+                0.0
+            };
+            f.update(
+                &ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G + bump)),
+                if i == 0 { 0.0 } else { DT },
+            );
+            if t > 30.0 {
+                let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
+                worst = worst.max(libm::acos(up.z.min(1.0)).to_degrees());
+            }
+        }
+        (worst, f.state().speed_noise.variance_m2_s2)
+    };
+    let (noisy, variance) = run(0.5);
+    assert!(
+        (0.15..0.35).contains(&variance),
+        "noise variance found {variance} (m/s)²"
+    );
+    assert!(
+        noisy < 0.5,
+        "worst tilt error with the noisy speed {noisy}°"
+    );
+    let (exact, variance) = run(0.0);
+    assert!(
+        variance < 0.01,
+        "an exact speed's variance found {variance}"
+    );
+    assert!(
+        exact < 0.1,
+        "worst tilt error with the exact speed {exact}°"
+    );
+}
