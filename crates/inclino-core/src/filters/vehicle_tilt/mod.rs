@@ -98,7 +98,9 @@ pub use rest::REST_WINDOW_S;
 use rest::*;
 pub use speed_history::SPEED_HISTORY_S;
 use speed_history::*;
-pub use speed_noise::{SpeedNoise, SPEED_NOISE_MEMORY_S, SPEED_NOISE_SPACING_S};
+pub use speed_noise::{
+    SpeedNoise, SPEED_NOISE_MEMORY_S, SPEED_NOISE_SETTLED_S, SPEED_NOISE_SPACING_S,
+};
 
 /// Index of the error-state blocks.
 const DV: usize = 3;

@@ -15,8 +15,11 @@
 
 /// Memory of the noise estimate, s (a running mean over the first of it).
 pub const SPEED_NOISE_MEMORY_S: f64 = 30.0;
-/// The longest spacing of two inputs whose change is counted, s.
+/// The longest spacing of two inputs whose change is counted from the start, s.
 pub const SPEED_NOISE_SPACING_S: f64 = 0.5;
+/// After inputs that could be counted have lasted this long, s, sparser ones are counted too
+/// (the first seconds' errors of the estimate have settled).
+pub const SPEED_NOISE_SETTLED_S: f64 = 30.0;
 
 /// The speed input's noise as its innovations show it.
 #[derive(Debug, Clone, Copy, Default)]
@@ -29,6 +32,8 @@ pub struct SpeedNoise {
     last: Option<(f64, f64)>,
     /// The speed's corrections since, m/s.
     corrected_m_s: f64,
+    /// How long inputs that could be counted have lasted, s.
+    pub settled_s: f64,
 }
 
 impl SpeedNoise {
@@ -45,7 +50,11 @@ impl SpeedNoise {
         counted: bool,
         declared_m2_s2: f64,
     ) -> f64 {
-        let counted = counted && since_s <= SPEED_NOISE_SPACING_S;
+        if counted {
+            self.settled_s += since_s.min(1.0);
+        }
+        let counted = counted
+            && (since_s <= SPEED_NOISE_SPACING_S || self.settled_s >= SPEED_NOISE_SETTLED_S);
         if let (true, Some((previous, posterior))) = (counted, self.last) {
             self.count += 1;
             let w = (since_s / SPEED_NOISE_MEMORY_S).max(1.0 / self.count as f64);
