@@ -687,11 +687,51 @@ fn a_tilted_mount_is_measured_at_rest_and_kept_through_the_drive() {
     assert!(st.roll_sigma_rad > 0.0 && st.roll_sigma_rad.to_degrees() < 0.5);
 }
 
+/// A level straight road: 5 s at rest, then ±2 m/s² for 4 s at a time, 120 s at 100 Hz, with
+/// the road's vertical vibration while moving (without it a steady acceleration looks like rest
+/// to any IMU). `input(sample, t, speed)` is the speed input of each sample (`None`: none).
+/// The worst tilt error over the drive and from `from_s` on, °.
+fn straight_road(
+    f: &mut VehicleTilt,
+    from_s: f64,
+    mut input: impl FnMut(usize, f64, f64) -> Option<f64>,
+) -> (f64, f64) {
+    let accel = |t: f64| match t {
+        t if t < 5.0 => 0.0,
+        t => [2.0, 0.0, -2.0, 0.0][((t - 5.0) / 4.0) as usize % 4],
+    };
+    let (mut speed, mut worst, mut worst_from) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..12_000 {
+        let t = i as f64 * DT;
+        let a = accel(t);
+        speed += a * DT;
+        if let Some(v) = input(i, t, speed) {
+            f.set_speed(v);
+        }
+        let bump = if t > 5.0 {
+            0.8 * libm::sin(2.0 * core::f64::consts::PI * 11.0 * t)
+        } else {
+            0.0
+        };
+        f.update(
+            &ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G + bump)),
+            if i == 0 { 0.0 } else { DT },
+        );
+        let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
+        let e = libm::acos(up.z.min(1.0)).to_degrees();
+        worst = worst.max(e);
+        if t > from_s {
+            worst_from = worst_from.max(e);
+        }
+    }
+    (worst, worst_from)
+}
+
 #[test]
 fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
-    // A level straight road: 5 s at rest, then ±2 m/s² for 4 s at a time (120 s). Speed fixes at
-    // 5 Hz, each 0.3 s old when it arrives: compared with the speed of now they differ by
-    // 0.6 m/s whenever the vehicle accelerates, which the filter can only explain as a pitch.
+    // The straight road (`straight_road`). Speed fixes at 5 Hz, each 0.3 s old when it
+    // arrives: compared with the speed of now they differ by 0.6 m/s whenever the vehicle
+    // accelerates, which the filter can only explain as a pitch.
     // (`run(declared age, longest age looked for)`: the worst tilt error, over the whole
     // drive and from 60 s on, and the age the filter takes at the end.)
     let run = |delay_s: f64, max_s: f64| {
@@ -700,42 +740,15 @@ fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
             speed_delay_max_s: max_s,
             ..VehicleTiltParams::default()
         });
-        let accel = |t: f64| match t {
-            t if t < 5.0 => 0.0,
-            t => [2.0, 0.0, -2.0, 0.0][((t - 5.0) / 4.0) as usize % 4],
-        };
-        let (mut speed, mut worst, mut worst_late) = (0.0f64, 0.0f64, 0.0f64);
         let mut past = [0.0f64; 30];
-        for i in 0..12_000 {
-            let t = i as f64 * DT;
-            let a = accel(t);
-            speed += a * DT;
+        let (worst, worst_late) = straight_road(&mut f, 60.0, |i, t, speed| {
             past[i % 30] = speed;
-            if i % 20 == 0 && t > 5.0 {
-                // The speed of 0.3 s (30 samples) ago.
-                f.set_speed(past[(i + 1) % 30]);
-            }
-            // The road's vertical vibration while moving (without it a steady acceleration
-            // looks like rest to any IMU).
-            let bump = if t > 5.0 {
-                0.8 * libm::sin(2.0 * core::f64::consts::PI * 11.0 * t)
-            } else {
-                0.0
-            };
-            f.update(
-                &ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G + bump)),
-                if i == 0 { 0.0 } else { DT },
-            );
-            let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
-            let e = libm::acos(up.z.min(1.0)).to_degrees();
-            worst = worst.max(e);
-            if t > 60.0 {
-                worst_late = worst_late.max(e);
-            }
-        }
+            // The speed of 0.3 s (30 samples) ago.
+            (i % 20 == 0 && t > 5.0).then(|| past[(i + 1) % 30])
+        });
         (worst, worst_late, f.state().delay_search.age_s)
     };
-    // Measured: 0.46° taken as current, 0.033° with the delay declared.
+    // Measured: 0.44° taken as current, 0.032° with the delay declared.
     let (as_current, _, _) = run(0.0, 0.0);
     let (compensated, _, _) = run(0.3, 0.5);
     assert!(
@@ -747,8 +760,8 @@ fn a_late_speed_input_is_compared_with_the_estimate_of_its_own_time() {
         "tilt error without {as_current}°"
     );
     // Not declared, the age is measured (DelaySearch): after the first accelerations the
-    // filter is as good as told. (Measured: age 0.288 s, 0.037° from 60 s on, 0.34° at worst
-    // while it was being found.)
+    // filter is nearly as good as told. (Measured: age 0.288 s, 0.055° from 60 s on, 0.34° at
+    // worst while it was being found.)
     let (_, measured_late, age_s) = run(0.0, 0.5);
     assert!((age_s - 0.3).abs() < 0.03, "age found {age_s} s");
     assert!(
@@ -1259,18 +1272,12 @@ fn to_a_car_on_the_level_a_gyro_misaligned_to_z_and_an_accelerometer_offset_are_
 
 #[test]
 fn a_speed_input_noisier_than_declared_is_found_so_and_weighed_for_it() {
-    // A level straight road: 5 s at rest, then ±2 m/s² for 4 s at a time (120 s), with the
-    // road's vibration. A 5 Hz speed of now that scatters by 0.5 m/s (a phone's GNSS), declared
-    // at 0.05 m/s. (Measured: its variance found 0.22 (m/s)², 0.47 m/s; the worst tilt error
-    // from 30 s on 0.36°, and 1.22° with the declared variance kept; with an exact speed,
-    // variance 0 and no error to speak of.)
+    // The straight road (`straight_road`). A 5 Hz speed of now that scatters by 0.5 m/s (a
+    // phone's GNSS), declared at 0.05 m/s. (Measured: its variance found 0.22 (m/s)², 0.47 m/s;
+    // the worst tilt error from 30 s on 0.36°, and 1.22° with the declared variance kept; with
+    // an exact speed, variance 0 and no error to speak of.)
     let run = |noise_m_s: f64| {
         let mut f = VehicleTilt::default();
-        let accel = |t: f64| match t {
-            t if t < 5.0 => 0.0,
-            t => [2.0, 0.0, -2.0, 0.0][((t - 5.0) / 4.0) as usize % 4],
-        };
-        let (mut speed, mut worst) = (0.0f64, 0.0f64);
         // A uniform deviate on ±√3 (1σ 1) from an xorshift generator.
         let mut state = 0x2545_f491_4f6c_dd1d_u64;
         let mut deviate = || {
@@ -1279,27 +1286,9 @@ fn a_speed_input_noisier_than_declared_is_found_so_and_weighed_for_it() {
             state ^= state << 17;
             (state as f64 / u64::MAX as f64 * 2.0 - 1.0) * libm::sqrt(3.0)
         };
-        for i in 0..12_000 {
-            let t = i as f64 * DT;
-            let a = accel(t);
-            speed += a * DT;
-            if i % 20 == 0 && t > 5.0 {
-                f.set_speed((speed + noise_m_s * deviate()).abs());
-            }
-            let bump = if t > 5.0 {
-                0.8 * libm::sin(2.0 * core::f64::consts::PI * 11.0 * t)
-            } else {
-                0.0
-            };
-            f.update(
-                &ImuSample::new(Vector3::zeros(), Vector3::new(a, 0.0, G + bump)),
-                if i == 0 { 0.0 } else { DT },
-            );
-            if t > 30.0 {
-                let up = crate::metrics::up_in_body_from_quaternion(&f.attitude());
-                worst = worst.max(libm::acos(up.z.min(1.0)).to_degrees());
-            }
-        }
+        let (_, worst) = straight_road(&mut f, 30.0, |i, t, speed| {
+            (i % 20 == 0 && t > 5.0).then(|| (speed + noise_m_s * deviate()).abs())
+        });
         (worst, f.state().speed_noise.variance_m2_s2)
     };
     let (noisy, variance) = run(0.5);
