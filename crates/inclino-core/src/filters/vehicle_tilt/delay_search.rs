@@ -30,8 +30,9 @@ pub const DELAY_SEARCH_MEMORY_S: f64 = 120.0;
 pub const DELAY_SEARCH_WARM_S: f64 = 10.0;
 /// The least candidate is taken only where its mean square is below age 0's by more than this
 /// squared, m/s: what a current input's own small differences (the IMU's tilt error in a
-/// braking's dive) make is not an age. (A fix 0.1 s old in town shows about 0.025 m/s, an
-/// exact speed of now 0.009 m/s towards 0.3 s on a slow reversing manoeuvre.)
+/// braking's dive) make is not an age. (An exact speed of now on a slow reversing manoeuvre,
+/// `an_unsigned_speed_while_reversing_takes_the_sign_of_the_estimate`, shows 0.009 m/s towards
+/// 0.3 s.)
 pub const DELAY_SEARCH_CONTRAST_M_S: f64 = 0.015;
 /// The input's change is compared at most once per this, s (inputs faster than one per
 /// `SPEED_STEP_S` are worth one).
