@@ -348,7 +348,7 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
 /// logger that holds a 1 Hz GNSS speed): the real drive with its CAN speed kept once a second
 /// and twice, held between. The repeats within the source's interval are the same reading and
 /// are skipped, so the drive scores no worse than with empty cells between (measured 0.586° and
-/// 0.573°; with empty cells 0.722° and 0.602°; each repeat taken as a new reading, 0.834° and
+/// 0.587°; with empty cells 0.722° and 0.603°; each repeat taken as a new reading, 0.834° and
 /// 0.695°; with the speed on every row, 0.626°).
 #[test]
 fn a_speed_held_on_the_rows_between_its_readings_costs_no_more_than_empty_cells() {
