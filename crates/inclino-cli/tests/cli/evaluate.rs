@@ -349,13 +349,17 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
 /// and twice, held between. The repeats within the source's interval are the same reading and
 /// are skipped, so the drive scores no worse than with empty cells between (measured 0.586° and
 /// 0.587°; with empty cells 0.722° and 0.603°; each repeat taken as a new reading, 0.834° and
-/// 0.695°; with the speed on every row, 0.626°).
+/// 0.695°; with the speed on every row, 0.626°). A logger that holds the last fix through an
+/// outage (rows 2080–3120, 20–30 s in, at 1 Hz): after the interval the IMU shows the value
+/// stale, and it is skipped too (measured 0.602°; each repeat after the interval taken as a new
+/// reading, 0.708°).
 #[test]
 fn a_speed_held_on_the_rows_between_its_readings_costs_no_more_than_empty_cells() {
-    for (every, most_deg) in [(104, 0.68), (52, 0.65)] {
+    for (every, outage, most_deg) in [(104, 0..0, 0.68), (52, 0..0, 0.65), (104, 2080..3120, 0.66)]
+    {
         let kept = std::cell::RefCell::new(String::new());
         let out = real_drive_with_speed(|i, f| {
-            if i % every == 0 {
+            if i % every == 0 && !outage.contains(&i) {
                 *kept.borrow_mut() = f.to_string();
             }
             kept.borrow().clone()

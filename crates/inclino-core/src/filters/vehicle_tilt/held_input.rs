@@ -8,11 +8,21 @@
 //! apart by the source's own pace: the shortest time between two changes of its value is its
 //! update interval, and a repeat within that interval of the reading's first row is the same
 //! reading, held. It is skipped, as a `NaN` between fixes would be. A repeat later than that is
-//! a new reading of the same value; a repeated 0 is a vehicle stopped, and always new.
+//! a new reading of the same value, unless the source is one held on every row and the IMU says
+//! the speed has changed since by more than half the source's resolution (the smallest step
+//! seen between its values) and [`HELD_INPUT_STALE_M_S`]: a logger that holds the last fix
+//! through an outage (a tunnel, a receiver that lost its fix). A repeated 0 is a vehicle
+//! stopped, and always new.
 
 /// The longest update interval a source is taken to have, s: a value that stayed the same for
 /// longer does not tell the source's pace (a cruise, a stop), and its run is not counted.
 pub const HELD_INPUT_MAX_INTERVAL_S: f64 = 1.5;
+
+/// How far the speed the IMU integrates (no corrections) must have moved since a held value
+/// first appeared, beyond half the source's resolution, m/s, for a repeat after the source's
+/// interval to be taken as stale: more than its drift over a cruise of some 30 s (a 0.1° tilt
+/// error makes 0.017 m/s²), less than a second of town driving's acceleration.
+pub const HELD_INPUT_STALE_M_S: f64 = 0.5;
 
 /// The speed input's last value, since when it has been held, and the source's update interval
 /// (the shortest run of a value).
@@ -32,6 +42,10 @@ pub struct HeldInput {
     /// The shortest whole run seen, s (infinite: none yet; runs longer than
     /// [`HELD_INPUT_MAX_INTERVAL_S`] are not counted).
     pub shortest_run_s: f64,
+    /// The change of the speed the IMU integrates since that value first appeared, m/s.
+    pub imu_change_m_s: f64,
+    /// The smallest step seen between two successive values, m/s (infinite: none yet).
+    pub resolution_m_s: f64,
 }
 
 impl Default for HeldInput {
@@ -43,6 +57,8 @@ impl Default for HeldInput {
             last_s: 0.0,
             whole_run: false,
             shortest_run_s: f64::INFINITY,
+            imu_change_m_s: 0.0,
+            resolution_m_s: f64::INFINITY,
         }
     }
 }
@@ -51,6 +67,11 @@ impl HeldInput {
     /// Advance the clock by a sample's `dt_s`.
     pub fn advance(&mut self, dt_s: f64) {
         self.now_s += dt_s;
+    }
+
+    /// The IMU's speed change over a sample, m/s.
+    pub fn propagate(&mut self, change_m_s: f64) {
+        self.imu_change_m_s += change_m_s;
     }
 
     /// Whether the last input taken repeats an earlier one's value (and was not skipped).
@@ -68,11 +89,18 @@ impl HeldInput {
             // Held: on the row after the last input (a source that is `NaN` between its
             // readings repeats a value only by reading it again), and within the interval (with
             // half a row of margin: the next reading arrives at a row, not at the interval's
-            // exact end).
+            // exact end), or after it where the IMU says the value is stale.
             let next_row = spacing_s <= 1.5 * dt_s;
-            return next_row
-                && self.shortest_run_s.is_finite()
-                && run_s + 0.5 * spacing_s < self.shortest_run_s;
+            if !(next_row && self.shortest_run_s.is_finite()) {
+                return false;
+            }
+            let within = run_s + 0.5 * spacing_s < self.shortest_run_s;
+            let moved = libm::fabs(self.imu_change_m_s) - 0.5 * self.resolution_m_s;
+            return within || moved > HELD_INPUT_STALE_M_S;
+        }
+        let step = libm::fabs(speed_m_s - self.value_m_s);
+        if step > 0.0 {
+            self.resolution_m_s = self.resolution_m_s.min(step);
         }
         if self.whole_run && run_s <= HELD_INPUT_MAX_INTERVAL_S {
             self.shortest_run_s = self.shortest_run_s.min(run_s);
@@ -80,6 +108,7 @@ impl HeldInput {
         self.whole_run = self.value_m_s.is_finite();
         self.value_m_s = speed_m_s;
         self.first_s = self.now_s;
+        self.imu_change_m_s = 0.0;
         false
     }
 }
@@ -88,12 +117,23 @@ impl HeldInput {
 mod tests {
     use super::*;
 
-    /// Feed `n` rows of `input(row)` (`None`: no input on that row) a 100 Hz log, and check
-    /// `taken(row, input, whether it was taken)` on each.
+    /// Feed `n` rows of `input(row)` (`None`: no input on that row) a 100 Hz log, the IMU
+    /// seeing no change of speed, and check `taken(row, whether it was taken)` on each.
     fn feed(n: usize, input: impl Fn(usize) -> Option<f64>, taken: impl Fn(usize, bool)) {
+        feed_moving(n, |_| 0.0, input, taken);
+    }
+
+    /// As [`feed`], the IMU seeing the speed change by `imu(row)` over each row, m/s.
+    fn feed_moving(
+        n: usize,
+        imu: impl Fn(usize) -> f64,
+        input: impl Fn(usize) -> Option<f64>,
+        taken: impl Fn(usize, bool),
+    ) {
         let mut held = HeldInput::default();
         for i in 0..n {
             held.advance(0.01);
+            held.propagate(imu(i));
             let v = input(i);
             let took = v.is_some_and(|v| !held.is_held(v, 0.01));
             taken(i, took);
@@ -145,6 +185,32 @@ mod tests {
             1000,
             |i| Some(5.0 + (i / 200) as f64),
             |i, took| assert!(took, "row {i}"),
+        );
+    }
+
+    #[test]
+    fn a_fix_held_through_an_outage_is_stale_once_the_imu_says_the_speed_moved() {
+        // A 1 Hz source held on every row, steps of 0.5 m/s, the IMU seeing 0.4 m/s²; it loses
+        // its fix at 5 s and its logger holds the last value to 10 s. Within the interval (to
+        // 6 s) the repeats are the same reading; after it they are taken as new until the IMU's
+        // change since the value appeared exceeds half the resolution (0.25 m/s) and 0.5 m/s,
+        // after 1.875 s.
+        feed_moving(
+            1000,
+            |_| 0.004,
+            |i| Some(5.0 + 0.5 * (i.min(500) / 100) as f64),
+            |i, took| {
+                if i >= 200 {
+                    let expected = (i % 100 == 0 && i <= 500) || (600..=687).contains(&i);
+                    assert_eq!(took, expected, "row {i}");
+                }
+            },
+        );
+        // The same outage at a constant speed (a cruise): the repeats are new readings.
+        feed(
+            1000,
+            |i| Some(5.0 + 0.5 * (i.min(300) / 100) as f64),
+            |i, took| assert_eq!(took, i < 200 || i % 100 == 0 || i >= 400, "row {i}"),
         );
     }
 }

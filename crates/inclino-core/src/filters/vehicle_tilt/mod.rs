@@ -92,7 +92,7 @@ mod speed_noise;
 mod tests;
 
 pub use delay_search::DelaySearch;
-pub use held_input::{HeldInput, HELD_INPUT_MAX_INTERVAL_S};
+pub use held_input::{HeldInput, HELD_INPUT_MAX_INTERVAL_S, HELD_INPUT_STALE_M_S};
 pub use params::*;
 pub use rest::REST_WINDOW_S;
 use rest::*;
@@ -614,6 +614,7 @@ impl VehicleTilt {
             let rate = st.speed_rate_m_s2(f, w, c);
             st.speed_m_s += rate * dt;
             st.delay_search.propagate(dt, rate * dt);
+            st.held_input.propagate(rate * dt);
             let n = p.longitudinal_noise_m_s2_rt_hz;
             st.covariance[(DV, DV)] += n * n * dt;
         } else {
