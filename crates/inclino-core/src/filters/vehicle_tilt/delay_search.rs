@@ -47,11 +47,7 @@ const RING_LEN: usize = 200;
 /// The speed input's age as measured, with what it is measured from.
 #[derive(Debug, Clone, Copy)]
 pub struct DelaySearch {
-    /// Time since the switch-on, s.
-    pub time_s: f64,
-    /// The speed the IMU integrates from the switch-on (`Σ v̇ dt`, no correction), m/s.
-    pub imu_speed_m_s: f64,
-    /// Its recent past.
+    /// The recent past of the speed the IMU integrates (the filter's `imu_speed_m_s`).
     imu: TimeRing<RING_LEN>,
     /// The signed inputs' recent past, m/s.
     inputs: TimeRing<RING_LEN>,
@@ -70,8 +66,6 @@ impl DelaySearch {
     /// A search that starts at `age_s`.
     pub fn new(age_s: f64) -> Self {
         Self {
-            time_s: 0.0,
-            imu_speed_m_s: 0.0,
             imu: TimeRing::new(),
             inputs: TimeRing::new(),
             mean_square_m2_s2: [0.0; DELAY_SEARCH_AGES],
@@ -81,17 +75,18 @@ impl DelaySearch {
         }
     }
 
-    /// A sample's step: `dt_s`, and the IMU's speed change over it, m/s.
-    pub fn propagate(&mut self, dt_s: f64, change_m_s: f64) {
-        self.time_s += dt_s;
-        self.imu_speed_m_s += change_m_s;
-        self.imu.push(self.time_s, self.imu_speed_m_s);
+    /// A sample's `now`: the time since the switch-on, s, and the speed the IMU integrates,
+    /// m/s (the filter's `time_s` and `imu_speed_m_s`).
+    pub fn record(&mut self, now: (f64, f64)) {
+        self.imu.push(now.0, now.1);
     }
 
-    /// A speed input at speed, signed as the filter takes it, m/s; `scale` the input's scale
-    /// estimate. Moves [`age_s`](Self::age_s) up to `max_s`.
-    pub fn observe(&mut self, signed_m_s: f64, scale: f64, max_s: f64) {
-        let now = self.time_s;
+    /// A speed input at speed, signed as the filter takes it, m/s, at `now` (as in
+    /// [`record`](Self::record)); `scale` the input's scale estimate. Moves
+    /// [`age_s`](Self::age_s) up to `max_s`.
+    pub fn observe(&mut self, now: (f64, f64), signed_m_s: f64, scale: f64, max_s: f64) {
+        let imu_now = now;
+        let now = now.0;
         self.inputs.push(now, signed_m_s);
         if now - self.compared_s < DELAY_SEARCH_COMPARE_S - 1e-9 {
             return;
@@ -105,7 +100,6 @@ impl DelaySearch {
             return;
         }
         let change = signed_m_s - before;
-        let imu_now = (now, self.imu_speed_m_s);
         let mut square = [0.0; DELAY_SEARCH_AGES];
         for (j, sq) in square.iter_mut().enumerate() {
             let age = j as f64 * DELAY_SEARCH_STEP_S;
@@ -163,11 +157,14 @@ mod tests {
     fn found_age(age_s: f64, speed: impl Fn(f64) -> f64) -> f64 {
         let mut search = DelaySearch::new(0.0);
         let dt = 0.01;
+        let (mut time_s, mut imu_speed_m_s) = (0.0, 0.0);
         for i in 1..=30_000 {
             let t = i as f64 * dt;
-            search.propagate(dt, speed(t) - speed(t - dt));
+            time_s += dt;
+            imu_speed_m_s += speed(t) - speed(t - dt);
+            search.record((time_s, imu_speed_m_s));
             if i % 10 == 0 {
-                search.observe(speed(t - age_s), 1.0, 0.5);
+                search.observe((time_s, imu_speed_m_s), speed(t - age_s), 1.0, 0.5);
             }
         }
         search.age_s

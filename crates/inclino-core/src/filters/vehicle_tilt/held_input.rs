@@ -28,8 +28,6 @@ pub const HELD_INPUT_STALE_M_S: f64 = 0.5;
 /// (the shortest run of a value).
 #[derive(Debug, Clone, Copy)]
 pub struct HeldInput {
-    /// Time since the switch-on, s.
-    pub now_s: f64,
     /// The last input's value, m/s (NaN: none yet).
     pub value_m_s: f64,
     /// When that value first appeared, s.
@@ -42,8 +40,11 @@ pub struct HeldInput {
     /// The shortest whole run seen, s (infinite: none yet; runs longer than
     /// [`HELD_INPUT_MAX_INTERVAL_S`] are not counted).
     pub shortest_run_s: f64,
-    /// The change of the speed the IMU integrates since that value first appeared, m/s.
-    pub imu_change_m_s: f64,
+    /// The speed the IMU integrates (the filter's `imu_speed_m_s`) when that value first
+    /// appeared, m/s.
+    pub first_imu_speed_m_s: f64,
+    /// Whether the last input taken repeated an earlier one's value (and was not skipped).
+    pub repeat: bool,
     /// The smallest step seen between two successive values, m/s (infinite: none yet).
     pub resolution_m_s: f64,
 }
@@ -51,41 +52,30 @@ pub struct HeldInput {
 impl Default for HeldInput {
     fn default() -> Self {
         Self {
-            now_s: 0.0,
             value_m_s: f64::NAN,
             first_s: 0.0,
             last_s: 0.0,
             whole_run: false,
             shortest_run_s: f64::INFINITY,
-            imu_change_m_s: 0.0,
+            first_imu_speed_m_s: 0.0,
+            repeat: false,
             resolution_m_s: f64::INFINITY,
         }
     }
 }
 
 impl HeldInput {
-    /// Advance the clock by a sample's `dt_s`.
-    pub fn advance(&mut self, dt_s: f64) {
-        self.now_s += dt_s;
-    }
-
-    /// The IMU's speed change over a sample, m/s.
-    pub fn propagate(&mut self, change_m_s: f64) {
-        self.imu_change_m_s += change_m_s;
-    }
-
-    /// Whether the last input taken repeats an earlier one's value (and was not skipped).
-    pub fn repeats(&self) -> bool {
-        self.first_s < self.now_s
-    }
-
     /// Take the input `speed_m_s` of now, on a sample `dt_s` after the previous one, and tell
-    /// whether it is a held repeat of the last reading (to be skipped).
-    pub fn is_held(&mut self, speed_m_s: f64, dt_s: f64) -> bool {
-        let spacing_s = self.now_s - self.last_s;
-        self.last_s = self.now_s;
-        let run_s = self.now_s - self.first_s;
+    /// whether it is a held repeat of the last reading (to be skipped). `now` is the time since
+    /// the switch-on, s, and the speed the IMU integrates, m/s (the filter's `time_s` and
+    /// `imu_speed_m_s`).
+    pub fn is_held(&mut self, speed_m_s: f64, dt_s: f64, now: (f64, f64)) -> bool {
+        let (now_s, imu_speed_m_s) = now;
+        let spacing_s = now_s - self.last_s;
+        self.last_s = now_s;
+        let run_s = now_s - self.first_s;
         if speed_m_s.to_bits() == self.value_m_s.to_bits() && speed_m_s != 0.0 {
+            self.repeat = true;
             // Held: on the row after the last input (a source that is `NaN` between its
             // readings repeats a value only by reading it again), and within the interval (with
             // half a row of margin: the next reading arrives at a row, not at the interval's
@@ -95,7 +85,8 @@ impl HeldInput {
                 return false;
             }
             let within = run_s + 0.5 * spacing_s < self.shortest_run_s;
-            let moved = libm::fabs(self.imu_change_m_s) - 0.5 * self.resolution_m_s;
+            let imu_change_m_s = imu_speed_m_s - self.first_imu_speed_m_s;
+            let moved = libm::fabs(imu_change_m_s) - 0.5 * self.resolution_m_s;
             return within || moved > HELD_INPUT_STALE_M_S;
         }
         let step = libm::fabs(speed_m_s - self.value_m_s);
@@ -107,8 +98,9 @@ impl HeldInput {
         }
         self.whole_run = self.value_m_s.is_finite();
         self.value_m_s = speed_m_s;
-        self.first_s = self.now_s;
-        self.imu_change_m_s = 0.0;
+        self.first_s = now_s;
+        self.first_imu_speed_m_s = imu_speed_m_s;
+        self.repeat = false;
         false
     }
 }
@@ -131,11 +123,12 @@ mod tests {
         taken: impl Fn(usize, bool),
     ) {
         let mut held = HeldInput::default();
+        let (mut now_s, mut imu_speed_m_s) = (0.0, 0.0);
         for i in 0..n {
-            held.advance(0.01);
-            held.propagate(imu(i));
+            now_s += 0.01;
+            imu_speed_m_s += imu(i);
             let v = input(i);
-            let took = v.is_some_and(|v| !held.is_held(v, 0.01));
+            let took = v.is_some_and(|v| !held.is_held(v, 0.01, (now_s, imu_speed_m_s)));
             taken(i, took);
         }
     }

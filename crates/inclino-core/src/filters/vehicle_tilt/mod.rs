@@ -212,6 +212,11 @@ pub struct VehicleTiltState {
     pub speed_input_m_s: Option<f64>,
     /// Time since the last speed input, s (infinite: none yet).
     pub since_speed_input_s: f64,
+    /// Time since the alignment ended, s.
+    pub time_s: f64,
+    /// The speed the IMU integrates from then (`Σ v̇ dt`, no correction), m/s: what a speed
+    /// input's age and a held value's staleness are judged by.
+    pub imu_speed_m_s: f64,
     /// The speed input's last reading and the source's pace (a reading held on the rows
     /// between its fixes is skipped).
     pub held_input: HeldInput,
@@ -484,6 +489,8 @@ impl VehicleTilt {
                 since_sign_test_s: f64::INFINITY,
                 speed_input_m_s: None,
                 since_speed_input_s: f64::INFINITY,
+                time_s: 0.0,
+                imu_speed_m_s: 0.0,
                 held_input: HeldInput::default(),
                 speed_noise: SpeedNoise::default(),
                 delay_search: DelaySearch::new(params.speed_delay_s),
@@ -610,19 +617,19 @@ impl VehicleTilt {
             };
             st.covariance[(DB + i, DB + i)] += walk * walk * dt + thermal;
         }
+        st.time_s += dt;
         if use_f {
             let rate = st.speed_rate_m_s2(f, w, c);
             st.speed_m_s += rate * dt;
-            st.delay_search.propagate(dt, rate * dt);
-            st.held_input.propagate(rate * dt);
+            st.imu_speed_m_s += rate * dt;
             let n = p.longitudinal_noise_m_s2_rt_hz;
             st.covariance[(DV, DV)] += n * n * dt;
         } else {
             // A saturated sample: the speed coasts, with the full range as its uncertainty.
-            st.delay_search.propagate(dt, 0.0);
             let n = p.accel_saturation_m_s2.min(16.0 * G) * dt;
             st.covariance[(DV, DV)] += n * n;
         }
+        st.delay_search.record((st.time_s, st.imu_speed_m_s));
         st.q *= quaternion_from_rotation_vector(&(w * dt));
         let k = (dt / YAW_RATE_TAU_S).min(1.0);
         st.yaw_rate_lp += (w.z - st.yaw_rate_lp) * k;
@@ -983,9 +990,9 @@ impl VehicleTilt {
             self.measure_vertical(&mut dx, (&f, &w, a_x), &c, dt_s);
         }
         self.state.since_speed_input_s += dt_s;
-        self.state.held_input.advance(dt_s);
         let input = self.state.speed_input_m_s.take();
-        if let Some(speed) = input.filter(|s| !self.state.held_input.is_held(*s, dt_s)) {
+        let now = (self.state.time_s, self.state.imu_speed_m_s);
+        if let Some(speed) = input.filter(|s| !self.state.held_input.is_held(*s, dt_s, now)) {
             let since = self.state.since_speed_input_s;
             let independent = (since / SIGN_TEST_CORRELATION_S).min(1.0);
             self.state.since_speed_input_s = 0.0;
@@ -1045,7 +1052,7 @@ impl VehicleTilt {
             let r = signed - k * then;
             if search && self.state.time_sign > 0.0 && speed >= SPEED_SCALE_MIN_SPEED_M_S {
                 let max_s = p.speed_delay_max_s;
-                self.state.delay_search.observe(signed, k, max_s);
+                self.state.delay_search.observe(now, signed, k, max_s);
             }
             // The scale is measured only at speed: slower, the input's noise and resolution
             // (OBD-II's whole km/h) are much of it. Nor where the history does not reach back
@@ -1059,7 +1066,7 @@ impl VehicleTilt {
             // The input's own noise, where larger than declared (`SpeedNoise`).
             let innovation = r - h.dot(&dx);
             let hph = h.dot(&(self.state.covariance * h));
-            let counted = self.state.speed_known && !self.state.held_input.repeats();
+            let counted = self.state.speed_known && !self.state.held_input.repeat;
             let var = self
                 .state
                 .speed_noise
