@@ -313,6 +313,21 @@ fn a_speed_source_that_reads_zero_while_driving_is_reported() {
     assert!(!e.contains("reads 0"), "{e}");
 }
 
+/// The vehicle profile's inclination RMSE on a log given as CSV text (a rewritten real drive), °.
+fn vehicle_rmse_of(text: &str) -> f64 {
+    let dir = tempfile::tempdir().unwrap();
+    let log = write_tmp(&dir, "drive.csv", text);
+    let v = json_of(
+        &inclino()
+            .arg("evaluate")
+            .arg(&log)
+            .args(["--motion-profile", "vehicle", "--json"])
+            .assert()
+            .success(),
+    );
+    v["files"][0]["inclination_rmse_deg"].as_f64().unwrap()
+}
+
 /// A speed slower than the IMU, merged into its log with empty cells between its values (a
 /// 10 Hz CAN or GNSS speed in a 104 Hz log): the real drive with its speed kept on every tenth
 /// row only is read, and scores as with the speed on every row.
@@ -325,18 +340,7 @@ fn a_speed_on_every_tenth_row_with_empty_cells_between_scores_as_the_full_one() 
             String::new()
         }
     });
-    let dir = tempfile::tempdir().unwrap();
-    let sparse = dir.path().join("sparse.csv");
-    std::fs::write(&sparse, out).unwrap();
-    let v = json_of(
-        &inclino()
-            .arg("evaluate")
-            .arg(&sparse)
-            .args(["--motion-profile", "vehicle", "--json"])
-            .assert()
-            .success(),
-    );
-    let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
+    let got = vehicle_rmse_of(&out);
     // (Measured 0.626°; every row 0.626°, without a speed 0.759°.)
     assert!(
         (got - 0.6256).abs() < 0.02,
@@ -364,18 +368,7 @@ fn a_speed_held_on_the_rows_between_its_readings_costs_no_more_than_empty_cells(
             }
             kept.borrow().clone()
         });
-        let dir = tempfile::tempdir().unwrap();
-        let held = dir.path().join("held.csv");
-        std::fs::write(&held, out).unwrap();
-        let v = json_of(
-            &inclino()
-                .arg("evaluate")
-                .arg(&held)
-                .args(["--motion-profile", "vehicle", "--json"])
-                .assert()
-                .success(),
-        );
-        let got = v["files"][0]["inclination_rmse_deg"].as_f64().unwrap();
+        let got = vehicle_rmse_of(&out);
         assert!(got < most_deg, "kept every {every} rows, held: {got}°");
     }
 }
