@@ -85,28 +85,26 @@ impl DelaySearch {
     /// [`record`](Self::record)); `scale` the input's scale estimate. Moves
     /// [`age_s`](Self::age_s) up to `max_s`.
     pub fn observe(&mut self, now: (f64, f64), signed_m_s: f64, scale: f64, max_s: f64) {
-        let imu_now = now;
-        let now = now.0;
-        self.inputs.push(now, signed_m_s);
-        if now - self.compared_s < DELAY_SEARCH_COMPARE_S - 1e-9 {
+        let now_s = now.0;
+        self.inputs.push(now_s, signed_m_s);
+        if now_s - self.compared_s < DELAY_SEARCH_COMPARE_S - 1e-9 {
             return;
         }
-        let since_s = (now - self.compared_s).min(1.0);
-        self.compared_s = now;
-        let Some((then, before)) = self.inputs.at_or_before(now - DELAY_SEARCH_WINDOW_S) else {
+        let since_s = (now_s - self.compared_s).min(1.0);
+        self.compared_s = now_s;
+        let Some((then, before)) = self.inputs.at_or_before(now_s - DELAY_SEARCH_WINDOW_S) else {
             return;
         };
-        if now - then > DELAY_SEARCH_WINDOW_MAX_S {
+        if now_s - then > DELAY_SEARCH_WINDOW_MAX_S {
             return;
         }
         let change = signed_m_s - before;
         let mut square = [0.0; DELAY_SEARCH_AGES];
         for (j, sq) in square.iter_mut().enumerate() {
             let age = j as f64 * DELAY_SEARCH_STEP_S;
-            let (Ok(late), Ok(early)) = (
-                self.imu.at(now - age, imu_now),
-                self.imu.at(then - age, imu_now),
-            ) else {
+            let (Ok(late), Ok(early)) =
+                (self.imu.at(now_s - age, now), self.imu.at(then - age, now))
+            else {
                 return;
             };
             let e = change - scale * (late - early);
